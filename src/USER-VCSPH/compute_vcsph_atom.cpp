@@ -1,0 +1,66 @@
+/* ----------------------------------------------------------------------
+   VCSPH: compute vcsph/atom (see doc/compute_vcsph_atom.md)
+------------------------------------------------------------------------- */
+
+#include "compute_vcsph_atom.h"
+
+#include "atom.h"
+#include "error.h"
+#include "fix_vcsph.h"
+#include "memory.h"
+#include "modify.h"
+#include "update.h"
+
+#include "vcsph_compat.h"
+
+using namespace LAMMPS_NS;
+
+static constexpr int NCOL = 5;    // V, rho_rest, rho, p, e
+
+ComputeVCSPHAtom::ComputeVCSPHAtom(LAMMPS *lmp, int narg, char **arg) :
+    Compute(lmp, narg, arg), nmax(0), values(nullptr), fix(nullptr)
+{
+  if (narg != 3) error->all(FLERR, "Compute vcsph/atom takes no arguments beyond the group");
+  peratom_flag = 1;
+  size_peratom_cols = NCOL;
+}
+
+ComputeVCSPHAtom::~ComputeVCSPHAtom()
+{
+  memory->destroy(values);
+}
+
+void ComputeVCSPHAtom::init()
+{
+  fix = dynamic_cast<FixVCSPH *>(VCSPH::find_fix_by_style(modify, "vcsph"));
+  if (!fix) error->all(FLERR, "Compute vcsph/atom requires fix vcsph");
+}
+
+void ComputeVCSPHAtom::compute_peratom()
+{
+  invoked_peratom = update->ntimestep;
+  if (atom->nmax > nmax) {
+    memory->destroy(values);
+    nmax = atom->nmax;
+    memory->create(values, nmax, NCOL, "vcsph/atom:values");
+    array_atom = values;
+  }
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++) {
+    for (int c = 0; c < NCOL; c++) values[i][c] = 0.0;
+    if (!(mask[i] & groupbit)) continue;
+    const double V = fix->vol[i];
+    values[i][0] = V;
+    if (!(mask[i] & fix->groupbit) || V <= 0.0) continue;    // boundary: V only
+    const double m = fix->mass_of(i);
+    values[i][1] = m / V;
+    values[i][2] = m * fix->vphi[i] / V;
+    values[i][3] = fix->press[i];
+    values[i][4] = fix->err[i];
+  }
+}
+
+double ComputeVCSPHAtom::memory_usage()
+{
+  return (double) nmax * NCOL * sizeof(double);
+}

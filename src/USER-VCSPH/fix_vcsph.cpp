@@ -1,0 +1,834 @@
+/* ----------------------------------------------------------------------
+   VCSPH: fix vcsph (see doc/fix_vcsph.md)
+------------------------------------------------------------------------- */
+
+#include "fix_vcsph.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "lattice.h"
+#include "memory.h"
+#include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "pair_vcsph.h"
+#include "update.h"
+#include "utils.h"
+
+#include "vcsph_compat.h"
+#include "vcsph_pair_math.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+using namespace VCSPH;
+
+enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS };
+
+static constexpr int NPERATOM = 5;    // vref vol press vphi err
+
+/* ---------------------------------------------------------------------- */
+
+FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), vref(nullptr), vol(nullptr), press(nullptr), vphi(nullptr), err(nullptr),
+    bgroupbit(0), pair(nullptr), bgroup_id(nullptr), nmax_scratch(0), vstar(nullptr),
+    xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
+    rhorest(nullptr), efloor(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
+    cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0)
+{
+  dim = domain->dimension;
+  tol = 0.01;
+  tolmax = 0.0;
+  omega = 1.0;
+  spacing = 0.0;
+  kmin = 3;
+  kmax = 50;
+  samples = 16;
+  kgrid = (dim == 3) ? 17 : 41;
+  surface_floor = 1;
+  maxfail = 20;
+  adaptive = 0;
+  dtmax = 0.0;
+  cfl = 0.25;
+
+  int iarg = 3;
+  while (iarg < narg) {
+    auto need = [&](int n) {
+      if (iarg + n >= narg) error->all(FLERR, "Fix vcsph: keyword {} needs {} value(s)", arg[iarg], n);
+    };
+    if (strcmp(arg[iarg], "tol") == 0) {
+      need(1);
+      tol = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(tol > 0.0 && tol < 1.0))
+        error->all(FLERR, "Fix vcsph: tol must be in (0,1) (a relative density error, e.g. 0.01), got {}",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "tolmax") == 0) {
+      need(1);
+      tolmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (tolmax < 0.0) error->all(FLERR, "Fix vcsph: tolmax must be >= 0 (0 turns it off), got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "iter") == 0) {
+      need(2);
+      kmin = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      kmax = utils::inumeric(FLERR, arg[iarg + 2], false, lmp);
+      if (kmin < 1 || kmax < kmin)
+        error->all(FLERR, "Fix vcsph: iter needs 1 <= min <= max, got {} {}", arg[iarg + 1], arg[iarg + 2]);
+      iarg += 3;
+    } else if (strcmp(arg[iarg], "boundary") == 0) {
+      need(1);
+      delete[] bgroup_id;
+      bgroup_id = utils::strdup(arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "spacing") == 0) {
+      need(1);
+      spacing = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(spacing > 0.0)) error->all(FLERR, "Fix vcsph: spacing must be > 0, got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "omega") == 0) {
+      need(1);
+      omega = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(omega > 0.0 && omega <= 2.0))
+        error->all(FLERR, "Fix vcsph: omega must be in (0,2] (1 is the stable default), got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "samples") == 0) {
+      need(1);
+      samples = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (samples < 2) error->all(FLERR, "Fix vcsph: samples (per doubling of V) must be >= 2, got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "kgrid") == 0) {
+      need(1);
+      kgrid = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (kgrid < 5) error->all(FLERR, "Fix vcsph: kgrid must be >= 5, got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "surface") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "floor") == 0)
+        surface_floor = 1;
+      else if (strcmp(arg[iarg + 1], "bilateral") == 0)
+        surface_floor = 0;
+      else
+        error->all(FLERR, "Fix vcsph: surface must be floor or bilateral, got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "adapt") == 0) {
+      need(2);
+      adaptive = 1;
+      dtmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      cfl = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      if (!(dtmax > 0.0)) error->all(FLERR, "Fix vcsph: adapt dtmax must be > 0, got {}", arg[iarg + 1]);
+      if (!(cfl > 0.0 && cfl <= 1.0)) error->all(FLERR, "Fix vcsph: adapt cfl must be in (0,1], got {}", arg[iarg + 2]);
+      iarg += 3;
+    } else if (strcmp(arg[iarg], "maxfail") == 0) {
+      need(1);
+      maxfail = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (maxfail < 1) error->all(FLERR, "Fix vcsph: maxfail must be >= 1, got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else
+      error->all(FLERR, "Fix vcsph: unknown keyword {}", arg[iarg]);
+  }
+
+  if (spacing == 0.0) {
+    if (domain->lattice && domain->lattice->style != Lattice::NONE)
+      spacing = domain->lattice->xlattice;
+    else
+      error->all(FLERR, "Fix vcsph: the particle spacing is unknown; define a lattice or use keyword spacing");
+  }
+
+  time_integrate = 1;
+  vector_flag = 1;
+  size_vector = 7;
+  global_freq = 1;
+  extvector = 0;
+  restart_global = 1;
+  restart_peratom = 1;
+  comm_forward = 3;
+  maxexchange = NPERATOM;
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
+
+  niter_last = nfail_consec = warned_fail = 0;
+  err_avg = err_max = vol_total = pg_max = acc_max_last = 0.0;
+  nsteps_run = niter_run = nfail_run = 0;
+  boundary_stale = 1;
+  table_ready = 0;
+  comm_mode = 0;
+}
+
+FixVCSPH::~FixVCSPH()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(vref);
+  memory->destroy(vol);
+  memory->destroy(press);
+  memory->destroy(vphi);
+  memory->destroy(err);
+  memory->destroy(vstar);
+  memory->destroy(xstar);
+  memory->destroy(anp);
+  memory->destroy(ap);
+  memory->destroy(vphistar);
+  memory->destroy(dhat);
+  memory->destroy(siglat);
+  memory->destroy(rhorest);
+  memory->destroy(efloor);
+  memory->destroy(cache_j);
+  memory->destroy(cache_g);
+  memory->destroy(cache_first);
+  memory->destroy(cache_num);
+  delete[] bgroup_id;
+}
+
+int FixVCSPH::setmask()
+{
+  return FINAL_INTEGRATE;
+}
+
+double FixVCSPH::mass_of(int i) const
+{
+  return atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixVCSPH::init()
+{
+  if (count_fix_by_style(modify, "vcsph") > 1) error->all(FLERR, "Only one fix vcsph may be defined");
+  pair = dynamic_cast<PairVCSPH *>(force->pair_match("vcsph", 1));
+  if (!pair) error->all(FLERR, "Fix vcsph requires pair_style vcsph (it defines the kernel and h)");
+  if (!atom->rmass_flag && !atom->mass)
+    error->all(FLERR, "Fix vcsph needs particle masses: use an atom style with per-type or per-atom mass");
+  if (dim != domain->dimension) error->all(FLERR, "Fix vcsph: the dimension changed since the fix was defined");
+
+  bgroupbit = 0;
+  if (bgroup_id) {
+    const int ig = group->find(bgroup_id);
+    if (ig < 0) error->all(FLERR, "Fix vcsph: boundary group {} does not exist", bgroup_id);
+    bgroupbit = group->bitmask[ig];
+    if (bgroupbit == groupbit) error->all(FLERR, "Fix vcsph: the boundary group must differ from the fluid group");
+  }
+
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  bigint nover = 0, nfluid = 0;
+  double vmin = std::numeric_limits<double>::max(), vmax = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    nfluid++;
+    if (mask[i] & bgroupbit) nover++;
+    vmin = MIN(vmin, vol[i]);
+    vmax = MAX(vmax, vol[i]);
+  }
+  bigint all;
+  MPI_Allreduce(&nover, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (all)
+    error->all(FLERR, "Fix vcsph: {} atoms are in both the fluid group {} and the boundary group {}; "
+               "the groups must not overlap", all, group->names[igroup], bgroup_id);
+  MPI_Allreduce(&nfluid, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (all == 0) error->all(FLERR, "Fix vcsph: fluid group {} has no atoms", group->names[igroup]);
+  double tmp;
+  MPI_Allreduce(&vmin, &tmp, 1, MPI_DOUBLE, MPI_MIN, world);
+  vmin = tmp;
+  MPI_Allreduce(&vmax, &tmp, 1, MPI_DOUBLE, MPI_MAX, world);
+  vmax = tmp;
+  if (!(vmin > 0.0)) error->all(FLERR, "Fix vcsph: a fluid particle has volume {} <= 0", vmin);
+
+  // resolution limits of ALGORITHM.md 1: h/l at the largest and smallest volume
+  const double hl_min = pair->h / pow(vmax, 1.0 / dim);
+  const double hl_max = pair->h / pow(vmin, 1.0 / dim);
+  if (hl_min < 0.7)
+    error->all(FLERR,
+               "Fix vcsph: h too small for the spacing: h/l = {:.3g} < 0.7 leaves too few neighbours "
+               "in the support (2h); use h >= 0.85 l, 1.2 l is a good default (h = {:.4g})",
+               hl_min, 1.2 * pow(vmax, 1.0 / dim));
+  if (comm->me == 0) {
+    if (hl_min < 0.85)
+      error->warning(FLERR, "Fix vcsph: h/l = {:.3g} is below the safe band (>= 0.85): the lattice sum "
+                     "departs from 1 and the fluid may not reach its volume; use h >= {:.4g}",
+                     hl_min, 0.85 * pow(vmax, 1.0 / dim));
+    if (pair->kernel_type == KERNEL_CUBIC && hl_max > 1.3)
+      error->warning(FLERR, "Fix vcsph: h/l = {:.3g} > 1.3 with the cubic spline: particles will pair up; "
+                     "use kernel wendland or h <= {:.4g}", hl_max, 1.3 * pow(vmin, 1.0 / dim));
+  }
+
+  table.build(pair->kernel, vmin, vmax, samples, omega, kgrid);
+  table_ready = 1;
+  boundary_stale = 1;
+  nsteps_run = niter_run = nfail_run = 0;
+  nfail_consec = warned_fail = 0;
+}
+
+void FixVCSPH::setup(int)
+{
+  // density error and volume at x^n for thermo output at the first step
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  double sum[3] = {0.0, 0.0, 0.0}, emx = -1.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double dh, sl;
+    table.lookup(vol[i], dh, sl);
+    err[i] = vphi[i] / sl - 1.0;
+    press[i] = 0.0;
+    sum[0] += MAX(err[i], 0.0);
+    sum[1] += 1.0;
+    sum[2] += vol[i];
+    emx = MAX(emx, err[i]);
+  }
+  double all[3];
+  MPI_Allreduce(sum, all, 3, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(&emx, &err_max, 1, MPI_DOUBLE, MPI_MAX, world);
+  err_avg = all[0] / MAX(all[1], 1.0);
+  vol_total = all[2];
+  niter_last = 0;
+}
+
+/* ----------------------------------------------------------------------
+   called by pair vcsph before the density pass
+------------------------------------------------------------------------- */
+
+void FixVCSPH::begin_step(NeighList *list)
+{
+  grow_scratch();
+  if (boundary_stale) boundary_volumes(list);
+  comm_ghosts(COMM_VOL);
+}
+
+// V_b = 1 / sum_k W_bk over boundary particles, self included (ALGORITHM.md 6)
+void FixVCSPH::boundary_volumes(NeighList *list)
+{
+  boundary_stale = 0;
+  const int *mask = atom->mask;
+  double **x = atom->x;
+  const Kernel &k = pair->kernel;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++)
+    if (!(mask[i] & (groupbit | bgroupbit))) vol[i] = 0.0;
+  if (!bgroupbit) return;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!(mask[i] & bgroupbit)) continue;
+    double s = k.W(0.0);
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(mask[j] & bgroupbit)) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
+      const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;
+      s += k.W(sqrt(dx * dx + dy * dy + dz * dz));
+    }
+    vol[i] = 1.0 / s;
+    vref[i] = vol[i];
+  }
+}
+
+// varphi_i = sum_j V_j W(pos_i - pos_j), self and boundary included (ALGORITHM.md 3, 6)
+void FixVCSPH::density(NeighList *list, double **pos, double *out)
+{
+  const int *mask = atom->mask;
+  const int sphbit = groupbit | bgroupbit;
+  const Kernel &k = pair->kernel;
+  const double w0 = k.W(0.0);
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++)
+    if (!(mask[i] & groupbit)) out[i] = 1.0;    // keeps p_b/varphi_b^2 = 0/1 finite
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    const double xi = pos[i][0], yi = pos[i][1], zi = pos[i][2];
+    double s = vol[i] * w0;
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(mask[j] & sphbit)) continue;
+      const double dx = xi - pos[j][0], dy = yi - pos[j][1];
+      const double dz = (dim == 3) ? zi - pos[j][2] : 0.0;
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq < k.support_sq) s += vol[j] * k.W(sqrt(rsq));
+    }
+    out[i] = s;
+  }
+}
+
+void FixVCSPH::comm_varphi()
+{
+  comm_ghosts(COMM_VPHI);
+}
+
+void FixVCSPH::comm_ghosts(int mode)
+{
+  comm_mode = mode;
+  forward_comm(comm, this, mode == COMM_VSTAR ? 3 : 1);
+}
+
+/* ----------------------------------------------------------------------
+   V_i V_j gradW_ij at x^n for every fluid i and neighbour j inside 2h:
+   the pressure force of every iteration reuses them (ALGORITHM.md 5, 7)
+------------------------------------------------------------------------- */
+
+void FixVCSPH::build_gradient_cache(NeighList *list)
+{
+  const int *mask = atom->mask;
+  const int sphbit = groupbit | bgroupbit;
+  double **x = atom->x;
+  const Kernel &k = pair->kernel;
+  const int nlocal = atom->nlocal;
+  if (nlocal > maxlocal_cache) {
+    maxlocal_cache = atom->nmax;
+    memory->grow(cache_first, maxlocal_cache, "vcsph:cache_first");
+    memory->grow(cache_num, maxlocal_cache, "vcsph:cache_num");
+  }
+  bigint total = 0;
+  for (int ii = 0; ii < list->inum; ii++) total += list->numneigh[list->ilist[ii]];
+  if (total > ncache_max) {
+    ncache_max = (int) (1.2 * total) + 16;
+    memory->grow(cache_j, ncache_max, "vcsph:cache_j");
+    memory->grow(cache_g, 3 * ncache_max, "vcsph:cache_g");
+  }
+  int n = 0;
+  for (int i = 0; i < nlocal; i++) cache_num[i] = 0;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    cache_first[i] = n;
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(mask[j] & sphbit)) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
+      const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= k.support_sq || rsq == 0.0) continue;
+      const double r = sqrt(rsq);
+      const double s = vol[i] * vol[j] * k.dWdr(r) / r;
+      cache_j[n] = j;
+      cache_g[3 * n] = s * dx;
+      cache_g[3 * n + 1] = s * dy;
+      cache_g[3 * n + 2] = s * dz;
+      n++;
+    }
+    cache_num[i] = n - cache_first[i];
+  }
+}
+
+// a_p = F_p / m, F_p of ALGORITHM.md 5; boundary neighbours have p = 0, varphi = 1
+void FixVCSPH::pressure_accel()
+{
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double pi = press[i], vi = vphi[i];
+    double fx = 0.0, fy = 0.0, fz = 0.0;
+    const int first = cache_first[i], last = first + cache_num[i];
+    for (int c = first; c < last; c++) {
+      const int j = cache_j[c];
+      const double b = (mask[j] & groupbit) ? pressure_bracket(pi, vi, press[j], vphi[j])
+                                            : pressure_bracket_boundary(pi, vi);
+      fx -= b * cache_g[3 * c];
+      fy -= b * cache_g[3 * c + 1];
+      fz -= b * cache_g[3 * c + 2];
+    }
+    const double minv = 1.0 / mass_of(i);
+    ap[i][0] = fx * minv;
+    ap[i][1] = fy * minv;
+    ap[i][2] = fz * minv;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   time step control, ALGORITHM.md 9
+------------------------------------------------------------------------- */
+
+void FixVCSPH::choose_dt()
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  double **v = atom->v, **f = atom->f;
+  double mx[2] = {0.0, acc_max_last}, mn[3] = {1e300, 1e300, 1e300};
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double vv = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
+    const double m = mass_of(i);
+    const double aa = (f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / (m * m);
+    mx[0] = MAX(mx[0], vv);
+    mx[1] = MAX(mx[1], sqrt(aa));
+    double dh, sl;
+    table.lookup(vol[i], dh, sl);
+    mn[0] = MIN(mn[0], vol[i]);
+    mn[1] = MIN(mn[1], dh);
+    mn[2] = MIN(mn[2], m / vol[i]);
+  }
+  double gmx[2], gmn[3];
+  MPI_Allreduce(mx, gmx, 2, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(mn, gmn, 3, MPI_DOUBLE, MPI_MIN, world);
+  const double h = pair->h;
+  const double vmax = sqrt(gmx[0]), amax = gmx[1];
+  const double lmin = pow(gmn[0], 1.0 / dim);
+  double dt = dtmax;
+  if (vmax > 0.0) dt = MIN(dt, cfl * lmin / vmax);
+  if (amax > 0.0) dt = MIN(dt, 0.25 * sqrt(h / amax));
+  if (pair->mu > 0.0) dt = MIN(dt, 0.125 * h * h * gmn[2] / pair->mu);
+  if (pg_max > 0.0) dt = MIN(dt, sqrt(4.0 * tol * gmn[1] / pg_max));
+  dt = MIN(dt, 1.2 * update->dt);    // grow gently: the estimates lag one step
+  if (dt == update->dt) return;
+
+  // steps up to ntimestep-1 ran with the old dt (as fix dt/reset does)
+  const bigint last = update->ntimestep - 1;
+  update->atime += (last - update->atimestep) * update->dt;
+  update->atimestep = last;
+  update->dt = dt;
+  update->dt_default = 0;
+  if (force->pair) force->pair->reset_dt();
+  for (int i = 0; i < modify->nfix; i++)
+    if (modify->fix[i] != this) modify->fix[i]->reset_dt();
+}
+
+void FixVCSPH::reset_dt() {}
+
+/* ----------------------------------------------------------------------
+   one PCISPH step, ALGORITHM.md 7 (steps 3 to 6); x^n forces are in f
+------------------------------------------------------------------------- */
+
+void FixVCSPH::final_integrate()
+{
+  grow_scratch();
+  NeighList *list = pair->list;
+  if (adaptive) choose_dt();
+  const double dt = update->dt;
+  const double dtinv2 = 1.0 / (dt * dt);
+
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+
+  int outside = 0;
+  for (int i = 0; i < nlocal; i++) {
+    ap[i][0] = ap[i][1] = ap[i][2] = 0.0;
+    if (!(mask[i] & groupbit)) {
+      press[i] = 0.0;
+      continue;
+    }
+    if (!table.covers(vol[i])) outside++;
+    table.lookup(vol[i], dhat[i], siglat[i]);
+    const double m = mass_of(i);
+    rhorest[i] = m / vol[i];
+    anp[i][0] = f[i][0] / m;
+    anp[i][1] = f[i][1] / m;
+    anp[i][2] = f[i][2] / m;
+    press[i] = 0.0;    // no warm start (ALGORITHM.md 7, step 4)
+    efloor[i] = surface_floor ? 0.0 : -1e300;
+  }
+  int anyout;
+  MPI_Allreduce(&outside, &anyout, 1, MPI_INT, MPI_SUM, world);
+  if (anyout)
+    error->all(FLERR, "Fix vcsph: {} particle volumes left the delta table [{:.4g}, {:.4g}] at step {}",
+               anyout, table.vmin(), table.vmax(), update->ntimestep);
+
+  build_gradient_cache(list);
+
+  int iter = 0, converged = 0;
+  double eavg = 0.0, emax = 0.0;
+  while (iter < kmax) {
+    // predict
+    for (int i = 0; i < nlocal; i++) {
+      if (mask[i] & groupbit) {
+        for (int d = 0; d < 3; d++) {
+          vstar[i][d] = v[i][d] + dt * (anp[i][d] + ap[i][d]);
+          xstar[i][d] = x[i][d] + dt * vstar[i][d];
+        }
+        if (dim == 2) vstar[i][2] = 0.0, xstar[i][2] = x[i][2];
+      } else {
+        vstar[i][0] = vstar[i][1] = vstar[i][2] = 0.0;
+        xstar[i][0] = x[i][0], xstar[i][1] = x[i][1], xstar[i][2] = x[i][2];
+      }
+    }
+    comm_ghosts(COMM_VSTAR);
+    for (int i = nlocal; i < nall; i++)
+      for (int d = 0; d < 3; d++) xstar[i][d] = x[i][d] + dt * vstar[i][d];
+
+    // density error at x* and pressure update (paper Eq. 7)
+    density(list, xstar, vphistar);
+    double loc[2] = {0.0, 0.0}, lmax = -1e300;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      double e = vphistar[i] / siglat[i] - 1.0;
+      if (e < efloor[i]) e = efloor[i];
+      press[i] += dhat[i] * dtinv2 * rhorest[i] * e;
+      err[i] = e;
+      loc[0] += MAX(e, 0.0);
+      loc[1] += 1.0;
+      lmax = MAX(lmax, e);
+    }
+    double glob[2];
+    MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_SUM, world);
+    MPI_Allreduce(&lmax, &emax, 1, MPI_DOUBLE, MPI_MAX, world);
+    eavg = glob[0] / MAX(glob[1], 1.0);
+
+    comm_ghosts(COMM_PRESS);
+    pressure_accel();
+    iter++;
+    if (iter >= kmin && eavg <= tol && (tolmax <= 0.0 || emax <= tolmax)) {
+      converged = 1;
+      break;
+    }
+  }
+
+  // symplectic Euler (ALGORITHM.md 7, step 6); f becomes the total force
+  double pgl = 0.0, amx = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double m = mass_of(i);
+    double aa = 0.0;
+    for (int d = 0; d < dim; d++) {
+      const double a = anp[i][d] + ap[i][d];
+      v[i][d] += dt * a;
+      x[i][d] += dt * v[i][d];
+      f[i][d] += m * ap[i][d];
+      aa += a * a;
+    }
+    amx = MAX(amx, aa);
+    pgl = MAX(pgl, press[i] / rhorest[i]);
+  }
+  amx = sqrt(amx);
+  MPI_Allreduce(&amx, &acc_max_last, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&pgl, &pg_max, 1, MPI_DOUBLE, MPI_MAX, world);
+
+  niter_last = iter;
+  err_avg = eavg;
+  err_max = emax;
+  nsteps_run++;
+  niter_run += iter;
+
+  double vloc = 0.0;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) vloc += vol[i];
+  MPI_Allreduce(&vloc, &vol_total, 1, MPI_DOUBLE, MPI_SUM, world);
+
+  check_stability();
+
+  if (converged) {
+    nfail_consec = 0;
+  } else {
+    nfail_consec++;
+    nfail_run++;
+    if (!warned_fail && comm->me == 0)
+      error->warning(FLERR, "Fix vcsph: PCISPH not converged in {} iterations at step {} (average error "
+                     "{:.3g}, max {:.3g}, tol {:.3g}); reduce the time step or raise iter max",
+                     kmax, update->ntimestep, err_avg, err_max, tol);
+    warned_fail = 1;
+    if (nfail_consec >= maxfail)
+      error->all(FLERR, "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
+                 "error {:.3g}, max {:.3g}); the solver is unstable: reduce the time step",
+                 nfail_consec, update->ntimestep, err_avg, err_max);
+  }
+}
+
+// NaN or a particle moving more than h in one step: report step and atom ID
+void FixVCSPH::check_stability()
+{
+  double **x = atom->x, **v = atom->v;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  const double lim = pair->h / update->dt;
+  tagint bad = std::numeric_limits<tagint>::max();
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double vv = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
+    const bool finite = std::isfinite(vv) && std::isfinite(x[i][0] + x[i][1] + x[i][2]);
+    if (!finite || vv > lim * lim) bad = MIN(bad, tag[i]);
+  }
+  tagint gbad;
+  MPI_Allreduce(&bad, &gbad, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+  if (gbad != std::numeric_limits<tagint>::max())
+    error->all(FLERR, "Fix vcsph: instability at step {}: atom {} has a non-finite state or moved more "
+               "than h in one step; reduce the time step (or use keyword adapt)",
+               update->ntimestep, gbad);
+}
+
+double FixVCSPH::compute_vector(int n)
+{
+  switch (n) {
+    case 0:
+      return niter_last;
+    case 1:
+      return err_avg;
+    case 2:
+      return err_max;
+    case 3:
+      return update->dt;
+    case 4:
+      return vol_total;
+    case 5:
+      return nsteps_run ? (double) niter_run / nsteps_run : 0.0;
+    case 6:
+      return (double) nfail_run;
+  }
+  return 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   per-atom arrays
+------------------------------------------------------------------------- */
+
+void FixVCSPH::grow_arrays(int nmax)
+{
+  memory->grow(vref, nmax, "vcsph:vref");
+  memory->grow(vol, nmax, "vcsph:vol");
+  memory->grow(press, nmax, "vcsph:press");
+  memory->grow(vphi, nmax, "vcsph:vphi");
+  memory->grow(err, nmax, "vcsph:err");
+}
+
+void FixVCSPH::grow_scratch()
+{
+  if (atom->nmax <= nmax_scratch) return;
+  nmax_scratch = atom->nmax;
+  memory->grow(vstar, nmax_scratch, 3, "vcsph:vstar");
+  memory->grow(xstar, nmax_scratch, 3, "vcsph:xstar");
+  memory->grow(anp, nmax_scratch, 3, "vcsph:anp");
+  memory->grow(ap, nmax_scratch, 3, "vcsph:ap");
+  memory->grow(vphistar, nmax_scratch, "vcsph:vphistar");
+  memory->grow(dhat, nmax_scratch, "vcsph:dhat");
+  memory->grow(siglat, nmax_scratch, "vcsph:siglat");
+  memory->grow(rhorest, nmax_scratch, "vcsph:rhorest");
+  memory->grow(efloor, nmax_scratch, "vcsph:efloor");
+}
+
+void FixVCSPH::copy_arrays(int i, int j, int)
+{
+  vref[j] = vref[i];
+  vol[j] = vol[i];
+  press[j] = press[i];
+  vphi[j] = vphi[i];
+  err[j] = err[i];
+}
+
+void FixVCSPH::set_arrays(int i)
+{
+  const double v0 = pow(spacing, dim);
+  vref[i] = vol[i] = (atom->mask[i] & groupbit) ? v0 : 0.0;
+  press[i] = err[i] = 0.0;
+  vphi[i] = 1.0;
+}
+
+int FixVCSPH::pack_exchange(int i, double *buf)
+{
+  buf[0] = vref[i];
+  buf[1] = vol[i];
+  buf[2] = press[i];
+  buf[3] = vphi[i];
+  buf[4] = err[i];
+  return NPERATOM;
+}
+
+int FixVCSPH::unpack_exchange(int i, double *buf)
+{
+  vref[i] = buf[0];
+  vol[i] = buf[1];
+  press[i] = buf[2];
+  vphi[i] = buf[3];
+  err[i] = buf[4];
+  return NPERATOM;
+}
+
+int FixVCSPH::pack_restart(int i, double *buf)
+{
+  buf[0] = 3;    // count, then V_ref and V
+  buf[1] = vref[i];
+  buf[2] = vol[i];
+  return 3;
+}
+
+void FixVCSPH::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  vref[nlocal] = extra[nlocal][m++];
+  vol[nlocal] = extra[nlocal][m++];
+}
+
+int FixVCSPH::size_restart(int)
+{
+  return 3;
+}
+
+int FixVCSPH::maxsize_restart()
+{
+  return 3;
+}
+
+// global state: the pressure scale and acceleration that steer the adaptive dt
+void FixVCSPH::write_restart(FILE *fp)
+{
+  double list[2] = {pg_max, acc_max_last};
+  int n = 2;
+  if (comm->me == 0) {
+    int size = n * sizeof(double);
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), n, fp);
+  }
+}
+
+void FixVCSPH::restart(char *buf)
+{
+  auto list = (double *) buf;
+  pg_max = list[0];
+  acc_max_last = list[1];
+}
+
+int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  int m = 0;
+  if (comm_mode == COMM_VSTAR) {
+    for (int k = 0; k < n; k++) {
+      const int j = list[k];
+      buf[m++] = vstar[j][0];
+      buf[m++] = vstar[j][1];
+      buf[m++] = vstar[j][2];
+    }
+    return m;
+  }
+  const double *src = (comm_mode == COMM_VOL) ? vol : (comm_mode == COMM_VPHI) ? vphi : press;
+  for (int k = 0; k < n; k++) buf[m++] = src[list[k]];
+  return m;
+}
+
+void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
+{
+  const int last = first + n;
+  int m = 0;
+  if (comm_mode == COMM_VSTAR) {
+    for (int i = first; i < last; i++) {
+      vstar[i][0] = buf[m++];
+      vstar[i][1] = buf[m++];
+      vstar[i][2] = buf[m++];
+    }
+    return;
+  }
+  double *dst = (comm_mode == COMM_VOL) ? vol : (comm_mode == COMM_VPHI) ? vphi : press;
+  for (int i = first; i < last; i++) dst[i] = buf[m++];
+}
+
+double FixVCSPH::memory_usage()
+{
+  double bytes = (double) atom->nmax * NPERATOM * sizeof(double);
+  bytes += (double) nmax_scratch * 17 * sizeof(double);
+  bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
+  return bytes;
+}

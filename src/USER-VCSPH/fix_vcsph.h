@@ -1,0 +1,102 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   VCSPH: fix vcsph. Owns the per-particle state (V_ref, V, p, varphi, e),
+   the delta(V) table, and integrates the fluid group with the PCISPH loop
+   of ALGORITHM.md 7 (time step control of ALGORITHM.md 9).
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(vcsph,FixVCSPH);
+// clang-format on
+#else
+
+#ifndef LMP_FIX_VCSPH_H
+#define LMP_FIX_VCSPH_H
+
+#include "fix.h"
+#include "vcsph_delta_table.h"
+
+namespace LAMMPS_NS {
+
+class PairVCSPH;
+
+class FixVCSPH : public Fix {
+  friend class ComputeVCSPHAtom;
+
+ public:
+  FixVCSPH(class LAMMPS *, int, char **);
+  ~FixVCSPH() override;
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void final_integrate() override;
+  void reset_dt() override;
+  double compute_vector(int) override;
+
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  double memory_usage() override;
+
+  // called by pair vcsph at the start of its compute()
+  void begin_step(class NeighList *);
+  void density(class NeighList *, double **pos, double *out);
+  void comm_varphi();
+  double mass_of(int i) const;
+
+  // per-atom state (migrates, restarts): reference volume, volume, pressure, varphi, error
+  double *vref, *vol, *press, *vphi, *err;
+  int bgroupbit;    // boundary group (0 if none)
+
+ protected:
+  PairVCSPH *pair;
+  VCSPH::DeltaTable table;
+  int dim;
+  int comm_mode;
+
+  // parameters
+  double tol, tolmax, omega, spacing;
+  int kmin, kmax, samples, kgrid, surface_floor, maxfail;
+  int adaptive;
+  double dtmax, cfl;
+  char *bgroup_id;
+
+  // scratch (local + ghost, not migrated)
+  int nmax_scratch;
+  double **vstar, **xstar, **anp, **ap;
+  double *vphistar, *dhat, *siglat, *rhorest, *efloor;
+  int ncache_max;
+  int *cache_j, *cache_first, *cache_num;
+  double *cache_g;
+  int maxlocal_cache;
+
+  // statistics (global, reduced)
+  int niter_last, nfail_consec, warned_fail;
+  double err_avg, err_max, vol_total, pg_max, acc_max_last;
+  bigint nsteps_run, niter_run, nfail_run;
+  int boundary_stale, table_ready;
+
+  void grow_scratch();
+  void build_table();
+  void boundary_volumes(class NeighList *);
+  void choose_dt();
+  void build_gradient_cache(class NeighList *);
+  void pressure_accel();
+  void check_stability();
+  void comm_ghosts(int mode);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,280 @@
+/* ----------------------------------------------------------------------
+   VCSPH: pair_style vcsph (see doc/pair_vcsph.md)
+------------------------------------------------------------------------- */
+
+#include "pair_vcsph.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_vcsph.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "utils.h"
+
+#include "vcsph_compat.h"
+#include "vcsph_pair_math.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace VCSPH;
+
+PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr)
+{
+  single_enable = 0;
+  restartinfo = 1;
+  one_coeff = 1;
+  no_virial_fdotr_compute = 1;    // forces are applied to owned atoms only
+  h = 0.0;
+  kernel_type = KERNEL_WENDLAND;
+  visc_type = VISC_STANDARD;
+  mu = 0.0;
+}
+
+PairVCSPH::~PairVCSPH()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+  }
+}
+
+void PairVCSPH::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) setflag[i][j] = 0;
+  memory->create(cutsq, n, n, "pair:cutsq");
+}
+
+/* pair_style vcsph h [kernel wendland|cubic] [viscosity standard|laplacian|none mu] */
+
+void PairVCSPH::settings(int narg, char **arg)
+{
+  if (narg < 1) error->all(FLERR, "Illegal pair_style vcsph command: expected smoothing length h");
+  h = utils::numeric(FLERR, arg[0], false, lmp);
+  if (!(h > 0.0)) error->all(FLERR, "Pair style vcsph: smoothing length h must be > 0, got {}", arg[0]);
+  int iarg = 1;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "kernel") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair style vcsph: keyword kernel needs a value");
+      if (strcmp(arg[iarg + 1], "wendland") == 0)
+        kernel_type = KERNEL_WENDLAND;
+      else if (strcmp(arg[iarg + 1], "cubic") == 0)
+        kernel_type = KERNEL_CUBIC;
+      else
+        error->all(FLERR, "Pair style vcsph: unknown kernel {}; use wendland or cubic", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "viscosity") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair style vcsph: keyword viscosity needs a form");
+      if (strcmp(arg[iarg + 1], "none") == 0) {
+        visc_type = VISC_NONE;
+        mu = 0.0;
+        iarg += 2;
+        continue;
+      }
+      if (strcmp(arg[iarg + 1], "standard") == 0)
+        visc_type = VISC_STANDARD;
+      else if (strcmp(arg[iarg + 1], "laplacian") == 0)
+        visc_type = VISC_LAPLACIAN;
+      else
+        error->all(FLERR, "Pair style vcsph: unknown viscosity form {}; use standard, laplacian or none",
+                   arg[iarg + 1]);
+      if (iarg + 3 > narg)
+        error->all(FLERR, "Pair style vcsph: viscosity {} needs the dynamic viscosity mu", arg[iarg + 1]);
+      mu = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      if (mu < 0.0) error->all(FLERR, "Pair style vcsph: viscosity mu must be >= 0, got {}", arg[iarg + 2]);
+      iarg += 3;
+    } else
+      error->all(FLERR, "Pair style vcsph: unknown keyword {}", arg[iarg]);
+  }
+  if (mu == 0.0) visc_type = VISC_NONE;
+}
+
+/* pair_coeff * * : every type pair interacts through the one kernel */
+
+void PairVCSPH::coeff(int narg, char **arg)
+{
+  if (narg != 2) error->all(FLERR, "Pair style vcsph: pair_coeff takes only the two type ranges (e.g. * *)");
+  if (!allocated) allocate();
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      setflag[i][j] = 1;
+      count++;
+    }
+  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients");
+}
+
+void PairVCSPH::init_style()
+{
+  const int nfix = count_fix_by_style(modify, "vcsph");
+  if (nfix == 0)
+    error->all(FLERR, "Pair style vcsph requires fix vcsph (it owns the particle volumes and integrates)");
+  fix = dynamic_cast<FixVCSPH *>(find_fix_by_style(modify, "vcsph"));
+  kernel.setup(kernel_type, domain->dimension, h);
+  request_full_list(neighbor, this);
+}
+
+double PairVCSPH::init_one(int, int)
+{
+  return 2.0 * h;
+}
+
+/* ----------------------------------------------------------------------
+   density at x^n (ALGORITHM.md 3, step 1 of 7), ghosts get varphi,
+   then viscosity (ALGORITHM.md 5)
+------------------------------------------------------------------------- */
+
+void PairVCSPH::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+  fix->begin_step(list);
+  fix->density(list, atom->x, fix->vphi);
+  fix->comm_varphi();
+
+  double **x = atom->x;
+  double **f = atom->f;
+  if (visc_type == VISC_STANDARD)
+    viscosity_standard(x, f);
+  else if (visc_type == VISC_LAPLACIAN)
+    viscosity_laplacian(x, f);
+
+  // LAMMPS's SPH computes and dumps read atom->rho when it exists
+  if (atom->rho) {
+    const int nlocal = atom->nlocal;
+    for (int i = 0; i < nlocal; i++)
+      if (atom->mask[i] & fix->groupbit) atom->rho[i] = fix->mass_of(i) * fix->vphi[i] / fix->vol[i];
+  }
+}
+
+void PairVCSPH::viscosity_standard(double **x, double **f)
+{
+  double **v = atom->v;
+  const int *mask = atom->mask;
+  const int fbit = fix->groupbit;
+  const double *vol = fix->vol;
+  const int dim = domain->dimension;
+  const double pref = 2.0 * (dim + 2) * mu;
+  const double hsq = h * h;
+  const int inum = list->inum;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!(mask[i] & fbit)) continue;
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    double fx = 0.0, fy = 0.0, fz = 0.0;
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(mask[j] & fbit)) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
+      const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= kernel.support_sq || rsq == 0.0) continue;
+      const double r = sqrt(rsq);
+      const double vdotx = (v[i][0] - v[j][0]) * dx + (v[i][1] - v[j][1]) * dy +
+          ((dim == 3) ? (v[i][2] - v[j][2]) * dz : 0.0);
+      const double s = pref * vol[i] * vol[j] * visc_standard_scalar(vdotx, rsq, hsq) *
+          kernel.dWdr(r) / r;
+      fx += s * dx;
+      fy += s * dy;
+      fz += s * dz;
+    }
+    f[i][0] += fx;
+    f[i][1] += fy;
+    if (dim == 3) f[i][2] += fz;
+  }
+}
+
+void PairVCSPH::viscosity_laplacian(double **x, double **f)
+{
+  double **v = atom->v;
+  const int *mask = atom->mask;
+  const int fbit = fix->groupbit;
+  const double *vol = fix->vol;
+  const double *vphi = fix->vphi;
+  const int dim = domain->dimension;
+  const int inum = list->inum;
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!(mask[i] & fbit)) continue;
+    const int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    const double phi_i = vphi[i] / vol[i];
+    double fx = 0.0, fy = 0.0, fz = 0.0;
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      if (!(mask[j] & fbit)) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
+      const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= kernel.support_sq) continue;
+      const double s = mu * visc_laplacian_scalar(kernel.lapW(sqrt(rsq)), phi_i, vphi[j] / vol[j]);
+      fx += s * (v[j][0] - v[i][0]);
+      fy += s * (v[j][1] - v[i][1]);
+      fz += s * (v[j][2] - v[i][2]);
+    }
+    f[i][0] += fx;
+    f[i][1] += fy;
+    if (dim == 3) f[i][2] += fz;
+  }
+}
+
+void PairVCSPH::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) fwrite(&setflag[i][j], sizeof(int), 1, fp);
+}
+
+void PairVCSPH::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  int me = comm->me;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+    }
+}
+
+void PairVCSPH::write_restart_settings(FILE *fp)
+{
+  fwrite(&h, sizeof(double), 1, fp);
+  fwrite(&kernel_type, sizeof(int), 1, fp);
+  fwrite(&visc_type, sizeof(int), 1, fp);
+  fwrite(&mu, sizeof(double), 1, fp);
+}
+
+void PairVCSPH::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &h, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &kernel_type, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &visc_type, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &mu, sizeof(double), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(&h, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&kernel_type, 1, MPI_INT, 0, world);
+  MPI_Bcast(&visc_type, 1, MPI_INT, 0, world);
+  MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
+}
+
+void *PairVCSPH::extract(const char *str, int &dim)
+{
+  dim = 0;
+  if (strcmp(str, "h") == 0) return (void *) &h;
+  if (strcmp(str, "mu") == 0) return (void *) &mu;
+  return nullptr;
+}

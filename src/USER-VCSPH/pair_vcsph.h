@@ -1,0 +1,53 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   VCSPH: pair_style vcsph. Kernel, smoothing length, density pass and the
+   non-pressure pairwise forces (viscosity). ALGORITHM.md 1, 3, 5.
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(vcsph,PairVCSPH);
+// clang-format on
+#else
+
+#ifndef LMP_PAIR_VCSPH_H
+#define LMP_PAIR_VCSPH_H
+
+#include "pair.h"
+#include "vcsph_kernel.h"
+
+namespace LAMMPS_NS {
+
+class FixVCSPH;
+
+class PairVCSPH : public Pair {
+ public:
+  PairVCSPH(class LAMMPS *);
+  ~PairVCSPH() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void *extract(const char *, int &) override;
+
+  VCSPH::Kernel kernel;    // shared with fix vcsph
+  double h;
+  int kernel_type;
+  int visc_type;
+  double mu;
+
+ protected:
+  FixVCSPH *fix;
+  void allocate();
+  void viscosity_standard(double **, double **);
+  void viscosity_laplacian(double **, double **);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

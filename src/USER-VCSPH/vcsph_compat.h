@@ -1,0 +1,61 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   VCSPH: every LAMMPS API call that differs between the versions we build
+   against (29Sep2021 and 22Jul2025+) lives here and nowhere else.
+------------------------------------------------------------------------- */
+
+#ifndef VCSPH_COMPAT_H
+#define VCSPH_COMPAT_H
+
+#include "comm.h"
+#include "modify.h"
+#include "neighbor.h"
+
+#include <string>
+
+// LAMMPS 2Jun2022 and later have NeighConst::REQ_FULL and overloaded comm calls;
+// 29Sep2021 needs neigh_request.h and the _fix/_pair names.
+#if defined(VCSPH_LAMMPS_2021)
+#include "neigh_request.h"
+#endif
+
+namespace VCSPH {
+
+template <class Style> inline void request_full_list(LAMMPS_NS::Neighbor *neighbor, Style *style)
+{
+#if defined(VCSPH_LAMMPS_2021)
+  int irequest = neighbor->request(style, style->instance_me);
+  neighbor->requests[irequest]->half = 0;
+  neighbor->requests[irequest]->full = 1;
+#else
+  neighbor->add_request(style, LAMMPS_NS::NeighConst::REQ_FULL);
+#endif
+}
+
+inline void forward_comm(LAMMPS_NS::Comm *comm, LAMMPS_NS::Fix *fix, int size)
+{
+#if defined(VCSPH_LAMMPS_2021)
+  comm->forward_comm_fix(fix, size);
+#else
+  comm->forward_comm(fix, size);
+#endif
+}
+
+// first fix of a given style, or nullptr
+inline LAMMPS_NS::Fix *find_fix_by_style(LAMMPS_NS::Modify *modify, const std::string &style)
+{
+  for (int i = 0; i < modify->nfix; i++)
+    if (style == modify->fix[i]->style) return modify->fix[i];
+  return nullptr;
+}
+
+inline int count_fix_by_style(LAMMPS_NS::Modify *modify, const std::string &style)
+{
+  int n = 0;
+  for (int i = 0; i < modify->nfix; i++)
+    if (style == modify->fix[i]->style) n++;
+  return n;
+}
+
+}    // namespace VCSPH
+
+#endif

@@ -1,0 +1,147 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   VCSPH: volume-controllable SPH for LAMMPS.
+   Lattice sums and the delta(V) table (ALGORITHM.md 3 and 4).
+   Header-only, no LAMMPS dependency: the Python tests and the Kokkos
+   styles use the same code.
+------------------------------------------------------------------------- */
+
+#ifndef VCSPH_DELTA_TABLE_H
+#define VCSPH_DELTA_TABLE_H
+
+#include "vcsph_kernel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace VCSPH {
+
+// Sums over a prototype particle in a filled square/cubic lattice of spacing
+// l = V^(1/d) (ALGORITHM.md 4).
+struct LatticeSums {
+  double S = 0.0;           // sum_j |gradW_0j|^2, j != 0
+  double sigma_lat = 0.0;   // sum_j V W_0j, self included
+  double lambda_max = 0.0;  // max_k |sum_j sin(k.r_j) gradW_0j|^2
+  int neighbors = 0;        // lattice points inside the support, self excluded
+};
+
+// kgrid: points per axis of the Brillouin-zone grid (41 in 2D, 17 in 3D give < 1 %)
+inline LatticeSums lattice_sums(const Kernel &k, double V, int kgrid)
+{
+  LatticeSums out;
+  const int d = k.dim;
+  const double l = std::pow(V, 1.0 / d);
+  const int n = (int) std::ceil(k.support / l);
+  std::vector<double> rx, ry, rz, gx, gy, gz;
+  out.sigma_lat = V * k.W(0.0);
+  for (int a = -n; a <= n; a++)
+    for (int b = -n; b <= n; b++)
+      for (int c = (d == 3 ? -n : 0); c <= (d == 3 ? n : 0); c++) {
+        if (a == 0 && b == 0 && c == 0) continue;
+        const double x = a * l, y = b * l, z = c * l;
+        const double r = std::sqrt(x * x + y * y + z * z);
+        if (r >= k.support) continue;
+        double w, dw;
+        k.eval(r, w, dw);
+        out.sigma_lat += V * w;
+        // gradW_0j = dW/dr (x_0 - x_j)/r with x_0 = 0
+        const double s = -dw / r;
+        rx.push_back(x);
+        ry.push_back(y);
+        rz.push_back(z);
+        gx.push_back(s * x);
+        gy.push_back(s * y);
+        gz.push_back(s * z);
+        out.S += dw * dw;
+        out.neighbors++;
+      }
+  const double kmax = VCSPH_PI / l;
+  const int nk = std::max(kgrid, 2);
+  const int nkz = (d == 3) ? nk : 1;
+  for (int a = 0; a < nk; a++)
+    for (int b = 0; b < nk; b++)
+      for (int c = 0; c < nkz; c++) {
+        const double kx = kmax * (2.0 * a / (nk - 1) - 1.0);
+        const double ky = kmax * (2.0 * b / (nk - 1) - 1.0);
+        const double kz = (d == 3) ? kmax * (2.0 * c / (nk - 1) - 1.0) : 0.0;
+        double sx = 0.0, sy = 0.0, sz = 0.0;
+        for (std::size_t j = 0; j < rx.size(); j++) {
+          const double sn = std::sin(kx * rx[j] + ky * ry[j] + kz * rz[j]);
+          sx += sn * gx[j];
+          sy += sn * gy[j];
+          sz += sn * gz[j];
+        }
+        out.lambda_max = std::max(out.lambda_max, sx * sx + sy * sy + sz * sz);
+      }
+  return out;
+}
+
+// deltahat(V) = min(1/(2 V^2 S), omega/(V^2 lambda_max))  (ALGORITHM.md 4)
+inline double deltahat_from_sums(const LatticeSums &s, double V, double omega)
+{
+  const double bare = 1.0 / (2.0 * V * V * s.S);
+  if (s.lambda_max <= 0.0) return bare;
+  return std::min(bare, omega / (V * V * s.lambda_max));
+}
+
+// Table of ln deltahat, ln sigma_lat and ln S against ln V, linear in log-log.
+class DeltaTable {
+ public:
+  int nsample = 0;
+  double lnv0 = 0.0, dlnv = 1.0;
+  std::vector<double> ln_delta, ln_sigma, ln_S;
+
+  // samples_per_doubling: 16 keeps the interpolation error near 0.35 % in 2D
+  void build(const Kernel &k, double vmin, double vmax, int samples_per_doubling, double omega,
+             int kgrid)
+  {
+    dlnv = std::log(2.0) / samples_per_doubling;
+    lnv0 = std::log(vmin) - dlnv;
+    const double lnv1 = std::log(vmax) + dlnv;
+    nsample = std::max(2, (int) std::ceil((lnv1 - lnv0) / dlnv) + 1);
+    ln_delta.resize(nsample);
+    ln_sigma.resize(nsample);
+    ln_S.resize(nsample);
+    for (int i = 0; i < nsample; i++) {
+      const double V = std::exp(lnv0 + i * dlnv);
+      const LatticeSums s = lattice_sums(k, V, kgrid);
+      ln_delta[i] = std::log(deltahat_from_sums(s, V, omega));
+      ln_sigma[i] = std::log(s.sigma_lat);
+      ln_S[i] = std::log(s.S);
+    }
+  }
+
+  double vmin() const { return std::exp(lnv0); }
+  double vmax() const { return std::exp(lnv0 + (nsample - 1) * dlnv); }
+  bool covers(double V) const { return V >= vmin() * (1.0 - 1e-12) && V <= vmax() * (1.0 + 1e-12); }
+
+  // interpolated deltahat and sigma_lat at V (V inside the table)
+  void lookup(double V, double &deltahat, double &sigma_lat) const
+  {
+    int i;
+    double f;
+    locate(V, i, f);
+    deltahat = std::exp(ln_delta[i] + f * (ln_delta[i + 1] - ln_delta[i]));
+    sigma_lat = std::exp(ln_sigma[i] + f * (ln_sigma[i + 1] - ln_sigma[i]));
+  }
+
+  double S(double V) const
+  {
+    int i;
+    double f;
+    locate(V, i, f);
+    return std::exp(ln_S[i] + f * (ln_S[i + 1] - ln_S[i]));
+  }
+
+ private:
+  void locate(double V, int &i, double &f) const
+  {
+    const double u = (std::log(V) - lnv0) / dlnv;
+    i = std::min(std::max((int) std::floor(u), 0), nsample - 2);
+    f = u - i;
+  }
+};
+
+}    // namespace VCSPH
+
+#endif
