@@ -157,7 +157,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
 
   niter_last = nfail_consec = warned_fail = 0;
-  err_avg = err_max = vol_total = pg_max = acc_max_last = 0.0;
+  err_avg = err_max = vol_total = acc_max_last = 0.0;
   nsteps_run = niter_run = nfail_run = 0;
   boundary_stale = 1;
   table_ready = 0;
@@ -456,8 +456,10 @@ void FixVCSPH::choose_dt()
 {
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
-  double **v = atom->v, **f = atom->f;
+  double **v = atom->v, **f = atom->f, **x = atom->x;
+  // max |v|, max |a|; min V, min deltahat, min rest density; sum of a_np (gravity direction)
   double mx[2] = {0.0, acc_max_last}, mn[3] = {1e300, 1e300, 1e300};
+  double asum[4] = {0.0, 0.0, 0.0, 0.0};
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double vv = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
@@ -465,15 +467,38 @@ void FixVCSPH::choose_dt()
     const double aa = (f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / (m * m);
     mx[0] = MAX(mx[0], vv);
     mx[1] = MAX(mx[1], sqrt(aa));
+    for (int d = 0; d < 3; d++) asum[d] += f[i][d] / m;
+    asum[3] += 1.0;
     double dh, sl;
     table.lookup(vol[i], dh, sl);
     mn[0] = MIN(mn[0], vol[i]);
     mn[1] = MIN(mn[1], dh);
     mn[2] = MIN(mn[2], m / vol[i]);
   }
-  double gmx[2], gmn[3];
+  double gmx[2], gmn[3], gsum[4];
   MPI_Allreduce(mx, gmx, 2, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(mn, gmn, 3, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(asum, gsum, 4, MPI_DOUBLE, MPI_SUM, world);
+
+  // |g| H of ALGORITHM.md 9: |g| = |mean a_np|, H = fluid extent along it. Taken from the
+  // geometry, not from p_max: p_max scales with 1/dt^2 in a transient and would feed back.
+  double gH = 0.0;
+  const double n = MAX(gsum[3], 1.0);
+  const double g[3] = {gsum[0] / n, gsum[1] / n, gsum[2] / n};
+  const double gnorm = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  if (gnorm > 0.0) {
+    double ext[2] = {-1e300, -1e300};    // max of s and of -s, s = x . g / |g|
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const double s = (x[i][0] * g[0] + x[i][1] * g[1] + x[i][2] * g[2]) / gnorm;
+      ext[0] = MAX(ext[0], s);
+      ext[1] = MAX(ext[1], -s);
+    }
+    double gext[2];
+    MPI_Allreduce(ext, gext, 2, MPI_DOUBLE, MPI_MAX, world);
+    gH = gnorm * (gext[0] + gext[1] + pow(gmn[0], 1.0 / dim));
+  }
+
   const double h = pair->h;
   const double vmax = sqrt(gmx[0]), amax = gmx[1];
   const double lmin = pow(gmn[0], 1.0 / dim);
@@ -481,7 +506,7 @@ void FixVCSPH::choose_dt()
   if (vmax > 0.0) dt = MIN(dt, cfl * lmin / vmax);
   if (amax > 0.0) dt = MIN(dt, 0.25 * sqrt(h / amax));
   if (pair->mu > 0.0) dt = MIN(dt, 0.125 * h * h * gmn[2] / pair->mu);
-  if (pg_max > 0.0) dt = MIN(dt, sqrt(4.0 * tol * gmn[1] / pg_max));
+  if (gH > 0.0) dt = MIN(dt, sqrt(4.0 * tol * gmn[1] / gH));
   dt = MIN(dt, 1.2 * update->dt);    // grow gently: the estimates lag one step
   if (dt == update->dt) return;
 
@@ -588,7 +613,7 @@ void FixVCSPH::final_integrate()
   }
 
   // symplectic Euler (ALGORITHM.md 7, step 6); f becomes the total force
-  double pgl = 0.0, amx = 0.0;
+  double amx = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double m = mass_of(i);
@@ -601,11 +626,9 @@ void FixVCSPH::final_integrate()
       aa += a * a;
     }
     amx = MAX(amx, aa);
-    pgl = MAX(pgl, press[i] / rhorest[i]);
   }
   amx = sqrt(amx);
   MPI_Allreduce(&amx, &acc_max_last, 1, MPI_DOUBLE, MPI_MAX, world);
-  MPI_Allreduce(&pgl, &pg_max, 1, MPI_DOUBLE, MPI_MAX, world);
 
   niter_last = iter;
   err_avg = eavg;
@@ -773,11 +796,11 @@ int FixVCSPH::maxsize_restart()
   return 3;
 }
 
-// global state: the pressure scale and acceleration that steer the adaptive dt
+// global state: the last step's max acceleration steers the adaptive dt
 void FixVCSPH::write_restart(FILE *fp)
 {
-  double list[2] = {pg_max, acc_max_last};
-  int n = 2;
+  double list[1] = {acc_max_last};
+  int n = 1;
   if (comm->me == 0) {
     int size = n * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
@@ -788,8 +811,7 @@ void FixVCSPH::write_restart(FILE *fp)
 void FixVCSPH::restart(char *buf)
 {
   auto list = (double *) buf;
-  pg_max = list[0];
-  acc_max_last = list[1];
+  acc_max_last = list[0];
 }
 
 int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int, int *)

@@ -82,7 +82,7 @@ class FixVCSPH : public Fix {
 
   // statistics (global, reduced)
   int niter_last, nfail_consec, warned_fail;
-  double err_avg, err_max, vol_total, pg_max, acc_max_last;
+  double err_avg, err_max, vol_total, acc_max_last;
   bigint nsteps_run, niter_run, nfail_run;
   int boundary_stale, table_ready;
 

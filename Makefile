@@ -1,0 +1,45 @@
+# VCSPH: `make demo` and `make test` do all the set-up on a fresh clone.
+# They create .venv here, install LAMMPS (the `lammps` wheel, MPICH) and the
+# Python dependencies from PyPI, build the plugin and install the vcsph package.
+
+PYTHON ?= python3
+VENV   := .venv
+VPY    := $(VENV)/bin/python
+DEPS   := $(VENV)/.deps-stamp
+INST   := $(VENV)/.vcsph-stamp
+SRCS   := CMakeLists.txt pyproject.toml cmake/find_lammps_wheel.py \
+          $(wildcard src/USER-VCSPH/*) $(wildcard python/vcsph/*.py)
+export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
+
+.PHONY: all setup demo test bench examples clean
+
+all: setup
+
+$(DEPS):
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install -q --upgrade pip
+	$(VPY) -m pip install -q "lammps[mpi]==2025.7.22.4.0" mpi4py numpy matplotlib pytest \
+	    "scikit-build-core>=0.10" "cmake>=3.16" ninja
+	touch $@
+
+$(INST): $(DEPS) $(SRCS)
+	$(VPY) -m pip install -q --no-build-isolation --no-deps .
+	touch $@
+
+setup: $(INST)
+
+demo: setup
+	$(VPY) -m vcsph.demo --out out/demo
+
+test: setup
+	$(VPY) -m pytest -v tests
+
+bench: setup
+	$(VPY) bench/dam_break_speed_error.py
+
+# rewrite the example decks from the Python scene builders
+examples: setup
+	$(VPY) -m vcsph.scenes .
+
+clean:
+	rm -rf build out $(VENV)

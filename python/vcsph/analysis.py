@@ -1,0 +1,107 @@
+"""Measurements on VCSPH runs: thermo logs, dam-break front, pressure profiles, plots."""
+import csv
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+
+def read_thermo(path_or_text):
+    """All thermo blocks of a LAMMPS log as a list of dicts column -> np.array."""
+    text = Path(path_or_text).read_text() if os.path.exists(str(path_or_text)) else str(path_or_text)
+    blocks, cur, cols = [], None, None
+    for line in text.splitlines():
+        parts = line.split()
+        if parts and parts[0] == "Step":
+            cols, cur = parts, []
+            continue
+        if cur is not None:
+            if line.startswith("Loop time") or not parts:
+                if cur:
+                    arr = np.array(cur, dtype=float)
+                    blocks.append({c: arr[:, k] for k, c in enumerate(cols)})
+                cur = None
+                continue
+            try:
+                row = [float(p) for p in parts]
+            except ValueError:
+                continue  # a WARNING line inside the block
+            if len(row) == len(cols):
+                cur.append(row)
+    if cur:
+        arr = np.array(cur, dtype=float)
+        blocks.append({c: arr[:, k] for k, c in enumerate(cols)})
+    return blocks
+
+
+def reference_front(source="martin-moyce-1952", series="2.25in", data=None):
+    """(T, Z) of the dam-break reference data in shared/data."""
+    data = data or find_shared("data/dam-break-front.csv")
+    T, Z = [], []
+    with open(data) as f:
+        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
+    for r in rows[1:]:
+        if r[0] == source and (series is None or r[1] == series):
+            T.append(float(r[2]))
+            Z.append(float(r[3]))
+    return np.array(T), np.array(Z)
+
+
+def find_shared(rel):
+    """A file under the project's shared/ folder (beside the clone, or $VCSPH_SHARED)."""
+    cands = []
+    if os.environ.get("VCSPH_SHARED"):
+        cands.append(Path(os.environ["VCSPH_SHARED"]))
+    here = Path(__file__).resolve()
+    for up in list(here.parents)[:6] + list(Path.cwd().resolve().parents)[:4] + [Path.cwd()]:
+        cands += [up / "shared", up.parent / "shared"]
+    for c in cands:
+        if (c / rel).exists():
+            return c / rel
+    raise FileNotFoundError(f"shared/{rel} not found (set VCSPH_SHARED)")
+
+
+def front_ZT(thermo, a, g=9.81):
+    """Dimensionless (T, Z) from a dam-break thermo block (columns Time, v_front)."""
+    return thermo["Time"] * math.sqrt(2 * g / a), thermo["v_front"] / a
+
+
+def front_errors(T, Z, Tref, Zref, window=(1.0, 3.0)):
+    """Relative error of the simulated front at each reference point inside window."""
+    out = []
+    for t, z in zip(Tref, Zref):
+        if window[0] <= t <= window[1] and T[0] <= t <= T[-1]:
+            zs = float(np.interp(t, T, Z))
+            out.append((t, z, zs, zs / z - 1.0))
+    return out
+
+
+def read_dump(path):
+    """Last frame of a LAMMPS custom text dump as dict column -> array."""
+    lines = Path(path).read_text().splitlines()
+    starts = [i for i, l in enumerate(lines) if l.startswith("ITEM: TIMESTEP")]
+    s = starts[-1]
+    n = int(lines[s + 3])
+    cols = lines[s + 8].split()[2:]
+    arr = np.array([[float(x) for x in l.split()] for l in lines[s + 9:s + 9 + n]])
+    return {c: arr[:, k] for k, c in enumerate(cols)}
+
+
+def plot_particles(frame, path, color="c_sph[4]", title=""):
+    """PNG picture of a 2D frame (x, y), coloured by `color` (boundaries grey)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    wall = frame["type"] == 2
+    ax.scatter(frame["x"][wall], frame["y"][wall], s=2, c="0.6")
+    sc = ax.scatter(frame["x"][~wall], frame["y"][~wall], s=3, c=frame[color][~wall], cmap="viridis")
+    fig.colorbar(sc, ax=ax, label=color)
+    ax.set_aspect("equal")
+    ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -1,0 +1,103 @@
+"""Independent NumPy versions of the kernels and lattice sums (ALGORITHM.md 1, 4, 6).
+
+They share no code with the C++ styles, so tests can check the plugin against them,
+and the scene builders use them to place fluid at the wall's rest standoff.
+"""
+import math
+
+import numpy as np
+
+
+def kernel(kind, dim, h):
+    """Return (W, dWdr) as NumPy functions of r for support 2h."""
+    q_of = lambda r: np.asarray(r, dtype=float) / h
+    if kind == "cubic":
+        s = 1.0 / (math.pi * h**3) if dim == 3 else 10.0 / (7.0 * math.pi * h**2)
+
+        def W(r):
+            q = q_of(r)
+            return s * np.where(q < 1, 1 - 1.5 * q**2 + 0.75 * q**3,
+                                np.where(q < 2, 0.25 * np.clip(2 - q, 0, None) ** 3, 0.0))
+
+        def dW(r):
+            q = q_of(r)
+            return s / h * np.where(q < 1, -3 * q + 2.25 * q**2,
+                                    np.where(q < 2, -0.75 * np.clip(2 - q, 0, None) ** 2, 0.0))
+    elif kind == "wendland":
+        s = 21.0 / (16.0 * math.pi * h**3) if dim == 3 else 7.0 / (4.0 * math.pi * h**2)
+
+        def W(r):
+            q = q_of(r)
+            t = np.clip(1 - 0.5 * q, 0, None)
+            return s * t**4 * (2 * q + 1)
+
+        def dW(r):
+            q = q_of(r)
+            t = np.clip(1 - 0.5 * q, 0, None)
+            return -5.0 * s / h * q * t**3
+    else:
+        raise ValueError(kind)
+    return W, dW
+
+
+def lattice_points(dim, l, reach):
+    n = int(math.ceil(reach / l))
+    ax = np.arange(-n, n + 1) * l
+    grids = np.meshgrid(*([ax] * dim), indexing="ij")
+    pts = np.stack([g.ravel() for g in grids], axis=1)
+    r = np.linalg.norm(pts, axis=1)
+    return pts[(r > 0) & (r < reach)]
+
+
+def lattice_sums(kind, dim, h, V, kgrid=None, omega=1.0):
+    """S, sigma_lat, lambda_max and deltahat at volume V (ALGORITHM.md 4)."""
+    W, dW = kernel(kind, dim, h)
+    l = V ** (1.0 / dim)
+    pts = lattice_points(dim, l, 2 * h)
+    r = np.linalg.norm(pts, axis=1)
+    g = (-dW(r) / r)[:, None] * pts          # gradW_0j = dW/dr (x_0 - x_j)/r
+    S = float(np.sum(dW(r) ** 2))
+    sigma = float(V * (W(0.0) + np.sum(W(r))))
+    kgrid = kgrid or (41 if dim == 2 else 17)
+    ks = np.linspace(-math.pi / l, math.pi / l, kgrid)
+    K = np.stack([k.ravel() for k in np.meshgrid(*([ks] * dim), indexing="ij")], axis=1)
+    gk = np.sin(K @ pts.T) @ g                # (nk, dim)
+    lam = float(np.max(np.sum(gk**2, axis=1)))
+    dhat = min(1.0 / (2 * V * V * S), omega / (V * V * lam))
+    return dict(S=S, sigma_lat=sigma, lambda_max=lam, deltahat=dhat, neighbors=len(pts))
+
+
+def wall_standoff(kind, dim, h, l, layers):
+    """Extra gap (beyond one spacing) between a flat wall of `layers` rows with
+    V_b = 1/sum_k W_bk and a fluid half-space, at which the first fluid row is at rest
+    (varphi = sigma_lat). ALGORITHM.md 6: builders place the fluid there."""
+    W, _ = kernel(kind, dim, h)
+    V = l**dim
+    n = int(math.ceil(2 * h / l)) + 1
+    # in-plane offsets of one row (a line in 2D, a plane in 3D)
+    lat = np.arange(-n, n + 1) * l
+    plane = (np.stack(np.meshgrid(lat, lat, indexing="ij"), -1).reshape(-1, 2) if dim == 3
+             else lat[:, None])
+
+    def row_sum(dy):
+        rr = np.sqrt(np.sum(plane**2, axis=1) + dy * dy)
+        return float(np.sum(W(rr)))
+
+    # wall rows at y = -(k + 1/2) l; V_b of each row from the wall alone
+    wy = [-(k + 0.5) * l for k in range(layers)]
+    Vb = [1.0 / sum(row_sum(a - b) for b in wy) for a in wy]
+    sig = lattice_sums(kind, dim, h, V)["sigma_lat"]
+
+    def err(gap):
+        fy = [0.5 * l + gap + k * l for k in range(n + 2)]
+        phi = sum(V * row_sum(fy[0] - b) for b in fy)
+        phi += sum(Vb[k] * row_sum(fy[0] - wy[k]) for k in range(layers))
+        return phi / sig - 1.0
+
+    lo, hi = 0.0, 0.5 * l
+    if err(lo) <= 0:
+        return 0.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if err(mid) > 0 else (lo, mid)
+    return hi

@@ -1,0 +1,167 @@
+"""Deck builders for the VCSPH scenes.
+
+Each builder returns the text of a LAMMPS input deck. The decks in examples/
+are written by these builders (`python -m vcsph.scenes examples`) and a test
+checks that they agree, so the Python and the deck views of a scene never drift.
+
+Geometry: fluid and walls share one lattice of spacing l (origin at l/2), so the
+fluid sits at the wall's rest standoff (ALGORITHM.md 6); walls are
+ceil(2h/l) layers thick, at least the kernel support. Gravity points along -y
+in 2D and -z in 3D; x = 0 is the inner face of the back wall.
+"""
+import math
+import sys
+from pathlib import Path
+
+from .lattice import wall_standoff
+
+RHO_WATER = 1000.0
+G = 9.81
+WATER_MU = 1.0e-3
+
+
+def _fmt(x):
+    return repr(float(x)) if not isinstance(x, str) else x
+
+
+def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt,
+          dump, extra_thermo="", extra_cmds="", comment="", touch=False):
+    """Common deck: fluid block `fluid` = (x0,x1,y0,y1[,z0,z1]) inside an open-topped
+    tank of inner size `tank` = (Lx, Ly[, Lz]) whose inner corner is the origin."""
+    h = hfac * l
+    nl = math.ceil(2.0 * h / l - 1e-9)
+    gap = wall_standoff(kernel, dim, h, l, nl)
+    lines = [f"# VCSPH scene '{name}' ({dim}D): written by vcsph.scenes; {comment}".rstrip("; "),
+             "# run: lmp -in in.FILE [-var nsteps N]  (the plugin loads itself once vcsph is installed)",
+             "",
+             f"variable        l equal {_fmt(l)}                # particle spacing (m)",
+             f"variable        h equal {_fmt(h)}                # smoothing length, support 2h",
+             f"variable        rho equal {_fmt(RHO_WATER)}       # rest density (kg/m^{dim})",
+             f"variable        nsteps index {nsteps}",
+             f"variable        nb equal {nl}*${{l}}             # wall thickness >= 2h",
+             "",
+             "units           si",
+             f"dimension       {dim}",
+             "boundary        f fm p" if dim == 2 else "boundary        f f fm",
+             "atom_style      atomic",
+             "atom_modify     map array",
+             ("lattice         sq ${l} origin 0.5 0.5 0.0" if dim == 2
+              else "lattice         sc ${l} origin 0.5 0.5 0.5"),
+             ]
+    Lx, Ly = tank[0], tank[1]
+    if dim == 2:
+        top = max(Ly, fluid[3]) * 1.0
+        lines += [
+            f"region          box block $(-v_nb-v_l) $({_fmt(Lx)}+v_nb+v_l) $(-v_nb-v_l) {_fmt(top * 1.5)} -0.5 0.5 units box",
+            "create_box      2 box",
+            f"region          fluid block {_fmt(fluid[0])} {_fmt(fluid[1])} {_fmt(fluid[2])} {_fmt(fluid[3])} INF INF units box",
+            f"region          inner block 0 {_fmt(Lx)} 0 {_fmt(top * 1.5)} INF INF units box side out",
+            f"region          outer block -${{nb}} $({_fmt(Lx)}+v_nb) -${{nb}} {_fmt(top)} INF INF units box",
+        ]
+    else:
+        Lz = tank[2]
+        top = max(Lz, fluid[5])
+        lines += [
+            f"region          box block $(-v_nb-v_l) $({_fmt(Lx)}+v_nb+v_l) $(-v_nb-v_l) $({_fmt(Ly)}+v_nb+v_l) $(-v_nb-v_l) {_fmt(top * 1.5)} units box",
+            "create_box      2 box",
+            f"region          fluid block {_fmt(fluid[0])} {_fmt(fluid[1])} {_fmt(fluid[2])} {_fmt(fluid[3])} {_fmt(fluid[4])} {_fmt(fluid[5])} units box",
+            f"region          inner block 0 {_fmt(Lx)} 0 {_fmt(Ly)} 0 {_fmt(top * 1.5)} units box side out",
+            f"region          outer block -${{nb}} $({_fmt(Lx)}+v_nb) -${{nb}} $({_fmt(Ly)}+v_nb) -${{nb}} {_fmt(top)} units box",
+        ]
+    far = []
+    if touch:  # walls the fluid touches on the far side move out by two gaps
+        far += [f"region          farx block {_fmt(Lx)} INF INF INF INF INF units box",
+                "group           farx region farx",
+                "group           farx intersect farx wall",
+                "displace_atoms  farx move $(2*v_gap) 0 0 units box"]
+        if dim == 3:
+            far += [f"region          fary block INF INF {_fmt(Ly)} INF INF INF units box",
+                    "group           fary region fary",
+                    "group           fary intersect fary wall",
+                    "displace_atoms  fary move 0 $(2*v_gap) 0 units box"]
+    lines += [
+        "region          wall intersect 2 outer inner",
+        "create_atoms    1 region fluid",
+        "create_atoms    2 region wall",
+        f"mass            * $(v_rho*v_l^{dim})",
+        "group           fluid type 1",
+        "group           wall type 2",
+        f"variable        gap equal {gap:.6g}          # rest standoff beyond one spacing (ALGORITHM.md 6)",
+        "displace_atoms  fluid move ${gap} ${gap} " + ("0" if dim == 2 else "${gap}") + " units box",
+        "",
+        f"pair_style      vcsph ${{h}} kernel {kernel}" + (f" viscosity standard {_fmt(mu)}" if mu > 0 else " viscosity none"),
+        "pair_coeff      * *",
+        "neighbor        $(0.3*v_l) bin",
+        "neigh_modify    every 1 delay 0 check yes",
+        "",
+        f"fix             grav fluid gravity {_fmt(G)} vector 0 {'-1 0' if dim == 2 else '0 -1'}",
+        f"fix             sph fluid vcsph boundary wall tol {_fmt(tol)}" + (f" adapt {_fmt(adapt[0])} {_fmt(adapt[1])}" if adapt else ""),
+        "compute         sph fluid vcsph/atom",
+        f"timestep        {_fmt(dt)}",
+        "",
+        *([c for c in extra_cmds.strip("\n").split("\n")] if extra_cmds else []),
+        "# f_sph: 1 iterations, 2 mean density error, 3 max density error, 4 dt, 5 fluid volume, 6 mean iterations",
+        f"thermo_style    custom step time f_sph[1] f_sph[2] f_sph[3] f_sph[4] f_sph[5] f_sph[6]{extra_thermo}",
+        "thermo_modify   norm no format float %.10g",
+        f"thermo          {thermo}",
+    ]
+    if dump:
+        lines += [f"dump            d all custom {dump} dump.{name}.lammpstrj id type x y z c_sph[1] c_sph[3] c_sph[4]",
+                  "dump_modify     d sort id"]
+    lines += ["run             ${nsteps}", ""]
+    return "\n".join(lines)
+
+
+def hydrostatic(dim=2, l=0.01, W=0.2, H=0.4, hfac=1.2, kernel="wendland", mu=WATER_MU,
+                tol=0.01, dt=1.0e-3, nsteps=1000, thermo=100, dump=0, D=None):
+    """Resting water column of width W and height H (depth D in 3D) in a tank."""
+    if dim == 2:
+        fluid, tank = (0, W, 0, H), (W, H * 1.2)
+    else:
+        D = D if D is not None else W
+        fluid, tank = (0, W, 0, D, 0, H), (W, D, H * 1.2)
+    return _tank(f"hydrostatic{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, kernel,
+                 mu, tol, dt, nsteps, thermo, None, dump, touch=True,
+                 comment=f"column W={W} H={H} l={l}: pressure should reach rho g (H - y)")
+
+
+def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER_MU, tol=0.01,
+              dt=2.0e-4, t_end=0.25, thermo=None, dump=0, D=None, adapt=(5.0e-4, 0.25)):
+    """Martin & Moyce dam break: column a wide and 2a high at the back wall of a tank
+    L*a long. Thermo column c_front is the surge-front position x (m)."""
+    l = l if l is not None else a / 20.0
+    nsteps = int(round(t_end / dt))  # with adapt, t_end is reached earlier (dt grows)
+    thermo = thermo or max(1, nsteps // 50)
+    if dim == 2:
+        fluid, tank = (0, a, 0, 2 * a), (L * a, 2.4 * a)
+    else:
+        D = D if D is not None else a / 2
+        fluid, tank = (0, a, 0, D, 0, 2 * a), (L * a, D, 2.4 * a)
+    extra = ("compute         xmax fluid reduce max x\n"
+             "variable        front equal c_xmax+0.5*${l}\n"
+             f"variable        tend index {_fmt(t_end)}\n"
+             "variable        tnow equal time\n"
+             "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+    return _tank(f"dam-break{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, kernel, mu,
+                 tol, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_front",
+                 extra_cmds=extra, comment=f"a={a} l={l}: front x/a against t sqrt(2g/a)")
+
+
+EXAMPLES = {
+    "examples/hydrostatic/in.hydrostatic": lambda: hydrostatic(dim=2),
+    "examples/hydrostatic/in.hydrostatic-3d": lambda: hydrostatic(dim=3, l=0.02, W=0.2, H=0.3, D=0.1, dt=1.0e-3, nsteps=600),
+    "examples/dam-break/in.dam-break": lambda: dam_break(dim=2, dump=250),
+    "examples/dam-break/in.dam-break-3d": lambda: dam_break(dim=3, a=0.1, l=0.01, D=0.05, t_end=0.15),
+}
+
+
+def write_examples(root="."):
+    for rel, fn in EXAMPLES.items():
+        p = Path(root) / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(fn())
+        print("wrote", p)
+
+
+if __name__ == "__main__":
+    write_examples(sys.argv[1] if len(sys.argv) > 1 else ".")
