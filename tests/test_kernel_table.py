@@ -1,0 +1,92 @@
+"""Kernels and the delta(V) table (ALGORITHM.md 1 and 4) against independent NumPy sums."""
+import math
+
+import numpy as np
+import pytest
+
+from vcsph.lattice import lattice_sums
+
+
+@pytest.mark.parametrize("kind", ["wendland", "cubic"])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_kernel_normalisation_and_gradient(probe, kind, dim):
+    integral, fd_err, asym = map(float, probe("kernel", kind, dim, 0.7).split())
+    # midpoint quadrature with 2e5 shells: error ~1e-10, so 1e-8 catches a wrong sigma
+    assert abs(integral - 1.0) < 1e-8
+    # central difference with step 1e-6 h: truncation ~1e-12, round-off ~1e-10 (relative to W(0)/h)
+    assert fd_err < 1e-6
+    # gradW_ij = -gradW_ji exactly (same r, negated separation): the basis of momentum conservation
+    assert asym == 0.0
+
+
+@pytest.mark.parametrize("kind,dim", [("wendland", 2), ("cubic", 2), ("wendland", 3), ("cubic", 3)])
+@pytest.mark.parametrize("hl", [0.9, 1.2, 1.5])
+def test_lattice_sums_match_independent(probe, kind, dim, hl):
+    kg = 41 if dim == 2 else 17
+    S, sig, lam, dh, nb = map(float, probe("sums", kind, dim, hl, 1.0, kg).split())
+    ref = lattice_sums(kind, dim, hl, 1.0, kgrid=kg)
+    # same sums in another language and order: agreement to 1e-10 is round-off
+    for a, b in [(S, ref["S"]), (sig, ref["sigma_lat"]), (lam, ref["lambda_max"]), (dh, ref["deltahat"])]:
+        assert a == pytest.approx(b, rel=1e-10)
+    assert int(nb) == ref["neighbors"]
+
+
+def test_neighbour_counts_and_published_values():
+    # ALGORITHM.md 1: cubic spline, self excluded, 3D 26/32/56/80 and 2D 8/12/20/20 at h/l 1.0..1.3
+    for hl, n3, n2 in [(1.0, 26, 8), (1.1, 32, 12), (1.2, 56, 20), (1.3, 80, 20)]:
+        assert lattice_sums("cubic", 3, hl, 1.0, kgrid=3)["neighbors"] == n3
+        assert lattice_sums("cubic", 2, hl, 1.0, kgrid=3)["neighbors"] == n2
+    # ALGORITHM.md 3: Wendland C2 in 2D gives sigma_lat = 1.018 at h/l = 1.2
+    assert lattice_sums("wendland", 2, 1.2, 1.0)["sigma_lat"] == pytest.approx(1.018, abs=5e-4)
+    # ALGORITHM.md 1: cubic lattice sum 1.012 / 1.04 / 1.19 at h/l 0.85 / 0.80 / 0.70 in 3D
+    for hl, s in [(0.85, 1.012), (0.80, 1.04), (0.70, 1.19)]:
+        assert lattice_sums("cubic", 3, hl, 1.0, kgrid=3)["sigma_lat"] == pytest.approx(s, abs=0.006)
+
+
+def test_capped_factor_takes_over_where_bare_pcisph_diverges():
+    # ALGORITHM.md 4: the bare factor over-corrects once lambda_max/S > 4, beyond h/l ~ 1.55
+    # (2D) and ~ 1.21 (3D), cubic spline. Find the crossing on a 0.01 grid.
+    def crossing(dim, lo, hi):
+        for hl in np.arange(lo, hi, 0.01):
+            s = lattice_sums("cubic", dim, hl, 1.0)
+            if s["lambda_max"] / s["S"] > 4.0:
+                return hl
+        return None
+
+    assert crossing(2, 1.3, 1.8) == pytest.approx(1.55, abs=0.05)
+    assert crossing(3, 1.0, 1.5) == pytest.approx(1.21, abs=0.05)
+    # and beyond it the table's deltahat is the capped one, below 1/(2 V^2 S)
+    s = lattice_sums("cubic", 3, 1.3, 1.0)
+    assert s["deltahat"] < 0.99 / (2 * s["S"])
+
+
+def _table(probe, kind, dim, h, vmin, vmax, samples, kg):
+    rows = [l.split() for l in probe("table", kind, dim, h, vmin, vmax, samples, kg).splitlines()]
+    nodes = np.array([[float(x) for x in r[1:]] for r in rows if r[0] == "N"])
+    mids = np.array([[float(x) for x in r[1:]] for r in rows if r[0] == "M"])
+    return nodes, mids
+
+
+# ALGORITHM.md 4 quotes 0.17 % (3D, 8 samples per doubling) and 0.35 % (2D); those are the cubic
+# spline's figures (we measure 0.18 % and 0.36 % over this range: bounds +10 %). The default
+# sampling, 16 per doubling, must stay inside them for both kernels.
+@pytest.mark.parametrize("kind,dim,samples,bound", [
+    ("wendland", 2, 16, 0.0035), ("cubic", 2, 16, 0.0035),
+    ("wendland", 3, 16, 0.0017), ("cubic", 3, 16, 0.0017),
+    ("cubic", 3, 8, 0.0019), ("cubic", 2, 8, 0.0038)])
+def test_table_nodes_and_interpolation_error(probe, kind, dim, samples, bound):
+    # h fixed, V over a factor 4 (h/l from ~0.95 to ~1.5): the range a volume schedule spans
+    h, kg = 1.2, (41 if dim == 2 else 17)
+    nodes, mids = _table(probe, kind, dim, h, 0.5, 2.0, samples, kg)
+    for V, dh, sig, S in nodes:  # nodes reproduce the lattice sums (log/exp round trip only)
+        ref = lattice_sums(kind, dim, h, V, kgrid=kg)
+        assert dh == pytest.approx(ref["deltahat"], rel=1e-12)
+        assert sig == pytest.approx(ref["sigma_lat"], rel=1e-12)
+        assert S == pytest.approx(ref["S"], rel=1e-12)
+    # midpoints (worst place for linear interpolation in log-log)
+    worst = 0.0
+    for V, dh, sig, S in mids:
+        ref = lattice_sums(kind, dim, h, V, kgrid=kg)
+        worst = max(worst, abs(dh / ref["deltahat"] - 1), abs(sig / ref["sigma_lat"] - 1),
+                    abs(S / ref["S"] - 1))
+    assert worst < bound
