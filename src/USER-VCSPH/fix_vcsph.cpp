@@ -30,7 +30,7 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace VCSPH;
 
-enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS };
+enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS, COMM_VEL };
 
 static constexpr int NPERATOM = 5;    // vref vol press vphi err
 
@@ -366,10 +366,16 @@ void FixVCSPH::comm_varphi()
   comm_ghosts(COMM_VPHI);
 }
 
+// ghost velocities for the viscosity, unless comm_modify vel yes already sends them
+void FixVCSPH::comm_velocity()
+{
+  if (!comm->ghost_velocity) comm_ghosts(COMM_VEL);
+}
+
 void FixVCSPH::comm_ghosts(int mode)
 {
   comm_mode = mode;
-  forward_comm(comm, this, mode == COMM_VSTAR ? 3 : 1);
+  forward_comm(comm, this, (mode == COMM_VSTAR || mode == COMM_VEL) ? 3 : 1);
 }
 
 /* ----------------------------------------------------------------------
@@ -817,12 +823,13 @@ void FixVCSPH::restart(char *buf)
 int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int, int *)
 {
   int m = 0;
-  if (comm_mode == COMM_VSTAR) {
+  if (comm_mode == COMM_VSTAR || comm_mode == COMM_VEL) {
+    double **src = (comm_mode == COMM_VSTAR) ? vstar : atom->v;
     for (int k = 0; k < n; k++) {
       const int j = list[k];
-      buf[m++] = vstar[j][0];
-      buf[m++] = vstar[j][1];
-      buf[m++] = vstar[j][2];
+      buf[m++] = src[j][0];
+      buf[m++] = src[j][1];
+      buf[m++] = src[j][2];
     }
     return m;
   }
@@ -835,11 +842,12 @@ void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
 {
   const int last = first + n;
   int m = 0;
-  if (comm_mode == COMM_VSTAR) {
+  if (comm_mode == COMM_VSTAR || comm_mode == COMM_VEL) {
+    double **dst = (comm_mode == COMM_VSTAR) ? vstar : atom->v;
     for (int i = first; i < last; i++) {
-      vstar[i][0] = buf[m++];
-      vstar[i][1] = buf[m++];
-      vstar[i][2] = buf[m++];
+      dst[i][0] = buf[m++];
+      dst[i][1] = buf[m++];
+      dst[i][2] = buf[m++];
     }
     return;
   }

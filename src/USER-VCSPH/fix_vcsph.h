@@ -52,6 +52,7 @@ class FixVCSPH : public Fix {
   void begin_step(class NeighList *);
   void density(class NeighList *, double **pos, double *out);
   void comm_varphi();
+  void comm_velocity();
   double mass_of(int i) const;
 
   // per-atom state (migrates, restarts): reference volume, volume, pressure, varphi, error

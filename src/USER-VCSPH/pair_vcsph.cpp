@@ -145,6 +145,7 @@ void PairVCSPH::compute(int eflag, int vflag)
 
   double **x = atom->x;
   double **f = atom->f;
+  if (visc_type != VISC_NONE) fix->comm_velocity();
   if (visc_type == VISC_STANDARD)
     viscosity_standard(x, f);
   else if (visc_type == VISC_LAPLACIAN)
