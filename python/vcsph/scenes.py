@@ -89,6 +89,8 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
         f"variable        gap equal {gap:.6g}          # rest standoff beyond one spacing (ALGORITHM.md 6)",
         "displace_atoms  fluid move ${gap} ${gap} " + ("0" if dim == 2 else "${gap}") + " units box",
         "",
+        *far,
+        "",
         f"pair_style      vcsph ${{h}} kernel {kernel}" + (f" viscosity standard {_fmt(mu)}" if mu > 0 else " viscosity none"),
         "pair_coeff      * *",
         "neighbor        $(0.3*v_l) bin",
@@ -101,12 +103,12 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
         "",
         *([c for c in extra_cmds.strip("\n").split("\n")] if extra_cmds else []),
         "# f_sph: 1 iterations, 2 mean density error, 3 max density error, 4 dt, 5 fluid volume, 6 mean iterations",
-        f"thermo_style    custom step time f_sph[1] f_sph[2] f_sph[3] f_sph[4] f_sph[5] f_sph[6]{extra_thermo}",
+        f"thermo_style    custom step time ke f_sph[1] f_sph[2] f_sph[3] f_sph[4] f_sph[5] f_sph[6]{extra_thermo}",
         "thermo_modify   norm no format float %.10g",
         f"thermo          {thermo}",
     ]
     if dump:
-        lines += [f"dump            d all custom {dump} dump.{name}.lammpstrj id type x y z c_sph[1] c_sph[3] c_sph[4]",
+        lines += [f"dump            d all custom {dump} dump.{name}.lammpstrj id type x y z vx vy vz c_sph[1] c_sph[3] c_sph[4] c_sph[5]",
                   "dump_modify     d sort id"]
     lines += ["run             ${nsteps}", ""]
     return "\n".join(lines)

@@ -1,0 +1,66 @@
+"""Hydrostatic column (ALGORITHM.md 7, 10): p = rho g (H - y) after settling, in 2D and 3D."""
+import numpy as np
+import pytest
+
+from conftest import run_deck
+from vcsph import scenes
+from vcsph.analysis import read_dump, read_thermo
+from vcsph.lattice import kernel, lattice_points, lattice_sums
+
+CASES = {
+    # 2D: 20 x 40 particles, 1 s (about 4 sloshing periods 2W/sqrt(gH))
+    2: dict(dim=2, l=0.01, W=0.2, H=0.4, dt=1e-3, nsteps=1000),
+    # 3D: 10 x 10 x 15 particles, 0.6 s
+    3: dict(dim=3, l=0.02, W=0.2, H=0.3, D=0.2, dt=1e-3, nsteps=600),
+}
+
+
+def lattice_slope_factor(kind, dim, hl=1.2):
+    """Pressure slope that balances gravity on a lattice: sigma_lat^2 / G, with
+    G = -sum_j V y_j dW/dy (the SPH gradient of a linear field). Cubic 2D: 1.009 (the
+    reference's 1.1 %), Wendland 2D: 1.075 -- a lattice bias of the pressure, not of the flow."""
+    W, dW = kernel(kind, dim, hl)
+    pts = lattice_points(dim, 1.0, 2 * hl)
+    r = np.linalg.norm(pts, axis=1)
+    G = np.sum(pts[:, 1] ** 2 * dW(r) * -1.0 / r)
+    return lattice_sums(kind, dim, hl, 1.0, kgrid=5)["sigma_lat"] ** 2 / G
+
+
+@pytest.mark.parametrize("dim,kind", [(2, "cubic"), (2, "wendland"), (3, "cubic")])
+def test_hydrostatic_column(workdir, dim, kind):
+    c = CASES[dim]
+    deck = scenes.hydrostatic(**c, kernel=kind, dump=c["nsteps"], thermo=50)
+    _, log, _ = run_deck(deck, workdir)
+    th = read_thermo(log)[-1]
+    fr = read_dump(next(workdir.glob("dump.*")))
+    fl = fr["type"] == 1
+    up = "y" if dim == 2 else "z"
+    l, rho, g = c["l"], 1000.0, 9.81
+    pos, p = fr[up][fl], fr["c_sph[4]"][fl]
+    top = pos.max()
+    # bulk: 3 spacings from every wall and from the free surface (the kernel's reach is 2.4 l)
+    bulk = (pos > 3 * l) & (pos < top - 3 * l) & (fr["x"][fl] > 3 * l) & (fr["x"][fl] < c["W"] - 3 * l)
+    if dim == 3:
+        bulk &= (fr["y"][fl] > 3 * l) & (fr["y"][fl] < c["D"] - 3 * l)
+    assert bulk.sum() > 30
+    b, a = np.polyfit(pos[bulk], p[bulk], 1)
+    # slope: rho g times the lattice factor (1.009 cubic 2D, 1.020 cubic 3D, 1.075 Wendland 2D);
+    # the reference implementation reached 1.1 % (ALGORITHM.md 10); 3 % leaves room for the
+    # coarse 3D column and the residual sloshing, and is below the 7.5 % Wendland bias
+    assert -b == pytest.approx(rho * g * lattice_slope_factor(kind, dim), rel=0.03)
+    # zero of the fitted pressure: the fill height from the volume, within one spacing
+    # (the 3D column is only 15 particles high: 1.5 spacings there)
+    width = c["W"] * (c.get("D", 1.0) if dim == 3 else 1.0)
+    H_vol = th["f_sph[5]"][-1] / width
+    assert -a / b == pytest.approx(H_vol, abs=(1.0 if dim == 2 else 1.5) * l)
+    # density error below the tolerance on average over the last half of the run
+    half = th["Step"] >= c["nsteps"] / 2
+    assert th["f_sph[2]"][half].mean() < 0.01
+    # PCISPH converges in few iterations (reference: 3.0 per step)
+    assert th["f_sph[6]"][-1] < 4.0
+    # velocities decay: the settling energy is damped (measured e-folding time ~0.8 s in 2D,
+    # so after 1 s (2D) / 0.6 s (3D) KE is ~30 % / ~60 % of its peak; bounds leave 10 % margin)
+    assert th["KinEng"][-1] < (0.35 if dim == 2 else 0.65) * th["KinEng"].max()
+    v = np.sqrt(fr["vx"][fl] ** 2 + fr["vy"][fl] ** 2 + fr["vz"][fl] ** 2)
+    # residual jitter of a 3-iteration PCISPH: rms speed ~2.5 % of sqrt(g H) measured
+    assert np.sqrt(np.mean(v**2)) < 0.04 * np.sqrt(g * c["H"])
