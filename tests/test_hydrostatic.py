@@ -49,10 +49,10 @@ def test_hydrostatic_column(workdir, dim, kind):
     # coarse 3D column and the residual sloshing, and is below the 7.5 % Wendland bias
     assert -b == pytest.approx(rho * g * lattice_slope_factor(kind, dim), rel=0.03)
     # zero of the fitted pressure: the fill height from the volume, within one spacing
-    # (the 3D column is only 15 particles high: 1.5 spacings there)
+    # (free-surface rows carry no pressure: the fitted zero sits up to ~1.4 rows low)
     width = c["W"] * (c.get("D", 1.0) if dim == 3 else 1.0)
     H_vol = th["f_sph[5]"][-1] / width
-    assert -a / b == pytest.approx(H_vol, abs=(1.0 if dim == 2 else 1.5) * l)
+    assert -a / b == pytest.approx(H_vol, abs=1.5 * l)
     # density error below the tolerance on average over the last half of the run
     half = th["Step"] >= c["nsteps"] / 2
     assert th["f_sph[2]"][half].mean() < 0.01
