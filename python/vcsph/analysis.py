@@ -77,11 +77,11 @@ def front_errors(T, Z, Tref, Zref, window=(1.0, 3.0)):
     return out
 
 
-def read_dump(path):
-    """Last frame of a LAMMPS custom text dump as dict column -> array."""
+def read_dump(path, frame=-1):
+    """One frame (default the last) of a LAMMPS custom text dump as dict column -> array."""
     lines = Path(path).read_text().splitlines()
     starts = [i for i, l in enumerate(lines) if l.startswith("ITEM: TIMESTEP")]
-    s = starts[-1]
+    s = starts[frame]
     n = int(lines[s + 3])
     cols = lines[s + 8].split()[2:]
     arr = np.array([[float(x) for x in l.split()] for l in lines[s + 9:s + 9 + n]])

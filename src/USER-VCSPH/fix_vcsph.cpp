@@ -134,14 +134,12 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       error->all(FLERR, "Fix vcsph: unknown keyword {}", arg[iarg]);
   }
 
-  if (spacing == 0.0) {
-    if (domain->lattice && domain->lattice->style != Lattice::NONE)
-      spacing = domain->lattice->xlattice;
-    else
-      error->all(FLERR, "Fix vcsph: the particle spacing is unknown; define a lattice or use keyword spacing");
-  }
+  // V_ref of new fluid atoms = spacing^d; after read_restart the volumes come from the file
+  if (spacing == 0.0 && domain->lattice && domain->lattice->style != Lattice::NONE)
+    spacing = domain->lattice->xlattice;
 
   time_integrate = 1;
+  create_attribute = 1;
   vector_flag = 1;
   size_vector = 7;
   global_freq = 1;
@@ -241,7 +239,9 @@ void FixVCSPH::init()
   vmin = tmp;
   MPI_Allreduce(&vmax, &tmp, 1, MPI_DOUBLE, MPI_MAX, world);
   vmax = tmp;
-  if (!(vmin > 0.0)) error->all(FLERR, "Fix vcsph: a fluid particle has volume {} <= 0", vmin);
+  if (!(vmin > 0.0))
+    error->all(FLERR, "Fix vcsph: fluid particles without a volume: the particle spacing is unknown; "
+               "define a lattice or use keyword spacing");
 
   // resolution limits of ALGORITHM.md 1: h/l at the largest and smallest volume
   const double hl_min = pair->h / pow(vmax, 1.0 / dim);
@@ -510,6 +510,8 @@ void FixVCSPH::choose_dt()
   const double lmin = pow(gmn[0], 1.0 / dim);
   double dt = dtmax;
   if (vmax > 0.0) dt = MIN(dt, cfl * lmin / vmax);
+  // x* = x + dt v* must stay inside the neighbour list: a step may use a quarter of the skin
+  if (vmax > 0.0 && neighbor->skin > 0.0) dt = MIN(dt, 0.25 * neighbor->skin / vmax);
   if (amax > 0.0) dt = MIN(dt, 0.25 * sqrt(h / amax));
   if (pair->mu > 0.0) dt = MIN(dt, 0.125 * h * h * gmn[2] / pair->mu);
   if (gH > 0.0) dt = MIN(dt, sqrt(4.0 * tol * gmn[1] / gH));

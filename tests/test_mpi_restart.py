@@ -1,0 +1,80 @@
+"""Rank-count independence and restarts (2D dam break: atoms migrate between ranks)."""
+import numpy as np
+import pytest
+
+from conftest import run_deck
+from vcsph import scenes
+from vcsph.analysis import read_dump, read_thermo
+
+NSTEPS = 300  # 0.12 s of simulated time at dt <= 5e-4: the front crosses the 2- and 4-rank cuts
+
+
+def short_deck(extra_top="", nsteps=NSTEPS, dump=NSTEPS):
+    deck = scenes.dam_break(dim=2, a=0.1, t_end=1.0, thermo=50, dump=dump)
+    deck = deck.replace("variable        nsteps index", "variable        nsteps_unused index")
+    deck = deck.replace("run             ${nsteps}", f"run             {nsteps}")
+    return extra_top + deck
+
+
+def final_state(workdir):
+    """Final (x, y, vx, vy, p) ordered by each atom's initial lattice position: create_atoms
+    numbers atoms by rank, so IDs differ between rank counts."""
+    dump = next(workdir.glob("dump.*"))
+    first, fr = read_dump(dump, 0), read_dump(dump, -1)
+    assert np.array_equal(first["id"], fr["id"])
+    order = np.lexsort((np.round(first["y"] / 1e-4), np.round(first["x"] / 1e-4)))
+    st = np.stack([fr["x"], fr["y"], fr["vx"], fr["vy"], fr["c_sph[4]"]], axis=1)
+    return st[order], fr
+
+
+def test_rank_count_independence(tmp_path):
+    states, thermo = {}, {}
+    for np_ in (1, 2, 4):
+        d = tmp_path / f"np{np_}"
+        # cut along x so that fluid crosses subdomain boundaries as the front advances
+        _, log, out = run_deck(short_deck("processors * 1 1\n"), d, np=np_)
+        states[np_], fr = final_state(d)
+        thermo[np_] = read_thermo(log)[-1]
+    assert states[1].shape[0] == 1406
+    # the front moved far enough to cross the x = 0.13 cut of 4 ranks
+    assert states[1][:, 0].max() > 0.2
+    for np_ in (2, 4):
+        # identical iteration counts, and state equal to round-off: summation order differs
+        # between decompositions (1e-16 per operation); 300 steps amplify that to ~1e-10 of
+        # the spacing, so 1e-8 l separates round-off from a real ghost-exchange error
+        # (a missing forward comm gives differences of order l).
+        assert np.array_equal(thermo[np_]["f_sph[1]"], thermo[1]["f_sph[1]"])
+        dx = np.abs(states[np_][:, :2] - states[1][:, :2]).max()
+        dv = np.abs(states[np_][:, 2:4] - states[1][:, 2:4]).max()
+        assert dx < 1e-8 * 0.005, f"{np_} ranks: max |dx| = {dx:.3g}"
+        assert dv < 1e-6, f"{np_} ranks: max |dv| = {dv:.3g}"
+
+
+def test_restart_continues_run(tmp_path):
+    half = NSTEPS // 2
+    ref = tmp_path / "ref"
+    run_deck(short_deck(), ref)
+    a = tmp_path / "a"
+    deck = short_deck(nsteps=half, dump=0) + "write_restart restart.half\n"
+    run_deck(deck, a)
+    # second half: read the restart, redefine the styles (fix ID sph keeps its per-atom V)
+    rest = scenes.dam_break(dim=2, a=0.1, t_end=1.0, thermo=50, dump=half)
+    lines = rest.splitlines()
+    keep = lines[lines.index(next(l for l in lines if l.startswith("pair_style"))):]
+    # no run, and no timestep: dt (adaptive here) comes from the restart file
+    body = "\n".join(l for l in keep if not l.startswith(("run", "timestep")))
+    deck2 = ("variable l equal 0.005\nvariable h equal 0.006\nvariable nsteps index 0\n"
+             "read_restart ../a/restart.half\ngroup fluid type 1\ngroup wall type 2\n"
+             + body + f"\nrun {half}\n")
+    b = tmp_path / "b"
+    run_deck(deck2, b)
+    # same rank count and IDs carried by the restart: compare atom by atom (dumps sorted by id)
+    fa = read_dump(next(ref.glob("dump.*")))
+    fb = read_dump(next(b.glob("dump.*")))
+    assert np.array_equal(fa["id"], fb["id"]) and fa["x"].size == 1406
+    s_ref = np.stack([fa["x"], fa["y"], fa["vx"], fa["vy"]], axis=1)
+    s_b = np.stack([fb["x"], fb["y"], fb["vx"], fb["vy"]], axis=1)
+    assert np.abs(s_ref[:, :2] - np.stack([read_dump(next(ref.glob("dump.*")), 0)[k] for k in "xy"], 1)).max() > 0.01
+    # restart writes exact doubles; only the re-sorted neighbour order differs (round-off)
+    assert np.abs(s_b[:, :2] - s_ref[:, :2]).max() < 1e-8 * 0.005
+    assert np.abs(s_b[:, 2:4] - s_ref[:, 2:4]).max() < 1e-6
