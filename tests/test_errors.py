@@ -1,0 +1,81 @@
+"""Bad input stops with a LAMMPS ERROR that names the problem (never a crash or a hang)."""
+import pytest
+
+from conftest import run_deck
+
+BASE = """
+units si
+dimension 2
+boundary f f p
+atom_style {style}
+lattice sq 0.01 origin 0.5 0.5 0.0
+region box block -0.05 0.15 -0.05 0.15 -0.5 0.5 units box
+create_box 2 box
+region fl block 0 0.1 0 0.1 INF INF units box
+region wl block -0.03 0 -0.03 0.1 INF INF units box
+create_atoms 1 region fl
+create_atoms 2 region wl
+mass * 0.1
+group fluid type 1
+group wall type 2
+"""
+PAIR = "pair_style vcsph {h}\npair_coeff * *\n"
+FIX = "fix sph fluid vcsph boundary wall {fix}\n"
+RUN = "timestep 1e-4\nrun 2\n"
+
+
+def deck(style="atomic", h=0.012, fix="", pair=True, extra=""):
+    d = BASE.format(style=style)
+    if pair:
+        d += PAIR.format(h=h)
+    return d + FIX.format(fix=fix) + extra + RUN
+
+
+CASES = {
+    "missing pair style": (deck(pair=False), "Fix vcsph requires pair_style vcsph"),
+    "pair without fix": (BASE.format(style="atomic") + PAIR.format(h=0.012) + RUN,
+                         "Pair style vcsph requires fix vcsph"),
+    "h too small": (deck(h=0.006), "h too small for the spacing"),
+    "h not positive": (deck(h=-1), "smoothing length h must be > 0"),
+    "zero tolerance": (deck(fix="tol 0"), "tol must be in (0,1)"),
+    "negative tolerance": (deck(fix="tol -0.01"), "tol must be in (0,1)"),
+    "unknown fix keyword": (deck(fix="colour blue"), "Fix vcsph: unknown keyword colour"),
+    "unknown pair keyword": (BASE.format(style="atomic") + "pair_style vcsph 0.012 smooth yes\n",
+                             "Pair style vcsph: unknown keyword smooth"),
+    "unknown kernel": (BASE.format(style="atomic") + "pair_style vcsph 0.012 kernel gauss\n",
+                       "unknown kernel gauss"),
+    "bad iter": (deck(fix="iter 5 2"), "iter needs 1 <= min <= max"),
+    "missing keyword value": (deck(fix="tol"), "keyword tol needs 1 value"),
+    "boundary group missing": (deck(fix="").replace("boundary wall", "boundary walls"),
+                               "boundary group walls does not exist"),
+    "boundary overlaps fluid": (deck(extra="group wall type 1 2\n"),
+                                "are in both the fluid group fluid and the boundary group wall"),
+    "wrong atom style": (deck(style="body nparticle 1 2"), "ERROR"),
+    "no spacing": (BASE.format(style="atomic") + PAIR.format(h=0.012) + "lattice none 1.0\n"
+                   + FIX.format(fix="") + RUN, "the particle spacing is unknown"),
+    "two fixes": (deck(extra="fix sph2 wall vcsph\n"), "Only one fix vcsph"),
+    "compute without fix": (BASE.format(style="atomic") + "compute c all vcsph/atom\nrun 0\n",
+                            "Compute vcsph/atom requires fix vcsph"),
+    "bad viscosity": (BASE.format(style="atomic") + "pair_style vcsph 0.012 viscosity standard -1\n",
+                      "viscosity mu must be >= 0"),
+    "bad pair_coeff": (BASE.format(style="atomic") + "pair_style vcsph 0.012\npair_coeff * * 1.0\n",
+                       "pair_coeff takes only the two type ranges"),
+}
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_bad_input_gives_error(workdir, name):
+    text, msg = CASES[name]
+    rc, log, out = run_deck(text, workdir, check=False)
+    assert rc != 0, f"{name}: run did not fail"
+    assert "ERROR" in out and msg in out, f"{name}: expected '{msg}' in\n{out[-1500:]}"
+    assert "Segmentation" not in out and "signal" not in out.lower()
+
+
+def test_instability_reports_step_and_atom(workdir):
+    # a fixed dt 50x too large for a falling column: the fix must stop with step and atom ID
+    text = deck(fix="", extra="fix g fluid gravity 9.81 vector 0 -1 0\nvelocity fluid set 0 -30 0 units box\n")
+    text = text.replace("timestep 1e-4", "timestep 5e-3")
+    rc, log, out = run_deck(text, workdir, check=False)
+    assert rc != 0
+    assert "ERROR: Fix vcsph: instability at step" in out and "atom" in out
