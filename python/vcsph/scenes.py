@@ -25,7 +25,7 @@ def _fmt(x):
 
 
 def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt,
-          dump, extra_thermo="", extra_cmds="", comment="", touch=False):
+          dump, extra_thermo="", extra_cmds="", comment="", touch=()):
     """Common deck: fluid block `fluid` = (x0,x1,y0,y1[,z0,z1]) inside an open-topped
     tank of inner size `tank` = (Lx, Ly[, Lz]) whose inner corner is the origin."""
     h = hfac * l
@@ -69,16 +69,16 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
             f"region          outer block -${{nb}} $({_fmt(Lx)}+v_nb) -${{nb}} $({_fmt(Ly)}+v_nb) -${{nb}} {_fmt(top)} units box",
         ]
     far = []
-    if touch:  # walls the fluid touches on the far side move out by two gaps
+    if "x" in touch:  # walls the fluid touches on the far side move out by two gaps
         far += [f"region          farx block {_fmt(Lx)} INF INF INF INF INF units box",
                 "group           farx region farx",
                 "group           farx intersect farx wall",
                 "displace_atoms  farx move $(2*v_gap) 0 0 units box"]
-        if dim == 3:
-            far += [f"region          fary block INF INF {_fmt(Ly)} INF INF INF units box",
-                    "group           fary region fary",
-                    "group           fary intersect fary wall",
-                    "displace_atoms  fary move 0 $(2*v_gap) 0 units box"]
+    if "y" in touch and dim == 3:
+        far += [f"region          fary block INF INF {_fmt(Ly)} INF INF INF units box",
+                "group           fary region fary",
+                "group           fary intersect fary wall",
+                "displace_atoms  fary move 0 $(2*v_gap) 0 units box"]
     lines += [
         "region          wall intersect 2 outer inner",
         "create_atoms    1 region fluid",
@@ -123,7 +123,7 @@ def hydrostatic(dim=2, l=0.01, W=0.2, H=0.4, hfac=1.2, kernel="wendland", mu=WAT
         D = D if D is not None else W
         fluid, tank = (0, W, 0, D, 0, H), (W, D, H * 1.2)
     return _tank(f"hydrostatic{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, kernel,
-                 mu, tol, dt, nsteps, thermo, None, dump, touch=True,
+                 mu, tol, dt, nsteps, thermo, None, dump, touch=("x", "y"),
                  comment=f"column W={W} H={H} l={l}: pressure should reach rho g (H - y)")
 
 
@@ -146,7 +146,8 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
              "fix             stop all halt 1 v_tnow >= ${tend} error continue")
     return _tank(f"dam-break{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, kernel, mu,
                  tol, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_front",
-                 extra_cmds=extra, comment=f"a={a} l={l}: front x/a against t sqrt(2g/a)")
+                 extra_cmds=extra, comment=f"a={a} l={l}: front x/a against t sqrt(2g/a)",
+                 touch=("y",))
 
 
 EXAMPLES = {
