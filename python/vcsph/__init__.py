@@ -2,9 +2,10 @@
 
 Installing this package makes `lmp` and `import lammps` load the plugin
 (entry point group `lammps.plugins`). Submodules:
-  scenes   - deck builders for the paper's scenes (dam break, hydrostatic column)
-  analysis - volume, density error, front position, pressure profiles, plots
-  run      - helpers to run a deck through the Python `lammps` module or mpirun
+  scenes   - deck builders (dam break, hydrostatic column); they write examples/
+  analysis - thermo logs, dumps, dam-break front against the reference data, plots
+  lattice  - independent NumPy kernels and lattice sums, wall standoff
+  demo     - the main demo (`make demo`)
 """
 from ._plugin import plugin_dir, plugin_path  # noqa: F401
 

@@ -48,7 +48,7 @@ struct Kernel {
     else
       sigma = (dim == 3) ? 21.0 / (16.0 * VCSPH_PI * hd) : 7.0 / (4.0 * VCSPH_PI * hd);
     // viscosity kernel Laplacian with support R = 2h: 45/(pi R^6) (R-r) in 3D,
-    // 40/(pi R^5) (R-r) in 2D (both integrate to one against (R-r)-weighted volume).
+    // 40/(pi R^5) (R-r) in 2D (Mueller et al. 2003; integral of r^2 lapW over the support is 2d).
     const double R = support;
     lap_coeff = (dim == 3) ? 45.0 / (VCSPH_PI * std::pow(R, 6)) : 40.0 / (VCSPH_PI * std::pow(R, 5));
   }
