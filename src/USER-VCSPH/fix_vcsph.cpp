@@ -16,8 +16,10 @@
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "pair_vcsph.h"
+#include "input.h"
 #include "update.h"
 #include "utils.h"
+#include "variable.h"
 
 #include "vcsph_compat.h"
 #include "vcsph_pair_math.h"
@@ -40,7 +42,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vref(nullptr), vol(nullptr), press(nullptr), vphi(nullptr), err(nullptr),
     bgroupbit(0), pair(nullptr), bgroup_id(nullptr), nmax_scratch(0), vstar(nullptr),
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
-    rhorest(nullptr), efloor(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
+    rhorest(nullptr), efloor(nullptr), vol_old(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
     cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0)
 {
   dim = domain->dimension;
@@ -57,6 +59,13 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   adaptive = 0;
   dtmax = 0.0;
   cfl = 0.25;
+  weighted = 1;
+  vrange_lo = vrange_hi = 0.0;
+  vref_ivar = -1;
+  vref_atomstyle = 0;
+  vref_done = 0;
+  ratio_atom = nullptr;
+  nmax_ratio = 0;
 
   int iarg = 3;
   while (iarg < narg) {
@@ -125,6 +134,35 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       if (!(dtmax > 0.0)) error->all(FLERR, "Fix vcsph: adapt dtmax must be > 0, got {}", arg[iarg + 1]);
       if (!(cfl > 0.0 && cfl <= 1.0)) error->all(FLERR, "Fix vcsph: adapt cfl must be in (0,1], got {}", arg[iarg + 2]);
       iarg += 3;
+    } else if (strcmp(arg[iarg], "volume") == 0) {
+      need(2);
+      if (strncmp(arg[iarg + 2], "v_", 2) != 0)
+        error->all(FLERR, "Fix vcsph: volume {} needs a variable v_name, got {}", arg[iarg + 1], arg[iarg + 2]);
+      schedules.push_back({arg[iarg + 1], arg[iarg + 2] + 2, 0, -1, -1, 0});
+      iarg += 3;
+    } else if (strcmp(arg[iarg], "vref") == 0) {
+      need(1);
+      if (strncmp(arg[iarg + 1], "v_", 2) != 0)
+        error->all(FLERR, "Fix vcsph: vref needs a variable v_name, got {}", arg[iarg + 1]);
+      vref_var = arg[iarg + 1] + 2;
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "density") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "weighted") == 0)
+        weighted = 1;
+      else if (strcmp(arg[iarg + 1], "unweighted") == 0)
+        weighted = 0;
+      else
+        error->all(FLERR, "Fix vcsph: density must be weighted or unweighted, got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "vrange") == 0) {
+      need(2);
+      vrange_lo = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      vrange_hi = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      if (!(vrange_lo > 0.0 && vrange_hi >= vrange_lo))
+        error->all(FLERR, "Fix vcsph: vrange needs 0 < rmin <= rmax (ratios to V_ref), got {} {}",
+                   arg[iarg + 1], arg[iarg + 2]);
+      iarg += 3;
     } else if (strcmp(arg[iarg], "maxfail") == 0) {
       need(1);
       maxfail = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
@@ -156,6 +194,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
 
   niter_last = nfail_consec = warned_fail = 0;
   err_avg = err_max = vol_total = acc_max_last = 0.0;
+  gmean[0] = gmean[1] = gmean[2] = 0.0;
+  warned_rate = warned_band_lo = warned_band_hi = 0;
   nsteps_run = niter_run = nfail_run = 0;
   boundary_stale = 1;
   table_ready = 0;
@@ -180,6 +220,8 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(siglat);
   memory->destroy(rhorest);
   memory->destroy(efloor);
+  memory->destroy(vol_old);
+  memory->destroy(ratio_atom);
   memory->destroy(cache_j);
   memory->destroy(cache_g);
   memory->destroy(cache_first);
@@ -234,35 +276,37 @@ void FixVCSPH::init()
                "the groups must not overlap", all, group->names[igroup], bgroup_id);
   MPI_Allreduce(&nfluid, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   if (all == 0) error->all(FLERR, "Fix vcsph: fluid group {} has no atoms", group->names[igroup]);
-  double tmp;
-  MPI_Allreduce(&vmin, &tmp, 1, MPI_DOUBLE, MPI_MIN, world);
-  vmin = tmp;
-  MPI_Allreduce(&vmax, &tmp, 1, MPI_DOUBLE, MPI_MAX, world);
-  vmax = tmp;
-  if (!(vmin > 0.0))
-    error->all(FLERR, "Fix vcsph: fluid particles without a volume: the particle spacing is unknown; "
-               "define a lattice or use keyword spacing");
 
-  // resolution limits of ALGORITHM.md 1: h/l at the largest and smallest volume
-  const double hl_min = pair->h / pow(vmax, 1.0 / dim);
-  const double hl_max = pair->h / pow(vmin, 1.0 / dim);
-  if (hl_min < 0.7)
-    error->all(FLERR,
-               "Fix vcsph: h too small for the spacing: h/l = {:.3g} < 0.7 leaves too few neighbours "
-               "in the support (2h); use h >= 0.85 l, 1.2 l is a good default (h = {:.4g})",
-               hl_min, 1.2 * pow(vmax, 1.0 / dim));
-  if (comm->me == 0) {
-    if (hl_min < 0.85)
-      error->warning(FLERR, "Fix vcsph: h/l = {:.3g} is below the safe band (>= 0.85): the lattice sum "
-                     "departs from 1 and the fluid may not reach its volume; use h >= {:.4g}",
-                     hl_min, 0.85 * pow(vmax, 1.0 / dim));
-    if (pair->kernel_type == KERNEL_CUBIC && hl_max > 1.3)
-      error->warning(FLERR, "Fix vcsph: h/l = {:.3g} > 1.3 with the cubic spline: particles will pair up; "
-                     "use kernel wendland or h <= {:.4g}", hl_max, 1.3 * pow(vmin, 1.0 / dim));
+  // schedules: groups inside the fluid group, equal- or atom-style variables
+  for (auto &sc : schedules) {
+    sc.igroup = group->find(sc.group);
+    if (sc.igroup < 0) error->all(FLERR, "Fix vcsph: volume group {} does not exist", sc.group);
+    sc.groupbit = group->bitmask[sc.igroup];
+    sc.ivar = input->variable->find(sc.var.c_str());
+    if (sc.ivar < 0) error->all(FLERR, "Fix vcsph: volume variable {} does not exist", sc.var);
+    sc.atomstyle = input->variable->atomstyle(sc.ivar);
+    if (!sc.atomstyle && !input->variable->equalstyle(sc.ivar))
+      error->all(FLERR, "Fix vcsph: volume variable {} must be equal- or atom-style", sc.var);
   }
+  if (!vref_var.empty()) {
+    vref_ivar = input->variable->find(vref_var.c_str());
+    if (vref_ivar < 0) error->all(FLERR, "Fix vcsph: vref variable {} does not exist", vref_var);
+    vref_atomstyle = input->variable->atomstyle(vref_ivar);
+    if (!vref_atomstyle && !input->variable->equalstyle(vref_ivar))
+      error->all(FLERR, "Fix vcsph: vref variable {} must be equal- or atom-style", vref_var);
+  }
+  if (vref_var.empty()) {
+    double gmin;
+    MPI_Allreduce(&vmin, &gmin, 1, MPI_DOUBLE, MPI_MIN, world);
+    if (!(gmin > 0.0))
+      error->all(FLERR, "Fix vcsph: fluid particles without a volume: the particle spacing is unknown; "
+                 "define a lattice or use keyword spacing (or vref)");
+  }
+  (void) vmax;
 
-  table.build(pair->kernel, vmin, vmax, samples, omega, kgrid);
-  table_ready = 1;
+  // the delta table is (re)built at setup, once the volumes of this run are known
+  table_ready = 0;
+  warned_rate = warned_band_lo = warned_band_hi = 0;
   boundary_stale = 1;
   nsteps_run = niter_run = nfail_run = 0;
   nfail_consec = warned_fail = 0;
@@ -301,7 +345,146 @@ void FixVCSPH::begin_step(NeighList *list)
 {
   grow_scratch();
   if (boundary_stale) boundary_volumes(list);
+  // ALGORITHM.md 7 steps 3 and 2: choose dt, then V = V(t^(n+1)) for the whole step
+  const int setup = update->setupflag;
+  if (adaptive && !setup) choose_dt();
+  update_volumes(setup);
   comm_ghosts(COMM_VOL);
+}
+
+// r of one schedule (equal style); atom style fills ratio_atom
+double FixVCSPH::eval_ratio(const Schedule &sc, int)
+{
+  if (sc.atomstyle) {
+    input->variable->compute_atom(sc.ivar, sc.igroup, ratio_atom, 1, 0);
+    return 0.0;
+  }
+  return input->variable->compute_equal(sc.ivar);
+}
+
+/* ----------------------------------------------------------------------
+   volume schedule, ALGORITHM.md 2: V_i = V_ref,i r_g(t^(n+1)); costs nothing
+   without schedules (only the setup of a run looks at the volumes)
+------------------------------------------------------------------------- */
+
+void FixVCSPH::update_volumes(int setup)
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  for (int i = 0; i < nlocal; i++) vol_old[i] = vol[i];
+  if (!setup && schedules.empty()) return;
+
+  if (atom->nmax > nmax_ratio) {
+    nmax_ratio = atom->nmax;
+    memory->grow(ratio_atom, nmax_ratio, "vcsph:ratio_atom");
+  }
+  if (setup && vref_ivar >= 0 && !vref_done) {
+    // V_ref from the deck, once: later runs and restarts keep it
+    double r = 0.0;
+    if (vref_atomstyle)
+      input->variable->compute_atom(vref_ivar, igroup, ratio_atom, 1, 0);
+    else
+      r = input->variable->compute_equal(vref_ivar);
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) vol[i] = vref[i] = vref_atomstyle ? ratio_atom[i] : r;
+    vref_done = 1;
+  }
+  if (!schedules.empty()) {
+    modify->clearstep_compute();
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) vol[i] = vref[i];
+    for (const auto &sc : schedules) {
+      const double r = eval_ratio(sc, setup);
+      for (int i = 0; i < nlocal; i++)
+        if ((mask[i] & groupbit) && (mask[i] & sc.groupbit))
+          vol[i] = vref[i] * (sc.atomstyle ? ratio_atom[i] : r);
+    }
+    modify->addstep_compute(update->ntimestep + 1);
+  }
+
+  // bad values, rate of change, range
+  tagint bad = std::numeric_limits<tagint>::max();
+  double mn = 1e300, mx[2] = {0.0, 0.0};    // min V; max V, max |ln(V/V_old)|
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    if (!(vol[i] > 0.0) || !std::isfinite(vol[i])) {
+      bad = MIN(bad, atom->tag[i]);
+      continue;
+    }
+    mn = MIN(mn, vol[i]);
+    mx[0] = MAX(mx[0], vol[i]);
+    if (!setup && vol_old[i] > 0.0) mx[1] = MAX(mx[1], fabs(log(vol[i] / vol_old[i])));
+  }
+  tagint gbad;
+  MPI_Allreduce(&bad, &gbad, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+  if (gbad != std::numeric_limits<tagint>::max())
+    error->all(FLERR, "Fix vcsph: the volume of atom {} is not positive and finite at step {}: "
+               "check the volume/vref variables (r must stay > 0)", gbad, update->ntimestep);
+  double gmn, gmx[2];
+  MPI_Allreduce(&mn, &gmn, 1, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(mx, gmx, 2, MPI_DOUBLE, MPI_MAX, world);
+  if (gmx[1] > tol && !warned_rate) {
+    warned_rate = 1;
+    if (comm->me == 0)
+      error->warning(FLERR, "Fix vcsph: the volume schedule changes V by {:.3g} % in one step at step {}, "
+                     "faster than the solver follows (|ln(V'/V)| should stay below tol = {:.3g}): "
+                     "a doubling needs at least {} steps", 100.0 * (exp(gmx[1]) - 1.0),
+                     update->ntimestep, tol, (int) ceil(log(2.0) / tol));
+  }
+  check_resolution(gmn, gmx[0]);
+  ensure_table(gmn, gmx[0], setup);
+}
+
+// resolution limits of ALGORITHM.md 1, at the largest and the smallest volume
+void FixVCSPH::check_resolution(double vmin, double vmax)
+{
+  const double lmax = pow(vmax, 1.0 / dim), lmin = pow(vmin, 1.0 / dim);
+  const double hl_min = pair->h / lmax, hl_max = pair->h / lmin;
+  if (hl_min < 0.7)
+    error->all(FLERR,
+               "Fix vcsph: h too small for the spacing at step {}: h/l = {:.3g} < 0.7 (V = {:.4g}) "
+               "leaves too few neighbours in the support (2h); use h >= 0.85 l = {:.4g} "
+               "(1.2 l is a good default)",
+               update->ntimestep, hl_min, vmax, 0.85 * lmax);
+  if (comm->me != 0) return;
+  if (hl_min < 0.85 && !warned_band_lo) {
+    warned_band_lo = 1;
+    error->warning(FLERR, "Fix vcsph: h/l = {:.3g} at step {} is below the safe band (>= 0.85): the "
+                   "lattice sum departs from 1 and the fluid may not reach its volume; h >= {:.4g} "
+                   "is needed for V = {:.4g}", hl_min, update->ntimestep, 0.85 * lmax, vmax);
+  }
+  if (pair->kernel_type == KERNEL_CUBIC && hl_max > 1.3 && !warned_band_hi) {
+    warned_band_hi = 1;
+    error->warning(FLERR, "Fix vcsph: h/l = {:.3g} > 1.3 at step {} with the cubic spline: particles "
+                   "will pair up; use kernel wendland or h <= {:.4g}", hl_max, update->ntimestep,
+                   1.3 * lmin);
+  }
+}
+
+// the delta table spans every volume of the run; extended (rebuilt) when V leaves it
+void FixVCSPH::ensure_table(double vmin, double vmax, int setup)
+{
+  if (table_ready && table.covers(vmin) && table.covers(vmax)) return;
+  double lo = vmin, hi = vmax;
+  if (vrange_lo > 0.0) {
+    double vr[2] = {1e300, 0.0}, g[2];
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) vr[0] = MIN(vr[0], vref[i]), vr[1] = MAX(vr[1], vref[i]);
+    MPI_Allreduce(&vr[0], &g[0], 1, MPI_DOUBLE, MPI_MIN, world);
+    MPI_Allreduce(&vr[1], &g[1], 1, MPI_DOUBLE, MPI_MAX, world);
+    lo = MIN(lo, vrange_lo * g[0]);
+    hi = MAX(hi, vrange_hi * g[1]);
+  }
+  if (table_ready) {
+    // extend by a quarter doubling beyond the new volume so that a ramp rebuilds rarely
+    lo = MIN(lo / pow(2.0, 0.25), table.vmin());
+    hi = MAX(hi * pow(2.0, 0.25), table.vmax());
+    if (comm->me == 0 && !setup)
+      utils::logmesg(lmp, "Fix vcsph: delta table extended to V in [{:.4g}, {:.4g}] at step {}\n", lo,
+                     hi, update->ntimestep);
+  }
+  table.build(pair->kernel, lo, hi, samples, omega, kgrid);
+  table_ready = 1;
 }
 
 // V_b = 1 / sum_k W_bk over boundary particles, self included (ALGORITHM.md 6)
@@ -332,7 +515,8 @@ void FixVCSPH::boundary_volumes(NeighList *list)
   }
 }
 
-// varphi_i = sum_j V_j W(pos_i - pos_j), self and boundary included (ALGORITHM.md 3, 6)
+// varphi_i = sum_j V_j W(pos_i - pos_j), self and boundary included (ALGORITHM.md 3, 6);
+// unweighted (Solenthaler & Pajarola 2008): fluid neighbours count with V_i instead of V_j
 void FixVCSPH::density(NeighList *list, double **pos, double *out)
 {
   const int *mask = atom->mask;
@@ -355,7 +539,10 @@ void FixVCSPH::density(NeighList *list, double **pos, double *out)
       const double dx = xi - pos[j][0], dy = yi - pos[j][1];
       const double dz = (dim == 3) ? zi - pos[j][2] : 0.0;
       const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq < k.support_sq) s += vol[j] * k.W(sqrt(rsq));
+      if (rsq < k.support_sq) {
+        const double vj = (weighted || !(mask[j] & groupbit)) ? vol[j] : vol[i];
+        s += vj * k.W(sqrt(rsq));
+      }
     }
     out[i] = s;
   }
@@ -418,7 +605,7 @@ void FixVCSPH::build_gradient_cache(NeighList *list)
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= k.support_sq || rsq == 0.0) continue;
       const double r = sqrt(rsq);
-      const double s = vol[i] * vol[j] * k.dWdr(r) / r;
+      const double s = k.dWdr(r) / r;
       cache_j[n] = j;
       cache_g[3 * n] = s * dx;
       cache_g[3 * n + 1] = s * dy;
@@ -429,20 +616,25 @@ void FixVCSPH::build_gradient_cache(NeighList *list)
   }
 }
 
-// a_p = F_p / m, F_p of ALGORITHM.md 5; boundary neighbours have p = 0, varphi = 1
+// a_p = F_p / m, F_p of ALGORITHM.md 5 (or its SP08 form); boundary: the one-term form
 void FixVCSPH::pressure_accel()
 {
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double pi = press[i], vi = vphi[i];
+    const double pi = press[i], vi = vphi[i], Vi = vol[i];
     double fx = 0.0, fy = 0.0, fz = 0.0;
     const int first = cache_first[i], last = first + cache_num[i];
     for (int c = first; c < last; c++) {
       const int j = cache_j[c];
-      const double b = (mask[j] & groupbit) ? pressure_bracket(pi, vi, press[j], vphi[j])
-                                            : pressure_bracket_boundary(pi, vi);
+      double b;
+      if (!(mask[j] & groupbit))
+        b = Vi * vol[j] * pressure_bracket_boundary(pi, vi);
+      else if (weighted)
+        b = Vi * vol[j] * pressure_bracket(pi, vi, press[j], vphi[j]);
+      else
+        b = pressure_bracket_sp08(Vi, pi, vi, vol[j], press[j], vphi[j]);
       fx -= b * cache_g[3 * c];
       fy -= b * cache_g[3 * c + 1];
       fz -= b * cache_g[3 * c + 2];
@@ -460,37 +652,31 @@ void FixVCSPH::pressure_accel()
 
 void FixVCSPH::choose_dt()
 {
+  // called at the start of a step, before forces: accelerations are those of the last step
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
-  double **v = atom->v, **f = atom->f, **x = atom->x;
-  // max |v|, max |a|; min V, min deltahat, min rest density; sum of a_np (gravity direction)
-  double mx[2] = {0.0, acc_max_last}, mn[3] = {1e300, 1e300, 1e300};
-  double asum[4] = {0.0, 0.0, 0.0, 0.0};
+  double **v = atom->v, **x = atom->x;
+  // max |v|; min V, min deltahat, min rest density
+  double mx = 0.0, mn[3] = {1e300, 1e300, 1e300};
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double vv = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
-    const double m = mass_of(i);
-    const double aa = (f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / (m * m);
-    mx[0] = MAX(mx[0], vv);
-    mx[1] = MAX(mx[1], sqrt(aa));
-    for (int d = 0; d < 3; d++) asum[d] += f[i][d] / m;
-    asum[3] += 1.0;
+    mx = MAX(mx, v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     double dh, sl;
     table.lookup(vol[i], dh, sl);
     mn[0] = MIN(mn[0], vol[i]);
     mn[1] = MIN(mn[1], dh);
-    mn[2] = MIN(mn[2], m / vol[i]);
+    mn[2] = MIN(mn[2], mass_of(i) / vol[i]);
   }
-  double gmx[2], gmn[3], gsum[4];
-  MPI_Allreduce(mx, gmx, 2, MPI_DOUBLE, MPI_MAX, world);
+  double gmx[2], gmn[3];
+  MPI_Allreduce(&mx, &gmx[0], 1, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(mn, gmn, 3, MPI_DOUBLE, MPI_MIN, world);
-  MPI_Allreduce(asum, gsum, 4, MPI_DOUBLE, MPI_SUM, world);
+  gmx[1] = acc_max_last;
 
-  // |g| H of ALGORITHM.md 9: |g| = |mean a_np|, H = fluid extent along it. Taken from the
-  // geometry, not from p_max: p_max scales with 1/dt^2 in a transient and would feed back.
+  // |g| H of ALGORITHM.md 9: |g| = |mean a_np| of the last step, H = fluid extent along it.
+  // Taken from the geometry, not from p_max: p_max scales with 1/dt^2 in a transient and
+  // would feed back on dt.
   double gH = 0.0;
-  const double n = MAX(gsum[3], 1.0);
-  const double g[3] = {gsum[0] / n, gsum[1] / n, gsum[2] / n};
+  const double *g = gmean;
   const double gnorm = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
   if (gnorm > 0.0) {
     double ext[2] = {-1e300, -1e300};    // max of s and of -s, s = x . g / |g|
@@ -539,7 +725,6 @@ void FixVCSPH::final_integrate()
 {
   grow_scratch();
   NeighList *list = pair->list;
-  if (adaptive) choose_dt();
   const double dt = update->dt;
   const double dtinv2 = 1.0 / (dt * dt);
 
@@ -563,7 +748,8 @@ void FixVCSPH::final_integrate()
     anp[i][1] = f[i][1] / m;
     anp[i][2] = f[i][2] / m;
     press[i] = 0.0;    // no warm start (ALGORITHM.md 7, step 4)
-    efloor[i] = surface_floor ? 0.0 : -1e300;
+    // free-surface floor, ALGORITHM.md 7: e >= min(0, V^(n+1)/V^n - 1)
+    efloor[i] = surface_floor ? MIN(0.0, vol[i] / vol_old[i] - 1.0) : -1e300;
   }
   int anyout;
   MPI_Allreduce(&outside, &anyout, 1, MPI_INT, MPI_SUM, world);
@@ -621,10 +807,12 @@ void FixVCSPH::final_integrate()
   }
 
   // symplectic Euler (ALGORITHM.md 7, step 6); f becomes the total force
-  double amx = 0.0;
+  double amx = 0.0, asum[4] = {0.0, 0.0, 0.0, 0.0};
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double m = mass_of(i);
+    for (int d = 0; d < 3; d++) asum[d] += anp[i][d];
+    asum[3] += 1.0;
     double aa = 0.0;
     for (int d = 0; d < dim; d++) {
       const double a = anp[i][d] + ap[i][d];
@@ -637,6 +825,9 @@ void FixVCSPH::final_integrate()
   }
   amx = sqrt(amx);
   MPI_Allreduce(&amx, &acc_max_last, 1, MPI_DOUBLE, MPI_MAX, world);
+  double gsum[4];
+  MPI_Allreduce(asum, gsum, 4, MPI_DOUBLE, MPI_SUM, world);
+  for (int d = 0; d < 3; d++) gmean[d] = gsum[d] / MAX(gsum[3], 1.0);
 
   niter_last = iter;
   err_avg = eavg;
@@ -737,6 +928,7 @@ void FixVCSPH::grow_scratch()
   memory->grow(siglat, nmax_scratch, "vcsph:siglat");
   memory->grow(rhorest, nmax_scratch, "vcsph:rhorest");
   memory->grow(efloor, nmax_scratch, "vcsph:efloor");
+  memory->grow(vol_old, nmax_scratch, "vcsph:vol_old");
 }
 
 void FixVCSPH::copy_arrays(int i, int j, int)
@@ -792,6 +984,7 @@ void FixVCSPH::unpack_restart(int nlocal, int nth)
   m++;
   vref[nlocal] = extra[nlocal][m++];
   vol[nlocal] = extra[nlocal][m++];
+  vref_done = 1;    // V_ref comes from the restart file, not from keyword vref
 }
 
 int FixVCSPH::size_restart(int)
@@ -804,11 +997,11 @@ int FixVCSPH::maxsize_restart()
   return 3;
 }
 
-// global state: the last step's max acceleration steers the adaptive dt
+// global state: the last step's accelerations steer the adaptive dt; vref was applied
 void FixVCSPH::write_restart(FILE *fp)
 {
-  double list[1] = {acc_max_last};
-  int n = 1;
+  double list[5] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) vref_done};
+  int n = 5;
   if (comm->me == 0) {
     int size = n * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
@@ -820,6 +1013,10 @@ void FixVCSPH::restart(char *buf)
 {
   auto list = (double *) buf;
   acc_max_last = list[0];
+  gmean[0] = list[1];
+  gmean[1] = list[2];
+  gmean[2] = list[3];
+  vref_done = (int) list[4];
 }
 
 int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int, int *)

@@ -16,6 +16,9 @@ FixStyle(vcsph,FixVCSPH);
 #include "fix.h"
 #include "vcsph_delta_table.h"
 
+#include <string>
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class PairVCSPH;
@@ -71,11 +74,25 @@ class FixVCSPH : public Fix {
   int adaptive;
   double dtmax, cfl;
   char *bgroup_id;
+  int weighted;    // 1: volume-weighted density (paper Eq. 8), 0: Solenthaler & Pajarola 2008
+  double vrange_lo, vrange_hi;
+
+  // volume schedules (ALGORITHM.md 2): V = V_ref r, r from a variable, per group
+  struct Schedule {
+    std::string group, var;
+    int groupbit, igroup, ivar, atomstyle;
+  };
+  std::vector<Schedule> schedules;
+  std::string vref_var;
+  int vref_ivar, vref_atomstyle, vref_done;
+  double *ratio_atom;
+  int nmax_ratio;
+  int warned_rate, warned_band_lo, warned_band_hi;
 
   // scratch (local + ghost, not migrated)
   int nmax_scratch;
   double **vstar, **xstar, **anp, **ap;
-  double *vphistar, *dhat, *siglat, *rhorest, *efloor;
+  double *vphistar, *dhat, *siglat, *rhorest, *efloor, *vol_old;
   int ncache_max;
   int *cache_j, *cache_first, *cache_num;
   double *cache_g;
@@ -83,12 +100,15 @@ class FixVCSPH : public Fix {
 
   // statistics (global, reduced)
   int niter_last, nfail_consec, warned_fail;
-  double err_avg, err_max, vol_total, acc_max_last;
+  double err_avg, err_max, vol_total, acc_max_last, gmean[3];
   bigint nsteps_run, niter_run, nfail_run;
   int boundary_stale, table_ready;
 
   void grow_scratch();
-  void build_table();
+  void update_volumes(int setup);
+  void check_resolution(double vmin, double vmax);
+  void ensure_table(double vmin, double vmax, int setup);
+  double eval_ratio(const Schedule &, int setup);
   void boundary_volumes(class NeighList *);
   void choose_dt();
   void build_gradient_cache(class NeighList *);

@@ -21,6 +21,15 @@ VCSPH_INLINE double pressure_bracket(double pi, double vphi_i, double pj, double
   return pi / (vphi_i * vphi_i) + pj / (vphi_j * vphi_j);
 }
 
+// Unweighted form (Solenthaler & Pajarola 2008, keyword density unweighted): with
+// phi = sum_j W_ij and varphi = V_i phi_i, F_i = - sum_j (V_i^2 p_i/varphi_i^2 + V_j^2 p_j/varphi_j^2) gradW_ij.
+// Still symmetric in i and j: momentum is conserved.
+VCSPH_INLINE double pressure_bracket_sp08(double Vi, double pi, double vphi_i, double Vj, double pj,
+                                          double vphi_j)
+{
+  return Vi * Vi * pi / (vphi_i * vphi_i) + Vj * Vj * pj / (vphi_j * vphi_j);
+}
+
 // Boundary term, ALGORITHM.md 6: one-term form F_i = -V_i V_b p_i/varphi_i^2 gradW_ib.
 VCSPH_INLINE double pressure_bracket_boundary(double pi, double vphi_i)
 {
