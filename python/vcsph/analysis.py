@@ -85,7 +85,9 @@ def read_dump(path, frame=-1):
     n = int(lines[s + 3])
     cols = lines[s + 8].split()[2:]
     arr = np.array([[float(x) for x in l.split()] for l in lines[s + 9:s + 9 + n]])
-    return {c: arr[:, k] for k, c in enumerate(cols)}
+    out = {c: arr[:, k] for k, c in enumerate(cols)}
+    out["_step"] = int(lines[s + 1])
+    return out
 
 
 def plot_particles(frame, path, color="c_sph[4]", title=""):
@@ -102,6 +104,49 @@ def plot_particles(frame, path, color="c_sph[4]", title=""):
     fig.colorbar(sc, ax=ax, label=color)
     ax.set_aspect("equal")
     ax.set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def fill_volume(frame, x0, x1, dim=2, depth=None, y0=None, y1=None):
+    """Fluid volume in a bucket measured from the free surface: the mean over columns of
+    width 2l of the highest particle, plus l/2, times the bucket's area (l = V^(1/d) of the
+    particles). x0, x1 (and y0, y1 in 3D) are the inner faces of the bucket."""
+    up = "y" if dim == 2 else "z"
+    fl = frame["type"] != 2
+    x, z = frame["x"][fl], frame[up][fl]
+    V = frame["c_sph[1]"][fl]
+    inside = (x > x0) & (x < x1)
+    if dim == 3:
+        y = frame["y"][fl]
+        inside &= (y > y0) & (y < y1)
+    l = float(np.median(V[inside])) ** (1.0 / dim)
+    tops = []
+    nb = max(1, int((x1 - x0) / (2 * l)))
+    edges = np.linspace(x0, x1, nb + 1)
+    for a, b in zip(edges, edges[1:]):
+        sel = inside & (x >= a) & (x < b)
+        if sel.any():
+            tops.append(z[sel].max())
+    H = float(np.mean(tops)) + 0.5 * l
+    area = (x1 - x0) * ((y1 - y0) if dim == 3 else 1.0)
+    return H * area, H, l
+
+
+def plot_volume(t, target, measured, path, title="bucket: scheduled and measured volume"):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(t, target, "-", label="schedule  r(t) N V_ref")
+    ax.plot(t, measured, "o", ms=3, label="measured (fill height x width)")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("fluid volume (m^2)")
+    ax.set_title(title)
+    ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -25,10 +25,13 @@ def _fmt(x):
 
 
 def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt,
-          dump, extra_thermo="", extra_cmds="", comment="", touch=()):
+          dump, extra_thermo="", extra_cmds="", comment="", touch=(), h=None, mass=None,
+          inner_walls=(), pre_fix="", fix_extra="", post_atoms="", far_x=None):
     """Common deck: fluid block `fluid` = (x0,x1,y0,y1[,z0,z1]) inside an open-topped
-    tank of inner size `tank` = (Lx, Ly[, Lz]) whose inner corner is the origin."""
-    h = hfac * l
+    tank of inner size `tank` = (Lx, Ly[, Lz]) whose inner corner is the origin.
+    inner_walls: extra wall blocks (same lattice); h: smoothing length (default hfac*l);
+    mass: per-particle mass expression (default rho l^d)."""
+    h = h if h is not None else hfac * l
     nl = math.ceil(2.0 * h / l - 1e-9)
     gap = wall_standoff(kernel, dim, h, l, nl)
     lines = [f"# VCSPH scene '{name}' ({dim}D): written by vcsph.scenes; {comment}".rstrip("; "),
@@ -53,7 +56,7 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
         top = max(Ly, fluid[3]) * 1.0
         lines += [
             f"region          box block $(-v_nb-v_l) $({_fmt(Lx)}+v_nb+v_l) $(-v_nb-v_l) {_fmt(top * 1.5)} -0.5 0.5 units box",
-            "create_box      2 box",
+            "create_box      3 box",
             f"region          fluid block {_fmt(fluid[0])} {_fmt(fluid[1])} {_fmt(fluid[2])} {_fmt(fluid[3])} INF INF units box",
             f"region          inner block 0 {_fmt(Lx)} 0 {_fmt(top * 1.5)} INF INF units box side out",
             f"region          outer block -${{nb}} $({_fmt(Lx)}+v_nb) -${{nb}} {_fmt(top)} INF INF units box",
@@ -63,14 +66,14 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
         top = max(Lz, fluid[5])
         lines += [
             f"region          box block $(-v_nb-v_l) $({_fmt(Lx)}+v_nb+v_l) $(-v_nb-v_l) $({_fmt(Ly)}+v_nb+v_l) $(-v_nb-v_l) {_fmt(top * 1.5)} units box",
-            "create_box      2 box",
+            "create_box      3 box",
             f"region          fluid block {_fmt(fluid[0])} {_fmt(fluid[1])} {_fmt(fluid[2])} {_fmt(fluid[3])} {_fmt(fluid[4])} {_fmt(fluid[5])} units box",
             f"region          inner block 0 {_fmt(Lx)} 0 {_fmt(Ly)} 0 {_fmt(top * 1.5)} units box side out",
             f"region          outer block -${{nb}} $({_fmt(Lx)}+v_nb) -${{nb}} $({_fmt(Ly)}+v_nb) -${{nb}} {_fmt(top)} units box",
         ]
     far = []
     if "x" in touch:  # walls the fluid touches on the far side move out by two gaps
-        far += [f"region          farx block {_fmt(Lx)} INF INF INF INF INF units box",
+        far += [f"region          farx block {_fmt(far_x if far_x is not None else Lx)} INF INF INF INF INF units box",
                 "group           farx region farx",
                 "group           farx intersect farx wall",
                 "displace_atoms  farx move $(2*v_gap) 0 0 units box"]
@@ -83,8 +86,11 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
         "region          wall intersect 2 outer inner",
         "create_atoms    1 region fluid",
         "create_atoms    2 region wall",
-        f"mass            * $(v_rho*v_l^{dim})",
-        "group           fluid type 1",
+        *[f"region          iw{k} block " + " ".join(_fmt(c) for c in blk) + (" INF INF" if dim == 2 else "")
+          + f" units box\ncreate_atoms    2 region iw{k}" for k, blk in enumerate(inner_walls)],
+        *([post_atoms.strip("\n")] if post_atoms else []),
+        f"mass            * {mass or f'$(v_rho*v_l^{dim})'}",
+        "group           fluid type 1 3",
         "group           wall type 2",
         f"variable        gap equal {gap:.6g}          # rest standoff beyond one spacing (ALGORITHM.md 6)",
         "displace_atoms  fluid move ${gap} ${gap} " + ("0" if dim == 2 else "${gap}") + " units box",
@@ -97,7 +103,8 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
         "neigh_modify    every 1 delay 0 check yes",
         "",
         f"fix             grav fluid gravity {_fmt(G)} vector 0 {'-1 0' if dim == 2 else '0 -1'}",
-        f"fix             sph fluid vcsph boundary wall tol {_fmt(tol)}" + (f" adapt {_fmt(adapt[0])} {_fmt(adapt[1])}" if adapt else ""),
+        *([pre_fix.strip("\n")] if pre_fix else []),
+        f"fix             sph fluid vcsph boundary wall tol {_fmt(tol)}" + (f" adapt {_fmt(adapt[0])} {_fmt(adapt[1])}" if adapt else "") + fix_extra,
         "compute         sph fluid vcsph/atom",
         f"timestep        {_fmt(dt)}",
         "",
@@ -150,11 +157,65 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
                  touch=("y",))
 
 
+def schedule_expr(points):
+    """LAMMPS equal-style expression of a piecewise-linear ratio r(time) through
+    points [(t0, r0), (t1, r1), ...], constant before t0 and after the last point."""
+    (t0, r0), terms = points[0], []
+    for (ta, ra), (tb, rb) in zip(points, points[1:]):
+        if rb != ra:
+            # clamp((t - ta)/(tb - ta), 0, 1) with LAMMPS's logical operators
+            terms.append(f"{_fmt(rb - ra)}*((time>{_fmt(ta)})*(time<{_fmt(tb)})*(time-{_fmt(ta)})/{_fmt(tb - ta)}"
+                         f"+(time>={_fmt(tb)}))")
+    return f'"{_fmt(r0)}' + "".join(("" if t.startswith("-") else "+") + t for t in terms) + '"'
+
+
+PAPER_BUCKET = [(0.0, 1.5), (0.3, 1.5), (0.8, 1.0), (1.2, 1.0), (1.7, 2.0)]
+
+
+def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendland",
+           mu=WATER_MU, tol=0.01, schedule=PAPER_BUCKET, t_end=2.2, dt=2.0e-4,
+           adapt=(5.0e-4, 0.25), thermo=None, dump=0, D=None):
+    """Paper Fig. 1: fluid in an open bucket starts at 150 % volume, contracts to 100 %,
+    expands to 200 % and overflows. l0 is the spacing at the start (r = schedule[0]);
+    V_ref = l0^d / r0, h = hfac * V_ref^(1/d); masses rho V_ref."""
+    r0 = schedule[0][1]
+    l100 = l0 / r0 ** (1.0 / dim)
+    h = hfac * l100
+    nl = math.ceil(2.0 * h / l0 - 1e-9)
+    nb = nl * l0
+    x0 = 2 * nb + 0.1 * Wb * 2  # bucket inner face, room for overflow beside it
+    L = 2 * x0 + Wb
+    nsteps = int(round(t_end / dt))
+    thermo = thermo or max(1, nsteps // 100)
+    if dim == 2:
+        fluid, tank = (x0, x0 + Wb, 0, H150), (L, Hb * 1.6)
+        walls = [(x0 - nb, x0, 0, Hb), (x0 + Wb, x0 + Wb + nb, 0, Hb)]
+    else:
+        D = D if D is not None else Wb
+        fluid, tank = (x0, x0 + Wb, x0, x0 + D, 0, H150), (L, 2 * x0 + D, Hb * 1.6)
+        walls = [(x0 - nb, x0, x0 - nb, x0 + D + nb, 0, Hb), (x0 + Wb, x0 + Wb + nb, x0 - nb, x0 + D + nb, 0, Hb),
+                 (x0, x0 + Wb, x0 - nb, x0, 0, Hb), (x0, x0 + Wb, x0 + D, x0 + D + nb, 0, Hb)]
+    area = Wb * (D if dim == 3 else 1.0)
+    pre = (f"variable        vref equal {_fmt(l0)}^{dim}/{_fmt(r0)}     # V_ref: 100 % volume\n"
+           f"variable        ratio equal {schedule_expr(schedule)}\n"
+           f"variable        target equal v_ratio*count(fluid)*v_vref   # scheduled volume\n"
+           f"variable        tend index {_fmt(t_end)}\n"
+           "variable        tnow equal time\n"
+           "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+    mass = f"$({_fmt(RHO_WATER)}*{_fmt(l0)}^{dim}/{_fmt(r0)})"
+    return _tank(f"bucket{'' if dim == 2 else '-3d'}", dim, l0, fluid, tank, 0.0, kernel, mu, tol, dt,
+                 nsteps, thermo, adapt, dump, extra_thermo=" v_ratio v_target", h=h, mass=mass,
+                 inner_walls=walls, pre_fix=pre, fix_extra=" vref v_vref volume fluid v_ratio",
+                 touch=("x", "y"), far_x=x0 + Wb,
+                 comment=f"bucket {Wb} wide, {Hb} high (area {area:.4g}); r(t) {schedule}")
+
+
 EXAMPLES = {
     "examples/hydrostatic/in.hydrostatic": lambda: hydrostatic(dim=2),
     "examples/hydrostatic/in.hydrostatic-3d": lambda: hydrostatic(dim=3, l=0.02, W=0.2, H=0.3, D=0.1, dt=1.0e-3, nsteps=600),
     "examples/dam-break/in.dam-break": lambda: dam_break(dim=2, dump=250),
     "examples/dam-break/in.dam-break-3d": lambda: dam_break(dim=3, a=0.1, l=0.01, D=0.05, t_end=0.15),
+    "examples/bucket/in.bucket": lambda: bucket(dim=2, dump=500),
 }
 
 
