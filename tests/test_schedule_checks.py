@@ -1,0 +1,74 @@
+"""Volume-schedule warnings and errors (ALGORITHM.md 1 and 2) fire when they should, and only then."""
+import pytest
+
+from conftest import run_deck
+from test_errors import BASE
+
+RATE = "faster than the solver follows"
+LOW = "below the safe band"
+PAIRS = "particles will pair up"
+
+
+def sched_deck(ratio, kernel="wendland", steps=3, extra_fix=""):
+    # spacing 0.01, h = 0.012: h/l = 1.2 / sqrt(r) in 2D
+    return (BASE.format(style="atomic")
+            + f"pair_style vcsph 0.012 kernel {kernel}\npair_coeff * *\n"
+            + f"variable r equal {ratio}\n"
+            + f"fix sph fluid vcsph boundary wall volume fluid v_r {extra_fix}\n"
+            + f"timestep 1e-5\nrun {steps}\n")
+
+
+CASES = [
+    # (ratio, kernel, expected message or None, messages that must be absent)
+    ("1+step/20", "wendland", RATE, [LOW, PAIRS]),          # doubling in 20 steps: too fast
+    ("1+step/1000", "wendland", None, [RATE, LOW, PAIRS]),  # 0.1 % per step: fine
+    ("2.1", "wendland", LOW, [PAIRS]),                      # h/l = 0.83
+    ("1.9", "wendland", None, [LOW, PAIRS, RATE]),          # h/l = 0.87
+    ("0.8", "cubic", PAIRS, [LOW]),                         # h/l = 1.34 with the cubic spline
+    ("0.8", "wendland", None, [PAIRS, LOW]),                # Wendland does not pair
+    ("0.9", "cubic", None, [PAIRS, LOW]),                   # h/l = 1.26
+]
+
+
+@pytest.mark.parametrize("ratio,kernel,msg,absent", CASES)
+def test_schedule_warnings(workdir, ratio, kernel, msg, absent):
+    # constant ratios away from 1 put the lattice far from rest: check them at setup (run 0)
+    steps = 3 if "step" in ratio else 0
+    rc, log, out = run_deck(sched_deck(ratio, kernel, steps=steps), workdir, check=False)
+    assert rc == 0, out[-2000:]
+    if msg:
+        assert "WARNING: Fix vcsph" in out and msg in out
+    for a in absent:
+        assert a not in out
+
+
+@pytest.mark.parametrize("ratio,msg", [
+    ("3.0", "h too small for the spacing"),                 # h/l = 0.69: the support empties
+    ("-1.0", "is not positive and finite"),
+    ("1.0-step", "is not positive and finite"),             # reaches 0 at step 1
+])
+def test_schedule_errors(workdir, ratio, msg):
+    rc, log, out = run_deck(sched_deck(ratio), workdir, check=False)
+    assert rc != 0 and "ERROR: Fix vcsph" in out and msg in out, out[-1500:]
+
+
+def test_schedule_variable_errors(workdir):
+    d = sched_deck("1.0").replace("v_r", "v_nothere")
+    rc, _, out = run_deck(d, workdir / "a", check=False)
+    assert rc != 0 and "volume variable nothere does not exist" in out
+    d = sched_deck("1.0").replace("variable r equal 1.0", "variable r string abc")
+    rc, _, out = run_deck(d, workdir / "b", check=False)
+    assert rc != 0 and "must be equal- or atom-style" in out
+    d = sched_deck("1.0").replace("volume fluid v_r", "volume fluid 2.0")
+    rc, _, out = run_deck(d, workdir / "c", check=False)
+    assert rc != 0 and "needs a variable v_name" in out
+
+
+def test_table_extends_when_volume_leaves_it(workdir):
+    # V grows by 5 % per step for 3 steps (with the rate warning): the table (+-4.4 % at
+    # first) follows
+    rc, log, out = run_deck(sched_deck("1+0.05*step"), workdir, check=False)
+    assert rc == 0, out[-2000:]
+    assert "delta table extended" in out and RATE in out
+    rc, log, out = run_deck(sched_deck("1+0.05*step", extra_fix="vrange 1 2"), workdir / "b", check=False)
+    assert rc == 0 and "delta table extended" not in out  # vrange built it wide enough up front
