@@ -24,7 +24,7 @@ def test_bucket_follows_schedule(workdir):
     n_frames = open(dump).read().count("ITEM: TIMESTEP")
     frames = [read_dump(dump, k) for k in range(n_frames)]
     steps = th["Step"]
-    x0, Wb = 0.07, 0.2  # bucket inner faces of scenes.bucket(dim=2) defaults
+    x0, Wb = scenes.bucket_x0(schedule=SCHED), 0.2
     for t_probe, r in PROBES.items():
         # frame nearest the probe time (thermo gives the time of each step)
         k = int(np.argmin(np.abs(th["Time"] - t_probe)))

@@ -150,3 +150,61 @@ def plot_volume(t, target, measured, path, title="bucket: scheduled and measured
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def plot_frames(frames, path, color="c_sph[1]", titles=()):
+    """Several 2D frames side by side (fluid coloured by `color`, boundaries grey)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(frames), figsize=(4.2 * len(frames), 3.4), squeeze=False)
+    for ax, fr, t in zip(axes[0], frames, list(titles) + [""] * len(frames)):
+        wall = fr["type"] == 2
+        ax.scatter(fr["x"][wall], fr["y"][wall], s=1, c="0.6")
+        ax.scatter(fr["x"][~wall], fr["y"][~wall], s=2, c=fr[color][~wall], cmap="viridis")
+        ax.set_aspect("equal")
+        ax.set_title(t, fontsize=10)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _pairs_within(a, b, r):
+    """Distance matrix between the rows of a and b (brute force in chunks: small scenes)."""
+    out = []
+    for k in range(0, len(a), 256):
+        d = np.linalg.norm(a[k:k + 256, None, :] - b[None, :, :], axis=2)
+        out.append(d)
+    return np.concatenate(out, axis=0)
+
+
+def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
+    """Interface between particles of two volumes (Rayleigh-Taylor, two-layer column).
+
+    Returns a dict with
+      min_cross: closest small-large pair distance over the small spacing l_s;
+      crowding: l_s over the median nearest-small-neighbour distance of the small particles
+        that have a large particle within reach*l_s (the interface particles): 1 means they
+        keep their spacing, > 1 that they crowd together (paper Fig. 4b);
+      crowding_bulk: the same for small particles far from every large one (reference);
+      n_interface: how many small particles are at the interface."""
+    cols = ["x", "y"] if dim == 2 else ["x", "y", "z"]
+    P = np.stack([frame[c] for c in cols], axis=1)
+    t = frame["type"]
+    S, L = P[t == small_type], P[t == large_type]
+    Vs = frame["c_sph[1]"][t == small_type]
+    ls = float(np.median(Vs)) ** (1.0 / dim)
+    dSL = _pairs_within(S, L, 0)
+    dSS = _pairs_within(S, S, 0)
+    np.fill_diagonal(dSS, np.inf)
+    at_if = dSL.min(axis=1) < reach * ls
+    nn = dSS.min(axis=1)
+    bulk = dSL.min(axis=1) > 3 * reach * ls
+    return dict(min_cross=float(dSL.min() / ls),
+                crowding=float(ls / np.median(nn[at_if])) if at_if.any() else float("nan"),
+                crowding_bulk=float(ls / np.median(nn[bulk])) if bulk.any() else float("nan"),
+                n_interface=int(at_if.sum()), l_small=ls)

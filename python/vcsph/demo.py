@@ -1,6 +1,8 @@
-"""The main demo: 2D dam break (a few minutes at most on 2 cores).
+"""The main demo: the paper's Fig. 1 bucket in 2D (150 % -> 100 % -> 200 %, overflowing);
+about 15 s on 2 cores.
 
-python -m vcsph.demo --out out/demo  leaves log, dump and a PNG of the final state there.
+python -m vcsph.demo --out out/demo  leaves there: the deck, log, dump, bucket.png (three
+stages of the run) and bucket-volume.png (scheduled against measured volume over time).
 """
 import argparse
 import os
@@ -8,7 +10,24 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from . import analysis, scenes
+
+
+def measure(dump, x0, x1, thermo):
+    """(t, target, measured) for every dump frame; measured from the fill height, and only
+    while the fluid stays inside the bucket (it overflows late in the 200 % ramp)."""
+    n = Path(dump).read_text().count("ITEM: TIMESTEP")
+    out = []
+    for k in range(n):
+        fr = analysis.read_dump(dump, k)
+        i = int(np.argmin(np.abs(thermo["Step"] - fr["_step"])))
+        inside = (fr["type"] != 2) & (fr["x"] > x0) & (fr["x"] < x1)
+        frac = inside.sum() / max(1, (fr["type"] != 2).sum())
+        vol, H, l = analysis.fill_volume(fr, x0, x1)
+        out.append((thermo["Time"][i], thermo["v_target"][i], vol if frac > 0.999 else np.nan))
+    return np.array(out)
 
 
 def main(argv=None):
@@ -18,21 +37,30 @@ def main(argv=None):
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    deck = scenes.dam_break(dim=2, dump=250)
-    (out / "in.dam-break").write_text(deck)
+    deck = scenes.bucket(dim=2, dump=100)
+    (out / "in.bucket").write_text(deck)
     bindir = Path(sys.executable).parent
-    cmd = [str(bindir / "lmp"), "-in", "in.dam-break", "-log", "log.dam-break"]
+    cmd = [str(bindir / "lmp"), "-in", "in.bucket", "-log", "log.bucket"]
     if args.np > 1:
         cmd = [str(bindir / "mpirun"), "-np", str(args.np)] + cmd
     print("running:", " ".join(cmd), "in", out, flush=True)
     subprocess.run(cmd, cwd=out, check=True, stdout=subprocess.DEVNULL)
-    frame = analysis.read_dump(out / "dump.dam-break.lammpstrj")
-    analysis.plot_particles(frame, out / "dam-break.png", title="2D dam break, pressure (Pa)")
-    th = analysis.read_thermo(out / "log.dam-break")[-1]
-    T, Z = analysis.front_ZT(th, 0.1)
-    print(f"simulated t = {th['Time'][-1]:.3f} s, front x/a = {Z[-1]:.2f} at T = {T[-1]:.2f}, "
-          f"mean PCISPH iterations {th['f_sph[6]'][-1]:.2f}")
-    print("output:", os.path.abspath(out), "(log.dam-break, dump.dam-break.lammpstrj, dam-break.png)")
+    th = analysis.read_thermo(out / "log.bucket")[-1]
+    dump = out / "dump.bucket.lammpstrj"
+    n = dump.read_text().count("ITEM: TIMESTEP")
+    frames = [analysis.read_dump(dump, k) for k in (0, int(0.5 * n), n - 1)]
+    analysis.plot_frames(frames, out / "bucket.png", color="c_sph[1]",
+                         titles=["start: 150 %", "after contraction: 100 %", "after expansion: 200 %"])
+    x0, Wb = scenes.bucket_x0(), 0.2
+    m = measure(dump, x0, x0 + Wb, th)
+    analysis.plot_volume(m[:, 0], m[:, 1], m[:, 2], out / "bucket-volume.png")
+    ok = ~np.isnan(m[:, 2])
+    err = np.abs(m[ok, 2] / m[ok, 1] - 1)
+    print(f"{len(th['Step'])} thermo rows, t = {th['Time'][-1]:.2f} s, mean PCISPH iterations "
+          f"{th['f_sph[6]'][-1]:.2f}, max mean density error {th['f_sph[2]'].max():.4f}")
+    print(f"measured/scheduled volume (fill height, fluid inside the bucket): median |error| "
+          f"{100 * np.median(err):.2f} %, max {100 * err.max():.2f} %")
+    print("output:", os.path.abspath(out), "(log.bucket, dump.bucket.lammpstrj, bucket.png, bucket-volume.png)")
 
 
 if __name__ == "__main__":

@@ -169,6 +169,14 @@ def schedule_expr(points):
     return f'"{_fmt(r0)}' + "".join(("" if t.startswith("-") else "+") + t for t in terms) + '"'
 
 
+def bucket_x0(dim=2, l0=0.005, Wb=0.2, hfac=1.3, schedule=None):
+    """x of the bucket's inner left face in scenes.bucket (its right face is x0 + Wb)."""
+    r0 = (schedule or PAPER_BUCKET)[0][1]
+    h = hfac * l0 / r0 ** (1.0 / dim)
+    nb = math.ceil(2.0 * h / l0 - 1e-9) * l0
+    return 2 * nb + 0.2 * Wb  # room for the overflow beside the bucket
+
+
 PAPER_BUCKET = [(0.0, 1.5), (0.3, 1.5), (0.8, 1.0), (1.2, 1.0), (1.7, 2.0)]
 
 
@@ -179,11 +187,9 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
     expands to 200 % and overflows. l0 is the spacing at the start (r = schedule[0]);
     V_ref = l0^d / r0, h = hfac * V_ref^(1/d); masses rho V_ref."""
     r0 = schedule[0][1]
-    l100 = l0 / r0 ** (1.0 / dim)
-    h = hfac * l100
-    nl = math.ceil(2.0 * h / l0 - 1e-9)
-    nb = nl * l0
-    x0 = 2 * nb + 0.1 * Wb * 2  # bucket inner face, room for overflow beside it
+    h = hfac * l0 / r0 ** (1.0 / dim)
+    x0 = bucket_x0(dim, l0, Wb, hfac, schedule)
+    nb = math.ceil(2.0 * h / l0 - 1e-9) * l0
     L = 2 * x0 + Wb
     nsteps = int(round(t_end / dt))
     thermo = thermo or max(1, nsteps // 100)
@@ -210,12 +216,50 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
                  comment=f"bucket {Wb} wide, {Hb} high (area {area:.4g}); r(t) {schedule}")
 
 
+def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ramp=(0.1, 0.6),
+                    density="weighted", hfac=1.3, kernel="wendland", mu=WATER_MU, tol=0.01,
+                    t_end=1.67, dt=2.0e-4, adapt=(5.0e-4, 0.25), thermo=None, dump=0, D=None):
+    """Paper Fig. 4: two layers of equal-volume particles with a wavy interface
+    y = H1 + A cos(2 pi x / W); the lower layer (type 1, group lower) grows to `ratio` times
+    its volume over `ramp` and rises through the upper one (type 3, group upper).
+    density: weighted (paper Eq. 8 and 10) or unweighted (Solenthaler & Pajarola 2008)."""
+    up = "y" if dim == 2 else "z"
+    nsteps = int(round(t_end / dt))
+    thermo = thermo or max(1, nsteps // 100)
+    h = hfac * l
+    if dim == 2:
+        fluid, tank = (0, W, 0, H), (W, 2.2 * H)
+    else:
+        D = D if D is not None else W
+        fluid, tank = (0, W, 0, D, 0, H), (W, D, 2.2 * H)
+    post = (f'variable        wavy atom "{up}<{_fmt(H1)}+{_fmt(A)}*cos(2*PI*x/{_fmt(W)})"\n'
+            "group           lowtmp variable wavy\n"
+            "group           alltmp type 1\n"
+            "group           uptmp subtract alltmp lowtmp\n"
+            "set             group uptmp type 3\n"
+            "group           lowtmp delete\ngroup           alltmp delete\ngroup           uptmp delete")
+    pre = ("group           lower type 1\ngroup           upper type 3\n"
+           f"variable        ratio equal {schedule_expr([(ramp[0], 1.0), (ramp[1], ratio)])}\n"
+           f"variable        tend index {_fmt(t_end)}\n"
+           "variable        tnow equal time\n"
+           "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+    name = f"rayleigh-taylor{'' if density == 'weighted' else '-unweighted'}{'' if dim == 2 else '-3d'}"
+    return _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt, dump,
+                 extra_thermo=" v_ratio", h=h, post_atoms=post, pre_fix=pre,
+                 fix_extra=f" volume lower v_ratio density {density}", touch=("x", "y"),
+                 comment=f"lower layer V x{ratio} over t in {ramp}; density {density}")
+
+
 EXAMPLES = {
     "examples/hydrostatic/in.hydrostatic": lambda: hydrostatic(dim=2),
     "examples/hydrostatic/in.hydrostatic-3d": lambda: hydrostatic(dim=3, l=0.02, W=0.2, H=0.3, D=0.1, dt=1.0e-3, nsteps=600),
     "examples/dam-break/in.dam-break": lambda: dam_break(dim=2, dump=250),
     "examples/dam-break/in.dam-break-3d": lambda: dam_break(dim=3, a=0.1, l=0.01, D=0.05, t_end=0.15),
     "examples/bucket/in.bucket": lambda: bucket(dim=2, dump=500),
+    "examples/rayleigh-taylor/in.rayleigh-taylor": lambda: rayleigh_taylor(dump=1000),
+    "examples/rayleigh-taylor/in.rayleigh-taylor-unweighted": lambda: rayleigh_taylor(dump=1000, density="unweighted"),
+    "examples/bucket/in.bucket-3d": lambda: bucket(dim=3, l0=0.01, Wb=0.1, D=0.1, H150=0.06, Hb=0.07,
+                                                   adapt=(1.0e-3, 0.25), dt=5.0e-4),
 }
 
 
