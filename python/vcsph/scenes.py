@@ -250,12 +250,34 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
                  comment=f"lower layer V x{ratio} over t in {ramp}; density {density}")
 
 
+def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.3, kernel="wendland",
+                     mu=WATER_MU, tol=0.01, dt=1.0e-3, nsteps=1000, thermo=100, dump=0, D=None,
+                     density="weighted"):
+    """A resting column whose upper part (type 3, y > H1) has twice the particle volume of
+    the lower part (type 1), at equal masses: density rho below, rho/2 above."""
+    assert dim == 2, "two_layer_column is 2D"
+    l2 = l * 2.0 ** (1.0 / dim)
+    oy = (H1 / l2 + 0.5) % 1.0
+    post = (f"lattice         sq {_fmt(l2)} origin 0.5 {oy:.12g} 0.0\n"
+            f"region          upper block 0 {_fmt(W)} {_fmt(H1)} {_fmt(H)} INF INF units box\n"
+            "create_atoms    3 region upper\n"
+            "lattice         sq ${l} origin 0.5 0.5 0.0")
+    pre = (f'variable        vref atom "(type==3)*{_fmt(2 * l**dim)}+(type!=3)*{_fmt(l**dim)}"\n'
+           "group           lower type 1\ngroup           upper type 3")
+    fluid, tank = (0, W, 0, H1), (W, H * 1.2)
+    return _tank("two-layer-column", dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo,
+                 None, dump, h=hfac * l, post_atoms=post, pre_fix=pre,
+                 fix_extra=" vref v_vref" + ("" if density == "weighted" else " density unweighted"),
+                 touch=("x",), comment=f"lower {H1} at spacing {l}, upper to {H} at {l2:.4g} (V x2, equal masses)")
+
+
 EXAMPLES = {
     "examples/hydrostatic/in.hydrostatic": lambda: hydrostatic(dim=2),
     "examples/hydrostatic/in.hydrostatic-3d": lambda: hydrostatic(dim=3, l=0.02, W=0.2, H=0.3, D=0.1, dt=1.0e-3, nsteps=600),
     "examples/dam-break/in.dam-break": lambda: dam_break(dim=2, dump=250),
     "examples/dam-break/in.dam-break-3d": lambda: dam_break(dim=3, a=0.1, l=0.01, D=0.05, t_end=0.15),
     "examples/bucket/in.bucket": lambda: bucket(dim=2, dump=500),
+    "examples/two-layer-column/in.two-layer-column": lambda: two_layer_column(dump=1000),
     "examples/rayleigh-taylor/in.rayleigh-taylor": lambda: rayleigh_taylor(dump=1000),
     "examples/rayleigh-taylor/in.rayleigh-taylor-unweighted": lambda: rayleigh_taylor(dump=1000, density="unweighted"),
     "examples/bucket/in.bucket-3d": lambda: bucket(dim=3, l0=0.01, Wb=0.1, D=0.1, H150=0.06, Hb=0.07,
