@@ -4,7 +4,7 @@ reports whether the run finished, the volume measured from the fill height again
 schedule, iterations, density errors and wall time. Prints a Markdown table and writes
 bench/bucket_limits.md and bench/bucket_limits.png.
 
-  .venv/bin/python bench/bucket_limits.py [--ratios 0.25,0.4,0.5,0.7,1.5,2,2.5,3,3.3]
+  .venv/bin/python bench/bucket_limits.py [--ratios 0.25,0.4,0.5,0.7,1.5,2,2.5,3,3.3,3.6]
 """
 import argparse
 import re
@@ -55,7 +55,7 @@ def run(r, workdir, l0=0.005, H0=0.06):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--ratios", default="0.25,0.4,0.5,0.7,1.5,2,2.5,3,3.3")
+    ap.add_argument("--ratios", default="0.25,0.4,0.5,0.7,1.5,2,2.5,3,3.3,3.6")
     a = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:

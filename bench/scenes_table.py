@@ -1,0 +1,40 @@
+"""Per-scene numbers (issue 3): particles, wall time per step, mean PCISPH iterations, mean and
+max density error, from the examples' reference logs (1 rank, this machine). Rerun an example
+to refresh its log; this script only reads them.
+
+  .venv/bin/python bench/scenes_table.py   -> prints a Markdown table, writes bench/scenes_table.md
+"""
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+from vcsph.analysis import read_thermo  # noqa: E402
+
+PAPER = {"bucket-3d": "39k, 0.091 s, 3.9", "rayleigh-taylor": "48k, 0.093 s, 3.1 (3D)"}
+
+
+def main():
+    rows = ["| scene | particles (fluid + wall) | steps | wall s / step | mean iterations | mean density error (avg over run / max) | max density error | paper Table 1 (particles, s/step, iterations) |",
+            "|---|---|---|---|---|---|---|---|"]
+    for log in sorted(ROOT.glob("examples/*/log.*.g++.1")):
+        name = log.name.split(".")[2]
+        text = log.read_text()
+        m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", text)
+        nf = re.search(r"(\d+) atoms in group fluid", text)
+        nw = re.search(r"(\d+) atoms in group wall", text)
+        th = read_thermo(text)[-1]
+        loop, steps = float(m.group(1)), int(m.group(3))
+        rows.append(f"| {name} | {nf.group(1)} + {nw.group(1)} | {steps} | {loop / steps:.2e} | "
+                    f"{th['f_sph[6]'][-1]:.2f} | {th['f_sph[2]'][1:].mean():.2e} / {th['f_sph[2]'][1:].max():.2e} | "
+                    f"{th['f_sph[3]'][1:].max():.2e} | {PAPER.get(name, '')} |")
+    table = "\n".join(rows)
+    print(table)
+    (ROOT / "bench" / "scenes_table.md").write_text(
+        "# Scenes: speed and solver health (1 rank, 2-core machine, reference logs of examples/)\n\n"
+        "Written by `bench/scenes_table.py`. Paper numbers: GeForce 560 Ti GPU.\n\n" + table + "\n")
+
+
+if __name__ == "__main__":
+    main()
