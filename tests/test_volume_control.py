@@ -61,3 +61,29 @@ def test_bucket_rank_count_independence(tmp_path):
         # round-off only (see test_mpi_restart): 1e-8 of the spacing
         assert np.abs(res[np_][0][:, :2] - res[1][0][:, :2]).max() < 1e-8 * 0.005
         assert np.abs(res[np_][0][:, 2] - res[1][0][:, 2]).max() < 1e-12 * res[1][0][:, 2].max()
+
+
+def test_restart_continues_schedule(tmp_path):
+    # 300 + 300 steps through a contraction ramp against 600 straight
+    sched = [(0.0, 1.5), (0.02, 1.5), (0.3, 1.0)]
+    deck = scenes.bucket(dim=2, schedule=sched, t_end=10.0, thermo=50, dump=600)
+    deck = deck.replace("run             ${nsteps}", "run             600")
+    run_deck(deck, tmp_path / "ref")
+    first = scenes.bucket(dim=2, schedule=sched, t_end=10.0, thermo=50, dump=0)
+    first = first.replace("run             ${nsteps}", "run             300\nwrite_restart   half.restart")
+    run_deck(first, tmp_path / "a")
+    lines = scenes.bucket(dim=2, schedule=sched, t_end=10.0, thermo=50, dump=300).splitlines()
+    start = lines.index(next(l for l in lines if l.startswith("pair_style")))
+    body = [l for l in lines[start:] if not l.startswith(("run", "timestep"))]
+    h = [l for l in lines if l.startswith("variable        h ")][0]
+    deck2 = (h + "\nvariable nsteps index 0\nvariable l equal 0.005\nread_restart ../a/half.restart\n"
+             "group fluid type 1 3\ngroup wall type 2\n" + "\n".join(body) + "\nrun 300\n")
+    _, log2, _ = run_deck(deck2, tmp_path / "b")
+    fa = read_dump(next((tmp_path / "ref").glob("dump.*")))
+    fb = read_dump(next((tmp_path / "b").glob("dump.*")))
+    assert fa["_step"] == fb["_step"] == 600
+    # the schedule went on: volumes equal (from time) and positions equal to round-off
+    assert np.abs(fa["c_sph[1]"] - fb["c_sph[1]"]).max() < 1e-12 * fa["c_sph[1]"].max()
+    assert fa["c_sph[1]"][fa["type"] == 1].mean() < 0.9 * 0.005**2  # mid-ramp: contracted
+    assert np.abs(fa["x"] - fb["x"]).max() < 1e-8 * 0.005
+    assert np.abs(fa["y"] - fb["y"]).max() < 1e-8 * 0.005

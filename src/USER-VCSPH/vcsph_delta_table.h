@@ -95,10 +95,13 @@ class DeltaTable {
   void build(const Kernel &k, double vmin, double vmax, int samples_per_doubling, double omega,
              int kgrid)
   {
+    // nodes on a fixed grid ln V = k dlnv: any table that covers V interpolates it the same
+    // way, so extending the table or rebuilding it after a restart changes nothing
     dlnv = std::log(2.0) / samples_per_doubling;
-    lnv0 = std::log(vmin) - dlnv;
-    const double lnv1 = std::log(vmax) + dlnv;
-    nsample = std::max(2, (int) std::ceil((lnv1 - lnv0) / dlnv) + 1);
+    const long k0 = (long) std::floor(std::log(vmin) / dlnv) - 1;
+    const long k1 = (long) std::ceil(std::log(vmax) / dlnv) + 1;
+    lnv0 = k0 * dlnv;
+    nsample = (int) std::max(2L, k1 - k0 + 1);
     ln_delta.resize(nsample);
     ln_sigma.resize(nsample);
     ln_S.resize(nsample);
