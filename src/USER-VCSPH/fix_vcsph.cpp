@@ -442,7 +442,7 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
   const double hl_min = pair->h / lmax, hl_max = pair->h / lmin;
   if (hl_min < 0.7)
     error->all(FLERR,
-               "Fix vcsph: h too small for the spacing at step {}: h/l = {:.3g} < 0.7 (V = {:.4g}) "
+               "Fix vcsph: h too small for the spacing at step {}: h/l = {:.4g} < 0.7 (V = {:.4g}) "
                "leaves too few neighbours in the support (2h); use h >= 0.85 l = {:.4g} "
                "(1.2 l is a good default)",
                update->ntimestep, hl_min, vmax, 0.85 * lmax);
