@@ -54,3 +54,13 @@ def probe(tmp_path_factory):
         return out
 
     return run
+
+
+def with_pressure_average(deck, nsteps, nrepeat=400):
+    """Add a time average of the pressure columns (compute vcsph/atom 4 and 6) over the last
+    nrepeat steps and a dump 'pav.txt' of it at step nsteps. PCISPH rebuilds p from zero every
+    step (no warm start), so a single step's p is noisy; its average is the pressure field."""
+    add = (f"fix             pav fluid ave/atom 1 {nrepeat} {nsteps} c_sph[4] c_sph[6]\n"
+           f"dump            pav fluid custom {nsteps} pav.txt id type x y z f_pav[1] f_pav[2]\n"
+           "dump_modify     pav sort id\n")
+    return deck.replace("run             ${nsteps}", add + "run             ${nsteps}")

@@ -115,7 +115,7 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
         f"thermo          {thermo}",
     ]
     if dump:
-        lines += [f"dump            d all custom {dump} dump.{name}.lammpstrj id type x y z vx vy vz c_sph[1] c_sph[3] c_sph[4] c_sph[5]",
+        lines += [f"dump            d all custom {dump} dump.{name}.lammpstrj id type x y z vx vy vz c_sph[1] c_sph[3] c_sph[4] c_sph[5] c_sph[6]",
                   "dump_modify     d sort id"]
     lines += ["run             ${nsteps}", ""]
     return "\n".join(lines)

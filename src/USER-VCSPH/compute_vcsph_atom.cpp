@@ -15,7 +15,7 @@
 
 using namespace LAMMPS_NS;
 
-static constexpr int NCOL = 5;    // V, rho_rest, rho, p, e
+static constexpr int NCOL = 6;    // V, rho_rest, rho, p, e, p G / varphi^2
 
 ComputeVCSPHAtom::ComputeVCSPHAtom(LAMMPS *lmp, int narg, char **arg) :
     Compute(lmp, narg, arg), nmax(0), values(nullptr), fix(nullptr)
@@ -57,6 +57,9 @@ void ComputeVCSPHAtom::compute_peratom()
     values[i][2] = m * fix->vphi[i] / V;
     values[i][3] = fix->press[i];
     values[i][4] = fix->err[i];
+    // the pressure the pressure force acts with: raw p times the neighbourhood's
+    // gradient-consistency factor (1 on an exact SPH gradient)
+    values[i][5] = fix->press[i] * fix->gfac[i] / (fix->vphi[i] * fix->vphi[i]);
   }
 }
 

@@ -42,7 +42,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vref(nullptr), vol(nullptr), press(nullptr), vphi(nullptr), err(nullptr),
     bgroupbit(0), pair(nullptr), bgroup_id(nullptr), nmax_scratch(0), vstar(nullptr),
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
-    rhorest(nullptr), efloor(nullptr), vol_old(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
+    rhorest(nullptr), efloor(nullptr), vol_old(nullptr), gfac(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
     cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0)
 {
   dim = domain->dimension;
@@ -221,6 +221,7 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(rhorest);
   memory->destroy(efloor);
   memory->destroy(vol_old);
+  memory->destroy(gfac);
   memory->destroy(ratio_atom);
   memory->destroy(cache_j);
   memory->destroy(cache_g);
@@ -314,6 +315,21 @@ void FixVCSPH::init()
 
 void FixVCSPH::setup(int)
 {
+  // the first adaptive step needs an acceleration scale: the setup forces (pair, gravity)
+  if (acc_max_last == 0.0) {
+    double amx = 0.0, asum[4] = {0.0, 0.0, 0.0, 0.0}, gsum[4];
+    double **f = atom->f;
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(atom->mask[i] & groupbit)) continue;
+      const double m = mass_of(i);
+      for (int d = 0; d < 3; d++) asum[d] += f[i][d] / m;
+      asum[3] += 1.0;
+      amx = MAX(amx, sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / m);
+    }
+    MPI_Allreduce(&amx, &acc_max_last, 1, MPI_DOUBLE, MPI_MAX, world);
+    MPI_Allreduce(asum, gsum, 4, MPI_DOUBLE, MPI_SUM, world);
+    for (int d = 0; d < 3; d++) gmean[d] = gsum[d] / MAX(gsum[3], 1.0);
+  }
   // density error and volume at x^n for thermo output at the first step
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
@@ -517,7 +533,10 @@ void FixVCSPH::boundary_volumes(NeighList *list)
 
 // varphi_i = sum_j V_j W(pos_i - pos_j), self and boundary included (ALGORITHM.md 3, 6);
 // unweighted (Solenthaler & Pajarola 2008): fluid neighbours count with V_i instead of V_j
-void FixVCSPH::density(NeighList *list, double **pos, double *out)
+// gout (x^n pass only): gradient-consistency factor G_i = (1/d) sum_j V_j r_ij (-dW/dr),
+// the SPH gradient of a linear field on this neighbourhood; p G / varphi^2 is the pressure
+// that the pressure force actually applies (ALGORITHM.md 5), for output
+void FixVCSPH::density(NeighList *list, double **pos, double *out, double *gout)
 {
   const int *mask = atom->mask;
   const int sphbit = groupbit | bgroupbit;
@@ -530,7 +549,7 @@ void FixVCSPH::density(NeighList *list, double **pos, double *out)
     const int i = list->ilist[ii];
     if (!(mask[i] & groupbit)) continue;
     const double xi = pos[i][0], yi = pos[i][1], zi = pos[i][2];
-    double s = vol[i] * w0;
+    double s = vol[i] * w0, g = 0.0;
     const int *jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
@@ -541,10 +560,18 @@ void FixVCSPH::density(NeighList *list, double **pos, double *out)
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq < k.support_sq) {
         const double vj = (weighted || !(mask[j] & groupbit)) ? vol[j] : vol[i];
-        s += vj * k.W(sqrt(rsq));
+        if (gout) {
+          const double r = sqrt(rsq);
+          double w, dw;
+          k.eval(r, w, dw);
+          s += vj * w;
+          g -= vol[j] * r * dw;
+        } else
+          s += vj * k.W(sqrt(rsq));
       }
     }
     out[i] = s;
+    if (gout) gout[i] = g / dim;
   }
 }
 
@@ -780,7 +807,7 @@ void FixVCSPH::final_integrate()
       for (int d = 0; d < 3; d++) xstar[i][d] = x[i][d] + dt * vstar[i][d];
 
     // density error at x* and pressure update (paper Eq. 7)
-    density(list, xstar, vphistar);
+    density(list, xstar, vphistar, nullptr);
     double loc[2] = {0.0, 0.0}, lmax = -1e300;
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
@@ -929,6 +956,7 @@ void FixVCSPH::grow_scratch()
   memory->grow(rhorest, nmax_scratch, "vcsph:rhorest");
   memory->grow(efloor, nmax_scratch, "vcsph:efloor");
   memory->grow(vol_old, nmax_scratch, "vcsph:vol_old");
+  memory->grow(gfac, nmax_scratch, "vcsph:gfac");
 }
 
 void FixVCSPH::copy_arrays(int i, int j, int)
@@ -1057,7 +1085,7 @@ void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
 double FixVCSPH::memory_usage()
 {
   double bytes = (double) atom->nmax * NPERATOM * sizeof(double);
-  bytes += (double) nmax_scratch * 17 * sizeof(double);
+  bytes += (double) nmax_scratch * 19 * sizeof(double) + (double) nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   return bytes;
 }

@@ -53,7 +53,8 @@ class FixVCSPH : public Fix {
 
   // called by pair vcsph at the start of its compute()
   void begin_step(class NeighList *);
-  void density(class NeighList *, double **pos, double *out);
+  void density(class NeighList *, double **pos, double *out, double *gout);
+  double *gfac;    // gradient-consistency factor at x^n (scratch, for output)
   void comm_varphi();
   void comm_velocity();
   double mass_of(int i) const;

@@ -140,7 +140,7 @@ void PairVCSPH::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   fix->begin_step(list);
-  fix->density(list, atom->x, fix->vphi);
+  fix->density(list, atom->x, fix->vphi, fix->gfac);
   fix->comm_varphi();
 
   double **x = atom->x;
