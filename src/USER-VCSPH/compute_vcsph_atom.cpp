@@ -15,7 +15,7 @@
 
 using namespace LAMMPS_NS;
 
-static constexpr int NCOL = 6;    // V, rho_rest, rho, p, e, p G / varphi^2
+static constexpr int NCOL = 14;    // V, rho_rest, rho, p, e, p G/varphi^2, beta, yielded, s(6)
 
 ComputeVCSPHAtom::ComputeVCSPHAtom(LAMMPS *lmp, int narg, char **arg) :
     Compute(lmp, narg, arg), nmax(0), values(nullptr), fix(nullptr)
@@ -60,6 +60,11 @@ void ComputeVCSPHAtom::compute_peratom()
     // the pressure the pressure force acts with: raw p times the neighbourhood's
     // gradient-consistency factor (1 on an exact SPH gradient)
     values[i][5] = fix->press[i] * fix->gfac[i] / (fix->vphi[i] * fix->vphi[i]);
+    if (fix->granular && (mask[i] & fix->ggroupbit)) {
+      values[i][6] = fix->beta[i];
+      values[i][7] = fix->yld[i];
+      for (int c = 0; c < 6; c++) values[i][8 + c] = fix->sgr[i][c];
+    }
   }
 }
 

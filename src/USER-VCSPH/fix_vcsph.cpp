@@ -32,14 +32,13 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace VCSPH;
 
-enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS, COMM_VEL };
-
-static constexpr int NPERATOM = 5;    // vref vol press vphi err
+enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS, COMM_VEL, COMM_STRESS };
 
 /* ---------------------------------------------------------------------- */
 
 FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vref(nullptr), vol(nullptr), press(nullptr), vphi(nullptr), err(nullptr),
+    sgr(nullptr), beta(nullptr), yld(nullptr),
     bgroupbit(0), pair(nullptr), bgroup_id(nullptr), nmax_scratch(0), vstar(nullptr),
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
     rhorest(nullptr), efloor(nullptr), vol_old(nullptr), gfac(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
@@ -60,6 +59,12 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   dtmax = 0.0;
   cfl = 0.25;
   weighted = 1;
+  granular = 0;
+  ggroupbit = 0;
+  gphi = gcoh = grate = 0.0;
+  gmu_wall = -1.0;
+  gstress = 0.5;
+  fbnd = nullptr;
   vrange_lo = vrange_hi = 0.0;
   vref_ivar = -1;
   vref_atomstyle = 0;
@@ -163,6 +168,29 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
         error->all(FLERR, "Fix vcsph: vrange needs 0 < rmin <= rmax (ratios to V_ref), got {} {}",
                    arg[iarg + 1], arg[iarg + 2]);
       iarg += 3;
+    } else if (strcmp(arg[iarg], "granular") == 0) {
+      need(4);
+      granular = 1;
+      ggroup_id = arg[iarg + 1];
+      gphi = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      gcoh = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
+      grate = utils::numeric(FLERR, arg[iarg + 4], false, lmp);
+      if (!(gphi > 0.0 && gphi < 90.0))
+        error->all(FLERR, "Fix vcsph: granular friction angle must be in (0,90) degrees, got {}", arg[iarg + 2]);
+      if (gcoh < 0.0) error->all(FLERR, "Fix vcsph: granular cohesion must be >= 0 (Pa), got {}", arg[iarg + 3]);
+      if (grate < 0.0) error->all(FLERR, "Fix vcsph: granular beta rate must be >= 0 (1/s), got {}", arg[iarg + 4]);
+      iarg += 5;
+    } else if (strcmp(arg[iarg], "stressfactor") == 0) {
+      need(1);
+      gstress = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(gstress > 0.0 && gstress <= 1.0))
+        error->all(FLERR, "Fix vcsph: stressfactor must be in (0,1], got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "wallfriction") == 0) {
+      need(1);
+      gmu_wall = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (gmu_wall < 0.0) error->all(FLERR, "Fix vcsph: wallfriction must be >= 0, got {}", arg[iarg + 1]);
+      iarg += 2;
     } else if (strcmp(arg[iarg], "maxfail") == 0) {
       need(1);
       maxfail = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
@@ -184,8 +212,12 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   restart_global = 1;
   restart_peratom = 1;
-  comm_forward = 3;
-  maxexchange = NPERATOM;
+  comm_forward = granular ? 6 : 3;
+  maxexchange = nperatom();
+  if (granular) {
+    dp.setup(gphi * VCSPH_PI / 180.0);
+    if (gmu_wall < 0.0) gmu_wall = tan(gphi * VCSPH_PI / 180.0);
+  }
 
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
@@ -211,6 +243,10 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(press);
   memory->destroy(vphi);
   memory->destroy(err);
+  memory->destroy(sgr);
+  memory->destroy(beta);
+  memory->destroy(yld);
+  memory->destroy(fbnd);
   memory->destroy(vstar);
   memory->destroy(xstar);
   memory->destroy(anp);
@@ -277,6 +313,19 @@ void FixVCSPH::init()
                "the groups must not overlap", all, group->names[igroup], bgroup_id);
   MPI_Allreduce(&nfluid, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   if (all == 0) error->all(FLERR, "Fix vcsph: fluid group {} has no atoms", group->names[igroup]);
+
+  if (granular) {
+    const int ig = group->find(ggroup_id);
+    if (ig < 0) error->all(FLERR, "Fix vcsph: granular group {} does not exist", ggroup_id);
+    ggroupbit = group->bitmask[ig];
+    bigint nout = 0, ball;
+    for (int i = 0; i < nlocal; i++)
+      if ((mask[i] & ggroupbit) && !(mask[i] & groupbit)) nout++;
+    MPI_Allreduce(&nout, &ball, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    if (ball)
+      error->all(FLERR, "Fix vcsph: {} atoms of granular group {} are not in the fix group {}", ball,
+                 ggroup_id, group->names[igroup]);
+  }
 
   // schedules: groups inside the fluid group, equal- or atom-style variables
   for (auto &sc : schedules) {
@@ -589,7 +638,7 @@ void FixVCSPH::comm_velocity()
 void FixVCSPH::comm_ghosts(int mode)
 {
   comm_mode = mode;
-  forward_comm(comm, this, (mode == COMM_VSTAR || mode == COMM_VEL) ? 3 : 1);
+  forward_comm(comm, this, (mode == COMM_STRESS) ? 6 : (mode == COMM_VSTAR || mode == COMM_VEL) ? 3 : 1);
 }
 
 /* ----------------------------------------------------------------------
@@ -651,14 +700,17 @@ void FixVCSPH::pressure_accel()
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double pi = press[i], vi = vphi[i], Vi = vol[i];
-    double fx = 0.0, fy = 0.0, fz = 0.0;
+    double fx = 0.0, fy = 0.0, fz = 0.0, bx = 0.0, by = 0.0, bz = 0.0;
     const int first = cache_first[i], last = first + cache_num[i];
     for (int c = first; c < last; c++) {
       const int j = cache_j[c];
       double b;
-      if (!(mask[j] & groupbit))
+      if (!(mask[j] & groupbit)) {
         b = Vi * vol[j] * pressure_bracket_boundary(pi, vi);
-      else if (weighted)
+        bx -= b * cache_g[3 * c];
+        by -= b * cache_g[3 * c + 1];
+        bz -= b * cache_g[3 * c + 2];
+      } else if (weighted)
         b = Vi * vol[j] * pressure_bracket(pi, vi, press[j], vphi[j]);
       else
         b = pressure_bracket_sp08(Vi, pi, vi, vol[j], press[j], vphi[j]);
@@ -670,6 +722,63 @@ void FixVCSPH::pressure_accel()
     ap[i][0] = fx * minv;
     ap[i][1] = fy * minv;
     ap[i][2] = fz * minv;
+    if (granular) fbnd[i][0] = bx, fbnd[i][1] = by, fbnd[i][2] = bz;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   granular stress inside the PCISPH iteration, ALGORITHM.md 8:
+   L_i = sum_j V_j (v*_j - v*_i) (x) gradW_ij, s_i += Dinv dev(sym L), then
+   Drucker-Prager radial return with cohesion beta_i C
+------------------------------------------------------------------------- */
+
+void FixVCSPH::stress_update(double dt)
+{
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & ggroupbit)) continue;
+    double L[3][3] = {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};
+    const int first = cache_first[i], last = first + cache_num[i];
+    for (int c = first; c < last; c++) {
+      const int j = cache_j[c];
+      if (!(mask[j] & groupbit)) continue;
+      const double *g = &cache_g[3 * c];
+      for (int a = 0; a < 3; a++) {
+        const double dv = vol[j] * (vstar[j][a] - vstar[i][a]);
+        for (int b = 0; b < 3; b++) L[a][b] += dv * g[b];
+      }
+    }
+    // Dinv(V) = 2 d rho_rest dt delta(V), delta = deltahat / dt^2
+    const double Dinv = gstress * 2.0 * dim * rhorest[i] * dhat[i] / dt;
+    double ds[6] = {L[0][0], L[1][1], L[2][2], 0.5 * (L[0][1] + L[1][0]), 0.5 * (L[0][2] + L[2][0]),
+                    0.5 * (L[1][2] + L[2][1])};
+    if (dim == 2) ds[2] = ds[4] = ds[5] = 0.0;
+    deviator(ds, dim);
+    double *si = sgr[i];
+    for (int k = 0; k < 6; k++) si[k] += Dinv * ds[k];
+    if (dp_return(si, press[i], beta[i] * gcoh, dp)) yld[i] = 1.0;
+  }
+}
+
+// friction force of paper Eq. 11 between all fluid-group pairs (s = 0 outside the granular
+// group), so that mixed pairs stay antisymmetric
+void FixVCSPH::friction_accel()
+{
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    double f[3] = {0.0, 0.0, 0.0};
+    const double vi2inv = 1.0 / (vphi[i] * vphi[i]);
+    const int first = cache_first[i], last = first + cache_num[i];
+    for (int c = first; c < last; c++) {
+      const int j = cache_j[c];
+      if (!(mask[j] & groupbit)) continue;
+      friction_pair(sgr[i], vi2inv, sgr[j], 1.0 / (vphi[j] * vphi[j]), vol[i] * vol[j], &cache_g[3 * c], f);
+    }
+    const double minv = 1.0 / mass_of(i);
+    for (int d = 0; d < 3; d++) ap[i][d] += f[d] * minv;
   }
 }
 
@@ -775,6 +884,10 @@ void FixVCSPH::final_integrate()
     anp[i][1] = f[i][1] / m;
     anp[i][2] = f[i][2] / m;
     press[i] = 0.0;    // no warm start (ALGORITHM.md 7, step 4)
+    if (granular) {
+      for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
+      yld[i] = 0.0;
+    }
     // free-surface floor, ALGORITHM.md 7: e >= min(0, V^(n+1)/V^n - 1)
     efloor[i] = surface_floor ? MIN(0.0, vol[i] / vol_old[i] - 1.0) : -1e300;
   }
@@ -812,8 +925,14 @@ void FixVCSPH::final_integrate()
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
       double e = vphistar[i] / siglat[i] - 1.0;
-      if (e < efloor[i]) e = efloor[i];
-      press[i] += dhat[i] * dtinv2 * rhorest[i] * e;
+      if (granular && (mask[i] & ggroupbit)) {
+        // unilateral pressure, projected (ALGORITHM.md 8): it can undo an overshoot
+        press[i] = MAX(0.0, press[i] + dhat[i] * dtinv2 * rhorest[i] * e);
+        e = MAX(e, 0.0);
+      } else {
+        if (e < efloor[i]) e = efloor[i];
+        press[i] += dhat[i] * dtinv2 * rhorest[i] * e;
+      }
       err[i] = e;
       loc[0] += MAX(e, 0.0);
       loc[1] += 1.0;
@@ -824,8 +943,13 @@ void FixVCSPH::final_integrate()
     MPI_Allreduce(&lmax, &emax, 1, MPI_DOUBLE, MPI_MAX, world);
     eavg = glob[0] / MAX(glob[1], 1.0);
 
+    if (granular) stress_update(dt);
     comm_ghosts(COMM_PRESS);
     pressure_accel();
+    if (granular) {
+      comm_ghosts(COMM_STRESS);
+      friction_accel();
+    }
     iter++;
     if (iter >= kmin && eavg <= tol && (tolmax <= 0.0 || emax <= tolmax)) {
       converged = 1;
@@ -844,10 +968,28 @@ void FixVCSPH::final_integrate()
     for (int d = 0; d < dim; d++) {
       const double a = anp[i][d] + ap[i][d];
       v[i][d] += dt * a;
-      x[i][d] += dt * v[i][d];
       f[i][d] += m * ap[i][d];
       aa += a * a;
     }
+    if (granular && (mask[i] & ggroupbit)) {
+      // Coulomb friction against boundary particles: the wall's normal impulse dt|F_b|/m
+      // removes at most mu times as much tangential velocity (Zhu & Bridson 2005 style)
+      const double fb = sqrt(fbnd[i][0] * fbnd[i][0] + fbnd[i][1] * fbnd[i][1] + fbnd[i][2] * fbnd[i][2]);
+      if (fb > 0.0) {
+        double n[3] = {fbnd[i][0] / fb, fbnd[i][1] / fb, fbnd[i][2] / fb}, vt[3];
+        const double vn = v[i][0] * n[0] + v[i][1] * n[1] + v[i][2] * n[2];
+        for (int d = 0; d < 3; d++) vt[d] = v[i][d] - vn * n[d];
+        const double vtn = sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
+        if (vtn > 0.0) {
+          const double red = MIN(1.0, gmu_wall * dt * fb / m / vtn);
+          for (int d = 0; d < dim; d++) v[i][d] -= red * vt[d];
+        }
+      }
+      // cohesion intensity (documented rule): rebuilds at rate grate while the particle
+      // holds, is lost at the same rate while it flows
+      beta[i] = yld[i] > 0.0 ? MAX(0.0, beta[i] - grate * dt) : MIN(1.0, beta[i] + grate * dt);
+    }
+    for (int d = 0; d < dim; d++) x[i][d] += dt * v[i][d];
     amx = MAX(amx, aa);
   }
   amx = sqrt(amx);
@@ -940,6 +1082,11 @@ void FixVCSPH::grow_arrays(int nmax)
   memory->grow(press, nmax, "vcsph:press");
   memory->grow(vphi, nmax, "vcsph:vphi");
   memory->grow(err, nmax, "vcsph:err");
+  if (granular) {
+    memory->grow(sgr, nmax, 6, "vcsph:stress");
+    memory->grow(beta, nmax, "vcsph:beta");
+    memory->grow(yld, nmax, "vcsph:yielded");
+  }
 }
 
 void FixVCSPH::grow_scratch()
@@ -957,6 +1104,7 @@ void FixVCSPH::grow_scratch()
   memory->grow(efloor, nmax_scratch, "vcsph:efloor");
   memory->grow(vol_old, nmax_scratch, "vcsph:vol_old");
   memory->grow(gfac, nmax_scratch, "vcsph:gfac");
+  if (granular) memory->grow(fbnd, nmax_scratch, 3, "vcsph:fbnd");
 }
 
 void FixVCSPH::copy_arrays(int i, int j, int)
@@ -966,6 +1114,11 @@ void FixVCSPH::copy_arrays(int i, int j, int)
   press[j] = press[i];
   vphi[j] = vphi[i];
   err[j] = err[i];
+  if (granular) {
+    for (int c = 0; c < 6; c++) sgr[j][c] = sgr[i][c];
+    beta[j] = beta[i];
+    yld[j] = yld[i];
+  }
 }
 
 void FixVCSPH::set_arrays(int i)
@@ -974,6 +1127,11 @@ void FixVCSPH::set_arrays(int i)
   vref[i] = vol[i] = (atom->mask[i] & groupbit) ? v0 : 0.0;
   press[i] = err[i] = 0.0;
   vphi[i] = 1.0;
+  if (granular) {
+    for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
+    beta[i] = 1.0;    // cohesive until it first yields
+    yld[i] = 0.0;
+  }
 }
 
 int FixVCSPH::pack_exchange(int i, double *buf)
@@ -983,7 +1141,12 @@ int FixVCSPH::pack_exchange(int i, double *buf)
   buf[2] = press[i];
   buf[3] = vphi[i];
   buf[4] = err[i];
-  return NPERATOM;
+  if (granular) {
+    for (int c = 0; c < 6; c++) buf[5 + c] = sgr[i][c];
+    buf[11] = beta[i];
+    buf[12] = yld[i];
+  }
+  return nperatom();
 }
 
 int FixVCSPH::unpack_exchange(int i, double *buf)
@@ -993,15 +1156,26 @@ int FixVCSPH::unpack_exchange(int i, double *buf)
   press[i] = buf[2];
   vphi[i] = buf[3];
   err[i] = buf[4];
-  return NPERATOM;
+  if (granular) {
+    for (int c = 0; c < 6; c++) sgr[i][c] = buf[5 + c];
+    beta[i] = buf[11];
+    yld[i] = buf[12];
+  }
+  return nperatom();
 }
 
 int FixVCSPH::pack_restart(int i, double *buf)
 {
-  buf[0] = 3;    // count, then V_ref and V
+  // count, then V_ref and V (and for granular material the stress and beta)
+  const int n = size_restart(i);
+  buf[0] = n;
   buf[1] = vref[i];
   buf[2] = vol[i];
-  return 3;
+  if (granular) {
+    for (int c = 0; c < 6; c++) buf[3 + c] = sgr[i][c];
+    buf[9] = beta[i];
+  }
+  return n;
 }
 
 void FixVCSPH::unpack_restart(int nlocal, int nth)
@@ -1010,19 +1184,24 @@ void FixVCSPH::unpack_restart(int nlocal, int nth)
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   m++;
+  const int n = static_cast<int>(extra[nlocal][m - 1]);
   vref[nlocal] = extra[nlocal][m++];
   vol[nlocal] = extra[nlocal][m++];
+  if (granular && n >= 10) {
+    for (int c = 0; c < 6; c++) sgr[nlocal][c] = extra[nlocal][m++];
+    beta[nlocal] = extra[nlocal][m++];
+  }
   vref_done = 1;    // V_ref comes from the restart file, not from keyword vref
 }
 
 int FixVCSPH::size_restart(int)
 {
-  return 3;
+  return granular ? 10 : 3;
 }
 
 int FixVCSPH::maxsize_restart()
 {
-  return 3;
+  return granular ? 10 : 3;
 }
 
 // global state: the last step's accelerations steer the adaptive dt; vref was applied
@@ -1050,6 +1229,11 @@ void FixVCSPH::restart(char *buf)
 int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int, int *)
 {
   int m = 0;
+  if (comm_mode == COMM_STRESS) {
+    for (int k = 0; k < n; k++)
+      for (int c = 0; c < 6; c++) buf[m++] = sgr[list[k]][c];
+    return m;
+  }
   if (comm_mode == COMM_VSTAR || comm_mode == COMM_VEL) {
     double **src = (comm_mode == COMM_VSTAR) ? vstar : atom->v;
     for (int k = 0; k < n; k++) {
@@ -1069,6 +1253,11 @@ void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
 {
   const int last = first + n;
   int m = 0;
+  if (comm_mode == COMM_STRESS) {
+    for (int i = first; i < last; i++)
+      for (int c = 0; c < 6; c++) sgr[i][c] = buf[m++];
+    return;
+  }
   if (comm_mode == COMM_VSTAR || comm_mode == COMM_VEL) {
     double **dst = (comm_mode == COMM_VSTAR) ? vstar : atom->v;
     for (int i = first; i < last; i++) {
@@ -1084,7 +1273,7 @@ void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
 
 double FixVCSPH::memory_usage()
 {
-  double bytes = (double) atom->nmax * NPERATOM * sizeof(double);
+  double bytes = (double) atom->nmax * nperatom() * sizeof(double);
   bytes += (double) nmax_scratch * 19 * sizeof(double) + (double) nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   return bytes;

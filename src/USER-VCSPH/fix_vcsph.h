@@ -15,6 +15,7 @@ FixStyle(vcsph,FixVCSPH);
 
 #include "fix.h"
 #include "vcsph_delta_table.h"
+#include "vcsph_granular.h"
 
 #include <string>
 #include <vector>
@@ -61,6 +62,7 @@ class FixVCSPH : public Fix {
 
   // per-atom state (migrates, restarts): reference volume, volume, pressure, varphi, error
   double *vref, *vol, *press, *vphi, *err;
+  double **sgr, *beta, *yld;    // granular: deviatoric stress, cohesion intensity, yielded
   int bgroupbit;    // boundary group (0 if none)
 
  protected:
@@ -76,6 +78,13 @@ class FixVCSPH : public Fix {
   double dtmax, cfl;
   char *bgroup_id;
   int weighted;    // 1: volume-weighted density (paper Eq. 8), 0: Solenthaler & Pajarola 2008
+
+  // granular material (ALGORITHM.md 8): a subgroup of the fluid group, off unless asked for
+  int granular;
+  std::string ggroup_id;
+  int ggroupbit;
+  double gphi, gcoh, grate, gmu_wall, gstress;
+  VCSPH::DruckerPrager dp;
   double vrange_lo, vrange_hi;
 
   // volume schedules (ALGORITHM.md 2): V = V_ref r, r from a variable, per group
@@ -94,6 +103,7 @@ class FixVCSPH : public Fix {
   int nmax_scratch;
   double **vstar, **xstar, **anp, **ap;
   double *vphistar, *dhat, *siglat, *rhorest, *efloor, *vol_old;
+  double **fbnd;    // granular: pressure force from boundary particles (Coulomb wall friction)
   int ncache_max;
   int *cache_j, *cache_first, *cache_num;
   double *cache_g;
@@ -114,6 +124,9 @@ class FixVCSPH : public Fix {
   void choose_dt();
   void build_gradient_cache(class NeighList *);
   void pressure_accel();
+  void stress_update(double dt);
+  void friction_accel();
+  int nperatom() const { return granular ? 13 : 5; }
   void check_stability();
   void comm_ghosts(int mode);
 };

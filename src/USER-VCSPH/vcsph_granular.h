@@ -1,0 +1,71 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   VCSPH: granular arithmetic (ALGORITHM.md 8), header-only, shared by the CPU
+   and Kokkos styles. Stress s: symmetric, deviatoric, positive in tension,
+   stored as xx yy zz xy xz yz.
+------------------------------------------------------------------------- */
+
+#ifndef VCSPH_GRANULAR_H
+#define VCSPH_GRANULAR_H
+
+#include <cmath>
+
+#ifndef VCSPH_INLINE
+#define VCSPH_INLINE inline
+#endif
+
+namespace VCSPH {
+
+struct DruckerPrager {
+  double alpha = 0.0;    // tan(phi) / sqrt(9 + 12 tan^2 phi)
+  double kfac = 0.0;     // 3 / sqrt(9 + 12 tan^2 phi): k_c = kfac * c
+  void setup(double phi_rad)
+  {
+    const double t = std::tan(phi_rad);
+    const double q = std::sqrt(9.0 + 12.0 * t * t);
+    alpha = t / q;
+    kfac = 3.0 / q;
+  }
+};
+
+// remove the trace: the volumetric part belongs to the pressure
+VCSPH_INLINE void deviator(double *s, int dim)
+{
+  const double m = (s[0] + s[1] + (dim == 3 ? s[2] : 0.0)) / 3.0;
+  s[0] -= m;
+  s[1] -= m;
+  s[2] = (dim == 3) ? s[2] - m : -m;    // plane strain: s_zz carries -trace/3 in 2D
+}
+
+// radial return onto the Drucker-Prager cone with cohesion c (Bui et al. 2008):
+// sqrt(J2) <= k_c - alpha I1, I1 = -3 p. Returns 1 if the stress was scaled (yielded).
+VCSPH_INLINE int dp_return(double *s, double p, double c, const DruckerPrager &dp)
+{
+  const double J2 = 0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] +
+      s[5] * s[5];
+  const double lim = dp.kfac * c + dp.alpha * 3.0 * p;
+  if (lim <= 0.0) {    // tension cut-off: nothing to carry shear
+    const int had = (J2 > 0.0);
+    for (int k = 0; k < 6; k++) s[k] = 0.0;
+    return had;
+  }
+  const double r = std::sqrt(J2);
+  if (r <= lim) return 0;
+  const double f = lim / r;
+  for (int k = 0; k < 6; k++) s[k] *= f;
+  return 1;
+}
+
+// friction force of ALGORITHM.md 5 (paper Eq. 11): F_i += V_i V_j (s_i/varphi_i^2 + s_j/varphi_j^2) . gradW_ij
+VCSPH_INLINE void friction_pair(const double *si, double vi2inv, const double *sj, double vj2inv,
+                                double vv, const double *g, double *f)
+{
+  double b[6];
+  for (int k = 0; k < 6; k++) b[k] = vv * (si[k] * vi2inv + sj[k] * vj2inv);
+  f[0] += b[0] * g[0] + b[3] * g[1] + b[4] * g[2];
+  f[1] += b[3] * g[0] + b[1] * g[1] + b[5] * g[2];
+  f[2] += b[4] * g[0] + b[5] * g[1] + b[2] * g[2];
+}
+
+}    // namespace VCSPH
+
+#endif
