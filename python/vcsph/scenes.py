@@ -271,6 +271,34 @@ def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.3, kernel="wend
                  touch=("x",), comment=f"lower {H1} at spacing {l}, upper to {H} at {l2:.4g} (V x2, equal masses)")
 
 
+def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesion=0.0, rate=1.0,
+                    hfac=1.3, kernel="wendland", tol=0.01, t_end=1.0, dt=2.0e-4,
+                    adapt=(5.0e-4, 0.25), thermo=None, dump=0, D=None, extra_fix=""):
+    """Granular column collapse (2D planar): a column a wide and aspect*a high at the back
+    wall of a long tank, released at t = 0. Granular mode of fix vcsph (ALGORITHM.md 8):
+    friction angle phi (deg), cohesion (Pa), cohesion-intensity rate (1/s); no viscosity.
+    Thermo column v_front is the deposit's front x (m); the runout is (front - a)/a."""
+    H = aspect * a
+    l = l if l is not None else min(a, H) / 12.0
+    L = L if L is not None else max(4.0, 3.0 * aspect + 2.0)
+    nsteps = int(round(t_end / dt))
+    thermo = thermo or max(1, nsteps // 50)
+    if dim == 2:
+        fluid, tank = (0, a, 0, H), (L * a, 1.2 * H)
+    else:
+        D = D if D is not None else a
+        fluid, tank = (0, a, 0, D, 0, H), (L * a, D, 1.2 * H)
+    extra = ("compute         xmax fluid reduce max x\n"
+             "variable        front equal c_xmax+0.5*${l}\n"
+             f"variable        tend index {_fmt(t_end)}\n"
+             "variable        tnow equal time\n"
+             "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+    return _tank(f"column-collapse{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, kernel, 0.0,
+                 tol, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_front", extra_cmds=extra,
+                 fix_extra=f" granular fluid {_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + extra_fix,
+                 touch=("y",), comment=f"granular column a={a} aspect={aspect} phi={phi} C={cohesion}")
+
+
 EXAMPLES = {
     "examples/hydrostatic/in.hydrostatic": lambda: hydrostatic(dim=2),
     "examples/hydrostatic/in.hydrostatic-3d": lambda: hydrostatic(dim=3, l=0.02, W=0.2, H=0.3, D=0.1, dt=1.0e-3, nsteps=600),
