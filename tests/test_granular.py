@@ -117,3 +117,30 @@ def test_granular_rank_count_independence(tmp_path):
         # as in test_mpi_restart: round-off only (1e-8 of the spacing)
         assert np.array_equal(th[np_]["f_sph[1]"], th[1]["f_sph[1]"])
         assert np.abs(states[np_][:, :2] - states[1][:, :2]).max() < 1e-8 * 0.05 / 12
+
+
+def test_instant_snow_expands_and_spreads(tmp_path):
+    from vcsph.analysis import pile_area, read_dump
+
+    deck = scenes.instant_snow(l=0.003, dump=800)
+    _, log, _ = run_deck(deck, tmp_path)
+    th = read_thermo(log)[-1]
+    dump = next(tmp_path.glob("dump.*"))
+    n = dump.read_text().count("ITEM: TIMESTEP")
+    frames = [read_dump(dump, k) for k in range(n)]
+    res = []
+    for f in frames:
+        A, w, l = pile_area(f)
+        i = int(np.argmin(np.abs(th["Step"] - f["_step"])))
+        res.append((th["Time"][i], A / th["v_target"][i], w))
+    print(np.round(res, 3))
+    # volume from the pile's surface against the schedule (x3): measured +0.5 % at the
+    # start of the ramp to +6.9 % at the end. The surface measure (top particle + l/2 per
+    # column of 2l) over-counts a pile only ~8 spacings high by about that much; bound 8 %.
+    for t, ratio, w in res:
+        assert abs(ratio - 1) < 0.08, f"t={t:.2f}: measured/target {ratio:.3f}"
+    # the pile spreads while it expands (width keeps growing through the ramp), instead of
+    # compressing: and the solver stays at its tolerance
+    widths = [w for t, r, w in res if 0.35 < t < 1.25]
+    assert all(b > a for a, b in zip(widths, widths[1:]))
+    assert th["f_sph[2]"][1:].max() < 0.01

@@ -208,3 +208,18 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
                 crowding=float(ls / np.median(nn[at_if])) if at_if.any() else float("nan"),
                 crowding_bulk=float(ls / np.median(nn[bulk])) if bulk.any() else float("nan"),
                 n_interface=int(at_if.sum()), l_small=ls)
+
+
+def pile_area(frame, dim=2):
+    """Area (2D) of a pile on the floor y = 0 from its surface: over columns of width 2l that
+    hold particles, (highest particle + l/2) times the column width (l = V^(1/d))."""
+    fl = frame["type"] != 2
+    x, y = frame["x"][fl], frame["y"][fl]
+    l = float(np.median(frame["c_sph[1]"][fl])) ** (1.0 / dim)
+    w = 2 * l
+    cols = np.floor(x / w).astype(int)
+    area = 0.0
+    for c in np.unique(cols):
+        area += (y[cols == c].max() + 0.5 * l) * w
+    width = (x.max() - x.min()) + l
+    return area, width, l

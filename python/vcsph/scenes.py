@@ -299,6 +299,33 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
                  touch=("y",), comment=f"granular column a={a} aspect={aspect} phi={phi} C={cohesion}")
 
 
+def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi=35.0,
+                 cohesion=0.0, rate=1.0, hfac=1.5, t_end=1.6, dt=2.0e-4, adapt=(5.0e-4, 0.25),
+                 L=None, thermo=None, dump=0, D=None):
+    """Paper Fig. 3, 'instant snow': a granular pile (a wide, H high, centred on a floor)
+    whose particles grow to `ratio` times their volume over `ramp`; it must spread, not
+    compress. h = hfac l stays inside the safe band at the largest volume (h/l = hfac/sqrt(r))."""
+    L = L if L is not None else 8.0 * a
+    nsteps = int(round(t_end / dt))
+    thermo = thermo or max(1, nsteps // 80)
+    x0 = 0.5 * (L - a)
+    if dim == 2:
+        fluid, tank = (x0, x0 + a, 0, H), (L, 2.0 * H)
+    else:
+        D = D if D is not None else L
+        y0 = 0.5 * (D - a)
+        fluid, tank = (x0, x0 + a, y0, y0 + a, 0, H), (L, D, 2.0 * H)
+    pre = (f"variable        ratio equal {schedule_expr([(ramp[0], 1.0), (ramp[1], ratio)])}\n"
+           "variable        target equal v_ratio*count(fluid)*${l}^" + str(dim) + "\n"
+           f"variable        tend index {_fmt(t_end)}\n"
+           "variable        tnow equal time\n"
+           "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+    return _tank(f"instant-snow{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, "wendland", 0.0,
+                 0.01, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_ratio v_target", pre_fix=pre,
+                 fix_extra=f" volume fluid v_ratio granular fluid {_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}",
+                 comment=f"granular pile {a} x {H}, V x{ratio} over {ramp}, phi={phi}")
+
+
 EXAMPLES = {
     "examples/hydrostatic/in.hydrostatic": lambda: hydrostatic(dim=2),
     "examples/hydrostatic/in.hydrostatic-3d": lambda: hydrostatic(dim=3, l=0.02, W=0.2, H=0.3, D=0.1, dt=1.0e-3, nsteps=600),
