@@ -58,6 +58,11 @@ CASES = {
                             "Compute vcsph/atom requires fix vcsph"),
     "bad viscosity": (BASE.format(style="atomic") + "pair_style vcsph 0.012 viscosity standard -1\n",
                       "viscosity mu must be >= 0"),
+    "granular group missing": (deck(fix="granular sand 30 0 1"), "granular group sand does not exist"),
+    "granular angle": (deck(fix="granular fluid 95 0 1"), "friction angle must be in (0,90)"),
+    "granular cohesion": (deck(fix="granular fluid 30 -5 1"), "cohesion must be >= 0"),
+    "granular outside fluid": (deck(fix="granular all 30 0 1"), "are not in the fix group"),
+    "stressfactor alone": (deck(fix="stressfactor 0.3"), "need keyword granular"),
     "bad pair_coeff": (BASE.format(style="atomic") + "pair_style vcsph 0.012\npair_coeff * * 1.0\n",
                        "pair_coeff takes only the two type ranges"),
 }

@@ -212,6 +212,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   restart_global = 1;
   restart_peratom = 1;
+  if (!granular && (gmu_wall >= 0.0 || gstress != 0.5))
+    error->all(FLERR, "Fix vcsph: keywords wallfriction and stressfactor need keyword granular");
   comm_forward = granular ? 6 : 3;
   maxexchange = nperatom();
   if (granular) {
@@ -642,7 +644,7 @@ void FixVCSPH::comm_ghosts(int mode)
 }
 
 /* ----------------------------------------------------------------------
-   V_i V_j gradW_ij at x^n for every fluid i and neighbour j inside 2h:
+   gradW_ij at x^n for every fluid i and neighbour j inside 2h:
    the pressure force of every iteration reuses them (ALGORITHM.md 5, 7)
 ------------------------------------------------------------------------- */
 
@@ -1274,7 +1276,7 @@ void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
 double FixVCSPH::memory_usage()
 {
   double bytes = (double) atom->nmax * nperatom() * sizeof(double);
-  bytes += (double) nmax_scratch * 19 * sizeof(double) + (double) nmax_ratio * sizeof(double);
+  bytes += (double) nmax_scratch * (granular ? 22 : 19) * sizeof(double) + (double) nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   return bytes;
 }
