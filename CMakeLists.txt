@@ -44,9 +44,30 @@ if(DEFINED LAMMPS_DIR AND LAMMPS_DIR AND NOT LAMMPS_DIR MATCHES "site-packages")
 endif()
 
 if(_use_installed)
-  # an installed LAMMPS brings its own MPI (any flavour) through its config
+  # an installed LAMMPS brings its own MPI (any flavour) through its config; FindMPI takes the
+  # first mpicxx on PATH, so check that it is the MPI liblammps was linked with (a different
+  # mpi.h breaks the ABI silently)
   message(STATUS "VCSPH: building against installed LAMMPS ${LAMMPS_VERSION} at ${_loc}")
   target_link_libraries(vcsphplugin PRIVATE LAMMPS::lammps)
+  find_program(_readelf readelf)
+  if(_readelf AND MPI_CXX_LIBRARIES)
+    execute_process(COMMAND ${_readelf} -d ${_loc} OUTPUT_VARIABLE _dyn ERROR_QUIET)
+    string(REGEX MATCH "libmpi\\.so\\.[0-9]+" _need "${_dyn}")
+    if(_need)
+      set(_match OFF)
+      foreach(_lib IN LISTS MPI_CXX_LIBRARIES)
+        get_filename_component(_real "${_lib}" REALPATH)
+        get_filename_component(_name "${_real}" NAME)
+        if(_name MATCHES "^${_need}")
+          set(_match ON)
+        endif()
+      endforeach()
+      if(NOT _match)
+        message(FATAL_ERROR "VCSPH: liblammps needs ${_need} but CMake found MPI ${MPI_CXX_LIBRARIES}; "
+                "put the mpicxx of that LAMMPS's MPI first on PATH or pass -DMPI_CXX_COMPILER=...")
+      endif()
+    endif()
+  endif()
 else()
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   execute_process(

@@ -38,10 +38,10 @@ enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS, COMM_VEL, COMM_STRESS };
 
 FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vref(nullptr), vol(nullptr), press(nullptr), vphi(nullptr), err(nullptr),
-    sgr(nullptr), beta(nullptr), yld(nullptr),
+    sgr(nullptr), beta(nullptr), yld(nullptr), gfac(nullptr),
     bgroupbit(0), pair(nullptr), bgroup_id(nullptr), nmax_scratch(0), vstar(nullptr),
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
-    rhorest(nullptr), efloor(nullptr), vol_old(nullptr), gfac(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
+    rhorest(nullptr), efloor(nullptr), vol_old(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
     cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0)
 {
   dim = domain->dimension;

@@ -55,7 +55,6 @@ class FixVCSPH : public Fix {
   // called by pair vcsph at the start of its compute()
   void begin_step(class NeighList *);
   void density(class NeighList *, double **pos, double *out, double *gout);
-  double *gfac;    // gradient-consistency factor at x^n (scratch, for output)
   void comm_varphi();
   void comm_velocity();
   double mass_of(int i) const;
@@ -63,6 +62,7 @@ class FixVCSPH : public Fix {
   // per-atom state (migrates, restarts): reference volume, volume, pressure, varphi, error
   double *vref, *vol, *press, *vphi, *err;
   double **sgr, *beta, *yld;    // granular: deviatoric stress, cohesion intensity, yielded
+  double *gfac;    // gradient-consistency factor at x^n (scratch, for output)
   int bgroupbit;    // boundary group (0 if none)
 
  protected:
