@@ -63,6 +63,8 @@ CASES = {
     "granular cohesion": (deck(fix="granular fluid 30 -5 1"), "cohesion must be >= 0"),
     "granular outside fluid": (deck(fix="granular all 30 0 1"), "are not in the fix group"),
     "stressfactor alone": (deck(fix="stressfactor 0.3"), "need keyword granular"),
+    "dpfit alone": (deck(fix="dpfit shear"), "need keyword granular"),
+    "dpfit value": (deck(fix="granular fluid 30 0 1 dpfit mohr"), "dpfit must be bui or shear"),
     "bad pair_coeff": (BASE.format(style="atomic") + "pair_style vcsph 0.012\npair_coeff * * 1.0\n",
                        "pair_coeff takes only the two type ranges"),
 }

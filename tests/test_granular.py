@@ -81,6 +81,23 @@ def test_layer_on_incline_holds_below_and_flows_above(workdir, phi):
     assert above[-1] > 0.5 and above[-1] > 1.1 * above[-3]
 
 
+@pytest.mark.parametrize("phi", [30.0, 40.0])
+def test_incline_at_the_friction_angle_with_dpfit_shear(workdir, phi):
+    # dpfit shear: the cone that gives tau = sigma_n tan(phi) in simple shear, so the layer
+    # must hold just below phi and flow just above it (issue 4 item 3). Measured: phi = 30:
+    # 27 deg creeps at a constant 0.05 m/s, 33 deg accelerates 0.50 -> 0.64 m/s; phi = 40:
+    # 36 deg creeps at 0.067 m/s, 44 deg accelerates 0.77 -> 0.99 m/s
+    res = {}
+    for dth in (-4.0, 4.0):
+        deck = INCLINE.replace("THETA", f"{phi + dth:.4f}").replace("PHI", f"{phi}")
+        deck = deck.replace(" 0 1 adapt", " 0 1 dpfit shear adapt")
+        _, log, _ = run_deck(deck, workdir / f"t{dth}")
+        res[dth] = read_thermo(log)[-1]["v_vxm"]
+    below, above = res[-4.0], res[4.0]
+    assert abs(below[-1]) < 0.1 and abs(below[-1]) < 1.05 * abs(below[-3]) + 1e-3
+    assert above[-1] > 0.4 and above[-1] > 1.1 * above[-3]
+
+
 def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
     runout = {}
     for aspect in (1.0, 2.0):

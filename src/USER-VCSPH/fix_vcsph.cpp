@@ -64,6 +64,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   gphi = gcoh = grate = 0.0;
   gmu_wall = -1.0;
   gstress = 0.5;
+  gshear = 0;
   fbnd = nullptr;
   vrange_lo = vrange_hi = 0.0;
   vref_ivar = -1;
@@ -186,6 +187,15 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       if (!(gstress > 0.0 && gstress <= 1.0))
         error->all(FLERR, "Fix vcsph: stressfactor must be in (0,1], got {}", arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "dpfit") == 0) {
+      need(1);
+      if (strcmp(arg[iarg + 1], "bui") == 0)
+        gshear = 0;
+      else if (strcmp(arg[iarg + 1], "shear") == 0)
+        gshear = 1;
+      else
+        error->all(FLERR, "Fix vcsph: dpfit must be bui or shear, got {}", arg[iarg + 1]);
+      iarg += 2;
     } else if (strcmp(arg[iarg], "wallfriction") == 0) {
       need(1);
       gmu_wall = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -212,12 +222,12 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   restart_global = 1;
   restart_peratom = 1;
-  if (!granular && (gmu_wall >= 0.0 || gstress != 0.5))
-    error->all(FLERR, "Fix vcsph: keywords wallfriction and stressfactor need keyword granular");
+  if (!granular && (gmu_wall >= 0.0 || gstress != 0.5 || gshear))
+    error->all(FLERR, "Fix vcsph: keywords wallfriction, stressfactor and dpfit need keyword granular");
   comm_forward = granular ? 6 : 3;
   maxexchange = nperatom();
   if (granular) {
-    dp.setup(gphi * VCSPH_PI / 180.0);
+    dp.setup(gphi * VCSPH_PI / 180.0, gshear);
     if (gmu_wall < 0.0) gmu_wall = tan(gphi * VCSPH_PI / 180.0);
   }
 

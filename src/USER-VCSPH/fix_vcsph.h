@@ -84,6 +84,7 @@ class FixVCSPH : public Fix {
   std::string ggroup_id;
   int ggroupbit;
   double gphi, gcoh, grate, gmu_wall, gstress;
+  int gshear;    // dpfit shear (1) or bui (0)
   VCSPH::DruckerPrager dp;
   double vrange_lo, vrange_hi;
 

@@ -16,14 +16,17 @@
 namespace VCSPH {
 
 struct DruckerPrager {
-  double alpha = 0.0;    // tan(phi) / sqrt(9 + 12 tan^2 phi)
-  double kfac = 0.0;     // 3 / sqrt(9 + 12 tan^2 phi): k_c = kfac * c
-  void setup(double phi_rad)
+  double alpha = 0.0;    // bui: tan(phi) / sqrt(9 + 12 tan^2 phi); shear: tan(phi) / 3
+  double kfac = 0.0;     // bui: 3 / sqrt(9 + 12 tan^2 phi); shear: 1 (k_c = kfac * c)
+  // bui: the plane-strain match of Bui et al. 2008 (ALGORITHM.md 8); shear: the cone that
+  // gives Mohr-Coulomb tau = c + sigma_n tan(phi) in simple shear with p = sigma_n, so that
+  // an infinite slope fails at phi instead of atan(3 alpha)
+  void setup(double phi_rad, bool shear = false)
   {
     const double t = std::tan(phi_rad);
     const double q = std::sqrt(9.0 + 12.0 * t * t);
-    alpha = t / q;
-    kfac = 3.0 / q;
+    alpha = shear ? t / 3.0 : t / q;
+    kfac = shear ? 1.0 : 3.0 / q;
   }
 };
 
