@@ -378,7 +378,7 @@ void FixVCSPH::setup(int)
 {
   // the first adaptive step needs an acceleration scale: the setup forces (pair, gravity)
   if (acc_max_last == 0.0) {
-    double amx = 0.0, asum[4] = {0.0, 0.0, 0.0, 0.0}, gsum[4];
+    double amx = 0.0, asum[4] = {0.0, 0.0, 0.0, 0.0};
     double **f = atom->f;
     for (int i = 0; i < atom->nlocal; i++) {
       if (!(atom->mask[i] & groupbit)) continue;
@@ -387,9 +387,7 @@ void FixVCSPH::setup(int)
       asum[3] += 1.0;
       amx = MAX(amx, sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / m);
     }
-    MPI_Allreduce(&amx, &acc_max_last, 1, MPI_DOUBLE, MPI_MAX, world);
-    MPI_Allreduce(asum, gsum, 4, MPI_DOUBLE, MPI_SUM, world);
-    for (int d = 0; d < 3; d++) gmean[d] = gsum[d] / MAX(gsum[3], 1.0);
+    store_accel_stats(amx, asum);
   }
   // density error and volume at x^n for thermo output at the first step
   const int nlocal = atom->nlocal;
@@ -430,7 +428,7 @@ void FixVCSPH::begin_step(NeighList *list)
 }
 
 // r of one schedule (equal style); atom style fills ratio_atom
-double FixVCSPH::eval_ratio(const Schedule &sc, int)
+double FixVCSPH::eval_ratio(const Schedule &sc)
 {
   if (sc.atomstyle) {
     input->variable->compute_atom(sc.ivar, sc.igroup, ratio_atom, 1, 0);
@@ -471,7 +469,7 @@ void FixVCSPH::update_volumes(int setup)
     for (int i = 0; i < nlocal; i++)
       if (mask[i] & groupbit) vol[i] = vref[i];
     for (const auto &sc : schedules) {
-      const double r = eval_ratio(sc, setup);
+      const double r = eval_ratio(sc);
       for (int i = 0; i < nlocal; i++)
         if ((mask[i] & groupbit) && (mask[i] & sc.groupbit))
           vol[i] = vref[i] * (sc.atomstyle ? ratio_atom[i] : r);
@@ -865,6 +863,15 @@ void FixVCSPH::choose_dt()
 
 void FixVCSPH::reset_dt() {}
 
+// global max |a| and mean a_np (count in asum[3]) that steer the next adaptive dt
+void FixVCSPH::store_accel_stats(double amx, const double *asum)
+{
+  double gsum[4];
+  MPI_Allreduce(&amx, &acc_max_last, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(asum, gsum, 4, MPI_DOUBLE, MPI_SUM, world);
+  for (int d = 0; d < 3; d++) gmean[d] = gsum[d] / MAX(gsum[3], 1.0);
+}
+
 /* ----------------------------------------------------------------------
    one PCISPH step, ALGORITHM.md 7 (steps 3 to 6); x^n forces are in f
 ------------------------------------------------------------------------- */
@@ -1004,11 +1011,7 @@ void FixVCSPH::final_integrate()
     for (int d = 0; d < dim; d++) x[i][d] += dt * v[i][d];
     amx = MAX(amx, aa);
   }
-  amx = sqrt(amx);
-  MPI_Allreduce(&amx, &acc_max_last, 1, MPI_DOUBLE, MPI_MAX, world);
-  double gsum[4];
-  MPI_Allreduce(asum, gsum, 4, MPI_DOUBLE, MPI_SUM, world);
-  for (int d = 0; d < 3; d++) gmean[d] = gsum[d] / MAX(gsum[3], 1.0);
+  store_accel_stats(sqrt(amx), asum);
 
   niter_last = iter;
   err_avg = eavg;

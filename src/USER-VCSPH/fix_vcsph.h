@@ -120,7 +120,8 @@ class FixVCSPH : public Fix {
   void update_volumes(int setup);
   void check_resolution(double vmin, double vmax);
   void ensure_table(double vmin, double vmax, int setup);
-  double eval_ratio(const Schedule &, int setup);
+  double eval_ratio(const Schedule &);
+  void store_accel_stats(double amx, const double *asum);
   void boundary_volumes(class NeighList *);
   void choose_dt();
   void build_gradient_cache(class NeighList *);
