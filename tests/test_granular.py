@@ -161,3 +161,109 @@ def test_instant_snow_expands_and_spreads(tmp_path):
     widths = [w for t, r, w in res if 0.35 < t < 1.25]
     assert all(b > a for a, b in zip(widths, widths[1:]))
     assert th["f_sph[2]"][1:].max() < 0.01
+
+
+RESTING = """
+variable l equal 0.005
+variable a equal ${l}*sqrt(2/sqrt(3))     # hex lattice of area l^2 per particle
+units si
+dimension 2
+boundary p fm p
+atom_style atomic
+atom_modify map array
+region box block 0 $(20*v_a) -0.015 0.15 -0.5 0.5 units box
+create_box 3 box
+region gr block INF INF 0.0015 0.1 INF INF units box
+region fl block INF INF -0.015 0 INF INF units box
+lattice hex ${a} origin 0.25 0.25 0.0
+create_atoms 1 region gr
+lattice sq ${l} origin 0.5 0.5 0.0
+create_atoms 2 region fl
+mass * $(1000*v_l^2)
+group fluid type 1
+group wall type 2
+displace_atoms fluid move 0 0.0004 0 units box
+pair_style vcsph $(1.3*v_l) kernel wendland viscosity none
+pair_coeff * *
+neighbor ${l} bin
+neigh_modify every 1 delay 0 check yes
+fix g fluid gravity 9.81 vector 0 -1 0
+fix sph fluid vcsph boundary wall GRAN adapt 5e-4 0.25
+compute c fluid vcsph/atom
+compute ke fluid ke
+timestep 2e-4
+thermo_style custom step time c_ke f_sph[1] f_sph[2]
+thermo 250
+run 1000
+dump d fluid custom 200 dump.layer id x y vx vy c_c[6] c_c[10]
+dump_modify d sort id
+run 2000
+"""
+
+
+def layer_stats(path):
+    from vcsph.analysis import read_dump
+
+    n = path.read_text().count("ITEM: TIMESTEP")
+    frames = [read_dump(path, k) for k in range(n)]
+    Lx = 20 * 0.005 * math.sqrt(2 / math.sqrt(3))
+    dx = frames[-1]["x"] - frames[0]["x"]
+    dx -= Lx * np.round(dx / Lx)
+    disp = np.hypot(dx, frames[-1]["y"] - frames[0]["y"]) / 0.005
+    vrms = max(math.sqrt(np.mean(f["vx"] ** 2 + f["vy"] ** 2)) for f in frames)
+    # -sigma_yy = p G/varphi^2 - s_yy, time-averaged over the frames, against depth in the
+    # bulk (two supports below the surface and above the floor)
+    y = np.concatenate([f["y"] for f in frames])
+    szz = np.concatenate([f["c_c[6]"] - f["c_c[10]"] for f in frames])
+    top = max(f["y"].max() for f in frames) + 0.0025
+    m = (y > 0.02) & (y < top - 0.02)
+    slope = np.polyfit(top - y[m], szz[m], 1)[0] / (1000 * 9.81)
+    return disp, vrms, slope
+
+
+def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
+    res = {}
+    for name, gran in (("fluid", ""), ("granular", "granular fluid 30 0 1")):
+        run_deck(RESTING.replace("GRAN", gran), tmp_path / name)
+        res[name] = layer_stats(tmp_path / name / "dump.layer")
+        print(name, "mean/max displacement (l) %.3f %.3f, vrms %.2e m/s, slope %.3f rho g"
+              % (res[name][0].mean(), res[name][0].max(), res[name][1], res[name][2]))
+    disp, vrms, slope = res["granular"]
+    # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.13 l, max 0.74 l; the same layer
+    # as a fluid rearranges (mean 0.37 l, max 1.6 l). The bound 0.2 l on the mean is 1/25 of
+    # the 5 l that even a 1 mm/s creep would give in that second. Speed: 1.2e-2 m/s rms, a
+    # period-2 mode (v flips sign every step, so it moves nothing; stressfactor 0.25 damps
+    # it to 3e-4 m/s but lets an incline creep faster), against 2.5e-2 m/s of PCISPH noise
+    # in the fluid layer.
+    assert disp.mean() < 0.2 and disp.max() < 1.0
+    assert disp.mean() < 0.5 * res["fluid"][0].mean()
+    assert vrms < 0.7 * res["fluid"][1]
+    # bulk vertical stress hydrostatic: measured 0.92 rho g granular, 0.96 fluid (the hex
+    # packing on a square-lattice wall, and the surface band where the kernel is cut, set
+    # the fluid's 4 %). Bounds: 12 % of rho g, and 6 % of the fluid's slope.
+    assert abs(slope - 1) < 0.12
+    assert abs(slope / res["fluid"][2] - 1) < 0.06
+
+
+def test_sand_pile_comes_to_rest_steeper_for_larger_phi(tmp_path):
+    from vcsph.analysis import heap_angles, read_dump
+
+    ang = {}
+    for phi in (30.0, 40.0):
+        d = tmp_path / f"phi{phi:.0f}"
+        _, log, _ = run_deck(scenes.sand_pile(phi=phi, dump=3000), d)
+        th = read_thermo(log)[-1]
+        # a 60 deg heap slumps and stops: kinetic energy at the end below 3 % of its peak
+        assert th["KinEng"][-1] < 0.03 * th["KinEng"].max()
+        left, right, _ = heap_angles(read_dump(next(d.glob("dump.*"))))
+        ang[phi] = 0.5 * (left + right)
+        print(f"phi {phi}: flanks {left:.1f} {right:.1f} deg")
+    # Issue 4 asks for the angle of repose within a few degrees of phi: NOT met. Measured
+    # (default 3 iterations) 18-19 deg for phi = 30 and 25-30 deg for phi = 40: the slump
+    # overshoots and the flanks creep (a heap built at phi - 4 also creeps down; with
+    # `iter 12 50` it settles 5-6 deg below phi, bench/sand_pile_angle.py). What holds, and is tested:
+    # the heap stops below phi, and a larger phi gives a clearly steeper heap (measured +9 deg,
+    # flank-to-flank scatter +-2 deg).
+    for phi, a in ang.items():
+        assert phi - 16.0 < a < phi
+    assert 4.0 < ang[40.0] - ang[30.0] < 14.0

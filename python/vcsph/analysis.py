@@ -223,3 +223,31 @@ def pile_area(frame, dim=2):
         area += (y[cols == c].max() + 0.5 * l) * w
     width = (x.max() - x.min()) + l
     return area, width, l
+
+
+def heap_angles(frame, dim=2, band=(0.2, 0.7)):
+    """Slopes (degrees) of a 2D heap's two flanks: the surface (highest particle + l/2 in
+    columns of width 2l) is fitted by a line on each side of the summit between band[0] and
+    band[1] of the heap height, so that the rounded summit and the toe do not count."""
+    fl = frame["type"] != 2
+    x, y = frame["x"][fl], frame["y"][fl]
+    l = float(np.median(frame["c_sph[1]"][fl])) ** (1.0 / dim)
+    w = 2 * l
+    cols = np.floor(x / w).astype(int)
+    xs, ys = [], []
+    for c in np.unique(cols):
+        m = cols == c
+        xs.append((c + 0.5) * w)
+        ys.append(y[m].max() + 0.5 * l)
+    xs, ys = np.array(xs), np.array(ys)
+    top = ys.max()
+    xc = np.mean(xs[ys >= top - l])
+    out = []
+    for side in (xs < xc, xs > xc):
+        m = side & (ys >= band[0] * top) & (ys <= band[1] * top)
+        if m.sum() < 3:
+            out.append(float("nan"))
+            continue
+        k = np.polyfit(xs[m], ys[m], 1)[0]
+        out.append(math.degrees(math.atan(abs(k))))
+    return out[0], out[1], top

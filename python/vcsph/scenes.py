@@ -326,6 +326,38 @@ def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi
                  comment=f"granular pile {a} x {H}, V x{ratio} over {ramp}, phi={phi}")
 
 
+def sand_pile(dim=2, H=0.09, theta0=60.0, l=0.003, phi=30.0, cohesion=0.0, rate=1.0, hfac=1.3,
+              dpfit="shear", t_end=1.5, dt=2.0e-4, adapt=(5.0e-4, 0.25), L=None, thermo=None,
+              dump=0, extra_fix=""):
+    """Sand pile (2D): a triangular heap H high with flanks at theta0 degrees, centred on a
+    floor, released at t = 0. A heap steeper than its angle of repose slumps until its flanks
+    reach it (analysis.heap_angles measures them); dpfit shear is the cone that holds an
+    infinite slope at phi (ALGORITHM.md 8)."""
+    if dim != 2:
+        raise ValueError("sand_pile: 2D only")
+    half = H / math.tan(math.radians(theta0))
+    L = L if L is not None else 2.0 * half + 2.5 * H / math.tan(math.radians(max(phi - 10.0, 5.0)))
+    xc = 0.5 * L
+    nsteps = int(round(t_end / dt))
+    thermo = thermo or max(1, nsteps // 50)
+    t, c = math.sin(math.radians(theta0)), math.cos(math.radians(theta0))
+    cut = (f"region          flankL plane {_fmt(xc)} {_fmt(H)} 0 {-t:.6g} {c:.6g} 0 units box\n"
+           f"region          flankR plane {_fmt(xc)} {_fmt(H)} 0 {t:.6g} {c:.6g} 0 units box\n"
+           "region          above union 2 flankL flankR\n"
+           "region          cut intersect 2 fluid above\n"
+           "delete_atoms    region cut")
+    extra = ("compute         ymax fluid reduce max y\n"
+             "variable        top equal c_ymax+0.5*${l}\n"
+             f"variable        tend index {_fmt(t_end)}\n"
+             "variable        tnow equal time\n"
+             "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+    fix = f" granular fluid {_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + (" dpfit shear" if dpfit == "shear" else "")
+    return _tank("sand-pile", dim, l, (xc - half, xc + half, 0, H), (L, 1.2 * H), hfac, "wendland", 0.0,
+                 0.01, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_top", extra_cmds=extra,
+                 post_atoms=cut, fix_extra=fix + extra_fix,
+                 comment=f"heap H={H} flanks {theta0} deg, phi={phi} C={cohesion}")
+
+
 EXAMPLES = {
     "examples/hydrostatic/in.hydrostatic": lambda: hydrostatic(dim=2),
     "examples/hydrostatic/in.hydrostatic-3d": lambda: hydrostatic(dim=3, l=0.02, W=0.2, H=0.3, D=0.1, dt=1.0e-3, nsteps=600),
@@ -334,6 +366,7 @@ EXAMPLES = {
     "examples/bucket/in.bucket": lambda: bucket(dim=2, dump=500),
     "examples/two-layer-column/in.two-layer-column": lambda: two_layer_column(dump=1000),
     "examples/column-collapse/in.column-collapse": lambda: column_collapse(aspect=2.0, dump=1000),
+    "examples/sand-pile/in.sand-pile": lambda: sand_pile(phi=30.0, dump=500),
     "examples/instant-snow/in.instant-snow": lambda: instant_snow(l=0.003, dump=800),
     "examples/instant-snow/in.instant-snow-3d": lambda: instant_snow(dim=3, l=0.006, L=0.3, dump=0),
     "examples/rayleigh-taylor/in.rayleigh-taylor": lambda: rayleigh_taylor(dump=1000),
