@@ -267,3 +267,25 @@ def test_sand_pile_comes_to_rest_steeper_for_larger_phi(tmp_path):
     for phi, a in ang.items():
         assert phi - 16.0 < a < phi
     assert 4.0 < ang[40.0] - ang[30.0] < 14.0
+
+
+def test_cohesive_cut_short_holds_better_than_tall(tmp_path):
+    # Mohr-Coulomb critical height of a vertical cut, H_c = 4 c / gamma tan(45 + phi/2):
+    # C = 200 Pa, gamma = 1000 * 9.81, phi = 30 -> H_c = 0.141 m. A column 0.035 m high
+    # (0.25 H_c) should stand, one 0.4 m high (2.8 H_c) must fail. Issue 4 asks that the
+    # short cut stands: NOT met, it creeps (measured front +0.35 a at 0.5 s, +0.73 a at 1 s;
+    # the frictional stress restarts from zero every step and 3 iterations do not rebuild
+    # the static stress, see doc/fix_vcsph.md). What is tested: cohesion slows the short
+    # column to under half the cohesionless one (measured 0.35 a against 1.25 a at 0.5 s),
+    # and the tall one collapses far more (measured 4.4 a) than the short.
+    Hc = 4 * 200.0 / (1000 * 9.81) * math.tan(math.radians(45 + 15))
+    a = 0.05
+    out = {}
+    for name, C, H in (("short", 200.0, 0.25 * Hc), ("short-C0", 0.0, 0.25 * Hc), ("tall", 200.0, 2.8 * Hc)):
+        deck = scenes.column_collapse(a=a, aspect=H / a, cohesion=C, rate=0.0, t_end=0.5)
+        _, log, _ = run_deck(deck, tmp_path / name)
+        th = read_thermo(log)[-1]
+        out[name] = (th["v_front"][-1] - a) / a
+    print(out)
+    assert out["short"] < 0.5 * out["short-C0"]
+    assert out["tall"] > 5.0 * out["short"] and out["tall"] > 2.0
