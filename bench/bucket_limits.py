@@ -8,7 +8,6 @@ bench/bucket_limits.md and bench/bucket_limits.png.
 """
 import argparse
 import re
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -18,6 +17,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from vcsph import analysis, scenes  # noqa: E402
+from benchlib import run_lmp  # noqa: E402
 
 
 def run(r, workdir, l0=0.005, H0=0.06):
@@ -27,10 +27,7 @@ def run(r, workdir, l0=0.005, H0=0.06):
     deck = deck.replace("run             ${nsteps}",
                         "dump            d all custom 100000 dump.end id type x y z c_sph[1]\n"
                         "dump_modify     d sort id\nrun             ${nsteps}\nwrite_dump all custom dump.final id type x y z c_sph[1] modify sort id")
-    workdir.mkdir(parents=True, exist_ok=True)
-    (workdir / "in.b").write_text(deck)
-    p = subprocess.run([str(Path(sys.executable).parent / "lmp"), "-in", "in.b", "-log", "log"],
-                       cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    p = run_lmp(deck, workdir)
     out = p.stdout
     row = dict(r=r, hl=1.3 / np.sqrt(r), ok=p.returncode == 0)
     err = re.findall(r"ERROR: (.*)", out)
@@ -41,9 +38,9 @@ def run(r, workdir, l0=0.005, H0=0.06):
         th = blocks[-1]
         row.update(iters=th["f_sph[6]"][-1], emean=th["f_sph[2]"][1:].mean(), emax=th["f_sph[3]"][1:].max(),
                    t=th["Time"][-1])
-    m = re.search(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", out)
-    if m:
-        row.update(wall=float(m.group(1)), steps=int(m.group(2)))
+    loop = analysis.loop_time(out)
+    if loop:
+        row.update(wall=loop[0], steps=loop[2])
     if row["ok"] and (workdir / "dump.final").exists():
         fr = analysis.read_dump(workdir / "dump.final")
         target = r * (fr["type"] != 2).sum() * (l0**2)

@@ -8,7 +8,6 @@ Prints a table, writes bench/column_collapse_runout.md and .png.
 """
 import argparse
 import re
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -18,6 +17,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from vcsph import analysis, scenes  # noqa: E402
+from benchlib import run_lmp  # noqa: E402
 
 
 def main():
@@ -30,16 +30,12 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for a in [float(x) for x in args.aspects.split(",")]:
             d = Path(tmp) / f"a{a}"
-            d.mkdir()
-            deck = scenes.column_collapse(a=a0, aspect=a, phi=args.phi, t_end=1.5)
-            (d / "in.c").write_text(deck)
-            p = subprocess.run([str(Path(sys.executable).parent / "lmp"), "-in", "in.c", "-log", "log"],
-                               cwd=d, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            p = run_lmp(scenes.column_collapse(a=a0, aspect=a, phi=args.phi, t_end=1.5), d)
             th = analysis.read_thermo(d / "log")[-1]
-            m = re.search(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", p.stdout)
+            wall, _, steps, _ = analysis.loop_time(p.stdout)
             nf = re.search(r"(\d+) atoms in group fluid", p.stdout)
             run = (th["v_front"][-1] - a0) / a0
-            rows.append(dict(a=a, runout=run, n=int(nf.group(1)), steps=int(m.group(2)), wall=float(m.group(1)),
+            rows.append(dict(a=a, runout=run, n=int(nf.group(1)), steps=steps, wall=wall,
                              iters=th["f_sph[6]"][-1], ke=th["KinEng"][-1] / max(th["KinEng"].max(), 1e-300)))
             print(rows[-1], flush=True)
     lines = ["| aspect a | particles | runout (L_f-L_0)/L_0 | 1.2 a | 1.9 a^(2/3) | steps | wall s | iterations | KE end / peak |",

@@ -144,8 +144,7 @@ def run_lammps(lmp, deck, name, wd, timeout):
 
 
 def parse_common(text, a, Tref, Zref):
-    loops = [float(m.group(1)) for m in re.finditer(r"^Loop time of (\S+) on", text, re.M)]
-    steps = [int(m.group(1)) for m in re.finditer(r"^Loop time of \S+ on \d+ procs for (\d+) steps", text, re.M)]
+    loop, _, steps, _ = analysis.loop_time(text)
     m = re.search(r"^BENCH tfinal (\S+) nfluid (\S+)", text, re.M)
     tfinal = float(m.group(1))
     th = analysis.read_thermo(text)[-1]
@@ -157,8 +156,8 @@ def parse_common(text, a, Tref, Zref):
     nd = re.findall(r"^Dangerous builds = (\d+)", text, re.M)
     return dict(nbuild=int(nb[-1]) if nb else -1, ndanger=int(nd[-1]) if nd else -1,
                 vol_range=(float(vol.min() / vol[0] - 1.0), float(vol.max() / vol[0] - 1.0)),
-                loop=loops[-1], steps=steps[-1], tfinal=tfinal, th=th,
-                wall_per_s=loops[-1] / tfinal,
+                loop=loop, steps=steps, tfinal=tfinal, th=th,
+                wall_per_s=loop / tfinal,
                 front_err=(float(np.mean([abs(e[3]) for e in fe])) if fe else float("nan")),
                 front_n=len(fe), Zend=float(Z[-1]), Tend=float(T[-1]),
                 dvol=float(vol[-1] / vol[0] - 1.0), warnings=warn)

@@ -6,8 +6,6 @@ bench/sand_pile_angle.md and .png.
   .venv/bin/python bench/sand_pile_angle.py [--phis 20,30,40]
 """
 import argparse
-import re
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -17,18 +15,16 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from vcsph import analysis, scenes  # noqa: E402
+from benchlib import run_lmp  # noqa: E402
 
 
 def run(d, deck):
-    d.mkdir(parents=True)
-    (d / "in.s").write_text(deck)
-    p = subprocess.run([str(Path(sys.executable).parent / "lmp"), "-in", "in.s", "-log", "log"],
-                       cwd=d, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    p = run_lmp(deck, d)
     th = analysis.read_thermo(d / "log")[-1]
-    m = re.search(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", p.stdout)
+    wall, _, steps, _ = analysis.loop_time(p.stdout)
     left, right, _ = analysis.heap_angles(analysis.read_dump(next(d.glob("dump.*"))))
-    return dict(angle=0.5 * (left + right), left=left, right=right, steps=int(m.group(2)),
-                wall=float(m.group(1)), iters=float(np.mean(th["f_sph[1]"][1:])),
+    return dict(angle=0.5 * (left + right), left=left, right=right, steps=steps,
+                wall=wall, iters=float(np.mean(th["f_sph[1]"][1:])),
                 ke=th["KinEng"][-1] / max(th["KinEng"].max(), 1e-300))
 
 

@@ -2,6 +2,7 @@
 import csv
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +34,16 @@ def read_thermo(path_or_text):
         arr = np.array(cur, dtype=float)
         blocks.append({c: arr[:, k] for k, c in enumerate(cols)})
     return blocks
+
+
+def loop_time(text):
+    """(wall s, ranks, steps, atoms) of the last run in a LAMMPS log or screen output
+    (its "Loop time of ..." line), or None if no run finished."""
+    m = re.findall(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms", text, re.M)
+    if not m:
+        return None
+    w, n, st, na = m[-1]
+    return float(w), int(n), int(st), int(na)
 
 
 def reference_front(source="martin-moyce-1952", series="2.25in", data=None):
@@ -210,17 +221,25 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
                 n_interface=int(at_if.sum()), l_small=ls)
 
 
-def pile_area(frame, dim=2):
-    """Area (2D) of a pile on the floor y = 0 from its surface: over columns of width 2l that
-    hold particles, (highest particle + l/2) times the column width (l = V^(1/d))."""
+def surface_columns(frame, dim=2):
+    """A 2D pile's surface: for each column of width 2l that holds particles (l = V^(1/d),
+    boundary particles left out), its centre x and its highest particle + l/2. Returns
+    (x centres, surface heights, l, particle x)."""
     fl = frame["type"] != 2
     x, y = frame["x"][fl], frame["y"][fl]
     l = float(np.median(frame["c_sph[1]"][fl])) ** (1.0 / dim)
     w = 2 * l
     cols = np.floor(x / w).astype(int)
-    area = 0.0
-    for c in np.unique(cols):
-        area += (y[cols == c].max() + 0.5 * l) * w
+    ids = np.unique(cols)
+    tops = np.array([y[cols == c].max() + 0.5 * l for c in ids])
+    return (ids + 0.5) * w, tops, l, x
+
+
+def pile_area(frame, dim=2):
+    """Area (2D) of a pile on the floor y = 0 from its surface: over columns of width 2l that
+    hold particles, (highest particle + l/2) times the column width (l = V^(1/d))."""
+    _, tops, l, x = surface_columns(frame, dim)
+    area = float(np.sum(tops)) * 2 * l
     width = (x.max() - x.min()) + l
     return area, width, l
 
@@ -229,17 +248,7 @@ def heap_angles(frame, dim=2, band=(0.2, 0.7)):
     """Slopes (degrees) of a 2D heap's two flanks: the surface (highest particle + l/2 in
     columns of width 2l) is fitted by a line on each side of the summit between band[0] and
     band[1] of the heap height, so that the rounded summit and the toe do not count."""
-    fl = frame["type"] != 2
-    x, y = frame["x"][fl], frame["y"][fl]
-    l = float(np.median(frame["c_sph[1]"][fl])) ** (1.0 / dim)
-    w = 2 * l
-    cols = np.floor(x / w).astype(int)
-    xs, ys = [], []
-    for c in np.unique(cols):
-        m = cols == c
-        xs.append((c + 0.5) * w)
-        ys.append(y[m].max() + 0.5 * l)
-    xs, ys = np.array(xs), np.array(ys)
+    xs, ys, l, _ = surface_columns(frame, dim)
     top = ys.max()
     xc = np.mean(xs[ys >= top - l])
     out = []
