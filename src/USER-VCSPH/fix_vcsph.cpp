@@ -594,9 +594,14 @@ void FixVCSPH::boundary_volumes(NeighList *list)
 // unweighted (Solenthaler & Pajarola 2008): fluid neighbours count with V_i instead of V_j
 // gout (x^n pass only): gradient-consistency factor G_i = (1/d) sum_j V_j r_ij (-dW/dr),
 // the SPH gradient of a linear field on this neighbourhood; p G / varphi^2 is the pressure
-// that the pressure force actually applies (ALGORITHM.md 5), for output
+// that the pressure force actually applies (ALGORITHM.md 5), for output. The same pass
+// caches gradW_ij at x^n for every fluid i and neighbour j inside 2h: the viscosity and the
+// forces of every PCISPH iteration reuse them (ALGORITHM.md 5, 7), one kernel evaluation
+// per pair and step
 void FixVCSPH::density(NeighList *list, double **pos, double *out, double *gout)
 {
+  if (gout) grow_gradient_cache(list);
+  int n = 0;
   const int *mask = atom->mask;
   const int sphbit = groupbit | bgroupbit;
   const Kernel &k = pair->kernel;
@@ -609,6 +614,7 @@ void FixVCSPH::density(NeighList *list, double **pos, double *out, double *gout)
     if (!(mask[i] & groupbit)) continue;
     const double xi = pos[i][0], yi = pos[i][1], zi = pos[i][2];
     double s = vol[i] * w0, g = 0.0;
+    if (gout) cache_first[i] = n;
     const int *jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
@@ -625,12 +631,23 @@ void FixVCSPH::density(NeighList *list, double **pos, double *out, double *gout)
           k.eval(r, w, dw);
           s += vj * w;
           g -= vol[j] * r * dw;
+          if (rsq > 0.0) {
+            const double sg = dw / r;
+            cache_j[n] = j;
+            cache_g[3 * n] = sg * dx;
+            cache_g[3 * n + 1] = sg * dy;
+            cache_g[3 * n + 2] = sg * dz;
+            n++;
+          }
         } else
           s += vj * k.W(sqrt(rsq));
       }
     }
     out[i] = s;
-    if (gout) gout[i] = g / dim;
+    if (gout) {
+      gout[i] = g / dim;
+      cache_num[i] = n - cache_first[i];
+    }
   }
 }
 
@@ -651,17 +668,9 @@ void FixVCSPH::comm_ghosts(int mode)
   forward_comm(comm, this, (mode == COMM_STRESS) ? 6 : (mode == COMM_VSTAR || mode == COMM_VEL) ? 3 : 1);
 }
 
-/* ----------------------------------------------------------------------
-   gradW_ij at x^n for every fluid i and neighbour j inside 2h:
-   the pressure force of every iteration reuses them (ALGORITHM.md 5, 7)
-------------------------------------------------------------------------- */
-
-void FixVCSPH::build_gradient_cache(NeighList *list)
+// room for the gradient cache that the x^n density pass fills
+void FixVCSPH::grow_gradient_cache(NeighList *list)
 {
-  const int *mask = atom->mask;
-  const int sphbit = groupbit | bgroupbit;
-  double **x = atom->x;
-  const Kernel &k = pair->kernel;
   const int nlocal = atom->nlocal;
   if (nlocal > maxlocal_cache) {
     maxlocal_cache = atom->nmax;
@@ -675,31 +684,7 @@ void FixVCSPH::build_gradient_cache(NeighList *list)
     memory->grow(cache_j, ncache_max, "vcsph:cache_j");
     memory->grow(cache_g, 3 * ncache_max, "vcsph:cache_g");
   }
-  int n = 0;
   for (int i = 0; i < nlocal; i++) cache_num[i] = 0;
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
-    if (!(mask[i] & groupbit)) continue;
-    cache_first[i] = n;
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      if (!(mask[j] & sphbit)) continue;
-      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
-      const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= k.support_sq || rsq == 0.0) continue;
-      const double r = sqrt(rsq);
-      const double s = k.dWdr(r) / r;
-      cache_j[n] = j;
-      cache_g[3 * n] = s * dx;
-      cache_g[3 * n + 1] = s * dy;
-      cache_g[3 * n + 2] = s * dz;
-      n++;
-    }
-    cache_num[i] = n - cache_first[i];
-  }
 }
 
 // a_p = F_p / m, F_p of ALGORITHM.md 5 (or its SP08 form); boundary: the one-term form
@@ -915,8 +900,6 @@ void FixVCSPH::final_integrate()
   if (anyout)
     error->all(FLERR, "Fix vcsph: {} particle volumes left the delta table [{:.4g}, {:.4g}] at step {}",
                anyout, table.vmin(), table.vmax(), update->ntimestep);
-
-  build_gradient_cache(list);
 
   int iter = 0, converged = 0;
   double eavg = 0.0, emax = 0.0;

@@ -26,6 +26,7 @@ class PairVCSPH;
 
 class FixVCSPH : public Fix {
   friend class ComputeVCSPHAtom;
+  friend class PairVCSPH;    // the viscosity reads the gradient cache
 
  public:
   FixVCSPH(class LAMMPS *, int, char **);
@@ -106,7 +107,7 @@ class FixVCSPH : public Fix {
   double *vphistar, *dhat, *siglat, *rhorest, *efloor, *vol_old;
   double **fbnd;    // granular: pressure force from boundary particles (Coulomb wall friction)
   int ncache_max;
-  int *cache_j, *cache_first, *cache_num;
+  int *cache_j, *cache_first, *cache_num;    // gradW_ij at x^n, filled by density()
   double *cache_g;
   int maxlocal_cache;
 
@@ -124,7 +125,7 @@ class FixVCSPH : public Fix {
   void store_accel_stats(double amx, const double *asum);
   void boundary_volumes(class NeighList *);
   void choose_dt();
-  void build_gradient_cache(class NeighList *);
+  void grow_gradient_cache(class NeighList *);
   void pressure_accel();
   void stress_update(double dt);
   void friction_accel();

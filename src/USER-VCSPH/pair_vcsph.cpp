@@ -159,12 +159,15 @@ void PairVCSPH::compute(int eflag, int vflag)
   }
 }
 
+// over the pairs of the fix's gradient cache (gradW_ij at x^n, filled by the density pass)
 void PairVCSPH::viscosity_standard(double **x, double **f)
 {
   double **v = atom->v;
   const int *mask = atom->mask;
   const int fbit = fix->groupbit;
   const double *vol = fix->vol;
+  const int *cj = fix->cache_j;
+  const double *cg = fix->cache_g;
   const int dim = domain->dimension;
   const double pref = 2.0 * (dim + 2) * mu;
   const double hsq = h * h;
@@ -172,24 +175,20 @@ void PairVCSPH::viscosity_standard(double **x, double **f)
   for (int ii = 0; ii < inum; ii++) {
     const int i = list->ilist[ii];
     if (!(mask[i] & fbit)) continue;
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
     double fx = 0.0, fy = 0.0, fz = 0.0;
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
+    const int first = fix->cache_first[i], last = first + fix->cache_num[i];
+    for (int c = first; c < last; c++) {
+      const int j = cj[c];
       if (!(mask[j] & fbit)) continue;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
       const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;
       const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= kernel.support_sq || rsq == 0.0) continue;
-      const double r = sqrt(rsq);
       const double vdotx = (v[i][0] - v[j][0]) * dx + (v[i][1] - v[j][1]) * dy +
           ((dim == 3) ? (v[i][2] - v[j][2]) * dz : 0.0);
-      const double s = pref * vol[i] * vol[j] * visc_standard_scalar(vdotx, rsq, hsq) *
-          kernel.dWdr(r) / r;
-      fx += s * dx;
-      fy += s * dy;
-      fz += s * dz;
+      const double s = pref * vol[i] * vol[j] * visc_standard_scalar(vdotx, rsq, hsq);
+      fx += s * cg[3 * c];
+      fy += s * cg[3 * c + 1];
+      fz += s * cg[3 * c + 2];
     }
     f[i][0] += fx;
     f[i][1] += fy;
