@@ -310,13 +310,12 @@ void FixVCSPH::init()
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   bigint nover = 0, nfluid = 0;
-  double vmin = std::numeric_limits<double>::max(), vmax = 0.0;
+  double vmin = std::numeric_limits<double>::max();
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     nfluid++;
     if (mask[i] & bgroupbit) nover++;
     vmin = MIN(vmin, vol[i]);
-    vmax = MAX(vmax, vol[i]);
   }
   bigint all;
   MPI_Allreduce(&nover, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
@@ -364,7 +363,6 @@ void FixVCSPH::init()
       error->all(FLERR, "Fix vcsph: fluid particles without a volume: the particle spacing is unknown; "
                  "define a lattice or use keyword spacing (or vref)");
   }
-  (void) vmax;
 
   // the delta table is (re)built at setup, once the volumes of this run are known
   table_ready = 0;
