@@ -57,11 +57,17 @@ def test_rt_interface_quality(rt_runs):
     assert np.median(mins) > 0.6
 
 
-def _two_layer(workdir, density):
-    run_deck(scenes.two_layer_column(dump=1000, nsteps=1000, density=density), workdir)
-    f = read_dump(next(workdir.glob("dump.*")))
-    fl = f["type"] != 2
-    return {k: f[k][fl] for k in ("x", "y", "c_sph[4]", "type")}
+def _two_layer_frames(workdir, density, nsteps=1500, every=100, skip=500):
+    """Frames of the default two-layer deck every `every` steps from step `skip` on (fluid only)."""
+    run_deck(scenes.two_layer_column(dump=every, nsteps=nsteps, density=density), workdir)
+    dump = next(workdir.glob("dump.*"))
+    out = []
+    for k in range(dump.read_text().count("ITEM: TIMESTEP")):
+        f = read_dump(dump, k)
+        if f["_step"] >= skip:
+            fl = f["type"] != 2
+            out.append({c: f[c][fl] for c in ("x", "y", "type")})
+    return out
 
 
 def _interface_spacing(f, l=0.01):
@@ -86,24 +92,30 @@ def _interface_spacing(f, l=0.01):
     return out, iface
 
 
-def test_two_layer_column_pressure(tmp_path):
+@pytest.mark.parametrize("kernel,hfac,column", [
+    # cubic spline, h = 1.25 l (h/l = 0.88 above): its lattice pressure factors are within 1 %
+    # of one at both h/l, so the raw pressure p (compute column 4) is the hydrostatic one
+    ("cubic", 1.25, "f_pav[1]"),
+    # the default deck (Wendland C2, h = 1.6 l): its raw p carries the kernel's lattice factor
+    # (measured slopes 1.02 and 1.10), the pressure the force applies, p G / varphi^2 (column
+    # 6), does not
+    ("wendland", 1.6, "f_pav[2]")])
+def test_two_layer_column_pressure(tmp_path, kernel, hfac, column):
     l, rho, g = 0.01, 1000.0, 9.81
     l2 = l * np.sqrt(2)
-    # cubic spline, h = 1.25 l (h/l = 0.88 above): its lattice pressure factors are within 1 %
-    # of one at both h/l, so the raw pressure is the hydrostatic one
-    deck = with_pressure_average(scenes.two_layer_column(dump=1000, nsteps=1000, kernel="cubic", hfac=1.25), 1000)
+    deck = with_pressure_average(scenes.two_layer_column(dump=1000, nsteps=1000, kernel=kernel, hfac=hfac), 1000)
     _, log, _ = run_deck(deck, tmp_path)
     th = read_thermo(log)[-1]
     f = read_dump(tmp_path / "pav.txt")
-    x, y, p, t = f["x"], f["y"], f["f_pav[1]"], f["type"]
+    x, y, p, t = f["x"], f["y"], f[column], f["type"]
     iface = 0.5 * (y[t == 1].max() + y[t == 3].min())
     side = (x > 3 * l) & (x < 0.2 - 3 * l)
     lo = side & (t == 1) & (y > 3 * l) & (y < iface - 3 * l)
     up = side & (t == 3) & (y > iface + 3 * l2) & (y < y.max() - 3 * l2)
     b_lo = -np.polyfit(y[lo], p[lo], 1)[0]
     b_up = -np.polyfit(y[up], p[up], 1)[0]
-    # issue 3: slopes rho g and rho g / 2 within 3 %; measured +0.0 % and +0.6 % (pressure
-    # averaged over the last 400 steps)
+    # issue 3: slopes rho g and rho g / 2 within 3 %; measured +0.0 % and +0.6 % (cubic),
+    # +0.4 % and +1.6 % (default deck); pressure averaged over the last 400 steps
     print(f"slopes {b_lo / (rho * g):.4f} rho g, {b_up / (rho * g / 2):.4f} rho g / 2")
     assert b_lo == pytest.approx(rho * g, rel=0.03)
     assert b_up == pytest.approx(rho * g / 2, rel=0.03)
@@ -119,17 +131,27 @@ def test_two_layer_column_pressure(tmp_path):
 
 
 def test_two_layer_column_interface_spacing(tmp_path):
-    # Wendland C2, h = 1.3 l: the cubic spline pairs the small particles at h/l = 1.25 here
-    # (nearest neighbours at 0.6 l), Wendland does not (ALGORITHM.md 1).
-    # Spacing at the interface against the same layer's bulk (3 to 8 spacings away). Measured,
-    # weighted: small (lower) particles 0.870 against 0.937 (-7 %), large 0.97 against 0.96;
-    # unweighted (SP08): small 0.750 against 0.909 (-17.5 %). The issue asks for 5 % of
-    # V^(1/d); the small side does not reach it (open point in the issue note). 10 % holds for
-    # the weighted form and the unweighted one fails it: the test tells the two apart.
-    sp, _ = _interface_spacing(_two_layer(tmp_path / "w", "weighted"))
-    u, _ = _interface_spacing(_two_layer(tmp_path / "u", "unweighted"))
-    print("weighted", sp, "unweighted", u)
-    for typ in (1, 3):
-        assert sp[typ][0] == pytest.approx(sp[typ][1], rel=0.10)
-        assert 0.8 < sp[typ][0] < 1.05
-    assert u[1][0] < 0.88 * u[1][1]
+    # Default deck: Wendland C2, h = 1.6 l (h/l = 1.13 for the large particles).
+    # Mean nearest-neighbour spacing within 3 spacings of the interface against the same
+    # layer's bulk (3 to 8 spacings away), in each frame from 0.5 s to 1.5 s (11 frames),
+    # averaged over the frames. The bulk is the reference, not V^(1/d) itself: the bulk density
+    # error is below 1 %, yet its nearest-neighbour spacing is 0.86 V^(1/d) because the packing
+    # is disordered (no lattice survives a settling column), so the bulk is what a layer "at its
+    # volume" looks like. A single frame holds ~60 interface particles and scatters by +-4 %,
+    # hence the average. Measured, weighted: small 0.985 (frames 0.93-1.02), large 1.018;
+    # unweighted (SP08): small 0.67, large 0.99. At h = 1.3 l (8 neighbours for the large
+    # particles) the weighted small side is 0.94, outside the bound.
+    res = {}
+    for density in ("weighted", "unweighted"):
+        frames = _two_layer_frames(tmp_path / density, density)
+        assert len(frames) == 11
+        r = np.array([[s[t][0] / s[t][1] for t in (1, 3)]
+                      for s, _ in map(_interface_spacing, frames)])
+        res[density] = r.mean(axis=0)
+        print(density, "near/bulk spacing, small and large, per frame:", np.round(r, 3).tolist())
+    print("mean near/bulk:", res)
+    # issue 3: within 5 % on each side with the volume-weighted form
+    assert res["weighted"] == pytest.approx([1.0, 1.0], abs=0.05)
+    # the unweighted form crowds its small particles at the interface (paper Fig. 4b): the
+    # same measure must tell the two apart
+    assert res["unweighted"][0] < 0.85

@@ -250,11 +250,13 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
                  comment=f"lower layer V x{ratio} over t in {ramp}; density {density}")
 
 
-def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.3, kernel="wendland",
+def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.6, kernel="wendland",
                      mu=WATER_MU, tol=0.01, dt=1.0e-3, nsteps=1000, thermo=100, dump=0, D=None,
                      density="weighted"):
     """A resting column whose upper part (type 3, y > H1) has twice the particle volume of
-    the lower part (type 1), at equal masses: density rho below, rho/2 above."""
+    the lower part (type 1), at equal masses: density rho below, rho/2 above. h = hfac * l
+    (1.6: h/l = 1.13 above, where the large particles keep 12 lattice neighbours; at 1.3 they
+    have 8 and the small particles crowd the interface by 6 %, measured in tests/test_interfaces)."""
     assert dim == 2, "two_layer_column is 2D"
     l2 = l * 2.0 ** (1.0 / dim)
     oy = (H1 / l2 + 0.5) % 1.0
