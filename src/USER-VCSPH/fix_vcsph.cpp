@@ -238,6 +238,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
 
   niter_last = nfail_consec = warned_fail = 0;
   err_avg = err_max = vol_total = acc_max_last = 0.0;
+  dt_chosen = 0;
   gmean[0] = gmean[1] = gmean[2] = 0.0;
   warned_rate = warned_band_lo = warned_band_hi = 0;
   nsteps_run = niter_run = nfail_run = 0;
@@ -830,7 +831,12 @@ void FixVCSPH::choose_dt()
   if (amax > 0.0) dt = MIN(dt, 0.25 * sqrt(h / amax));
   if (pair->mu > 0.0) dt = MIN(dt, 0.125 * h * h * gmn[2] / pair->mu);
   if (gH > 0.0) dt = MIN(dt, sqrt(4.0 * tol * gmn[1] / gH));
-  dt = MIN(dt, 1.2 * update->dt);    // grow gently: the estimates lag one step
+  // grow gently, the estimates lag one step; the first choice of the fix's life (not of a run:
+  // a restart or a second run continues the ramp) takes the estimate, since a deck's initial
+  // timestep may be far below it (LAMMPS's SI default 1e-8 s) and PCISPH removes the initial
+  // density error within that one step, whatever its length (ALGORITHM.md 9)
+  if (dt_chosen) dt = MIN(dt, 1.2 * update->dt);
+  dt_chosen = 1;
   if (dt == update->dt) return;
 
   // steps up to ntimestep-1 ran with the old dt (as fix dt/reset does)
@@ -1203,7 +1209,8 @@ int FixVCSPH::maxsize_restart()
 // global state: the last step's accelerations steer the adaptive dt; vref was applied
 void FixVCSPH::write_restart(FILE *fp)
 {
-  double list[5] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) vref_done};
+  // slot 4: vref_done + 2 dt_chosen (files without the dt bit read as dt_chosen = 0)
+  double list[5] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) (vref_done + 2 * dt_chosen)};
   int n = 5;
   if (comm->me == 0) {
     int size = n * sizeof(double);
@@ -1219,7 +1226,8 @@ void FixVCSPH::restart(char *buf)
   gmean[0] = list[1];
   gmean[1] = list[2];
   gmean[2] = list[3];
-  vref_done = (int) list[4];
+  vref_done = ((int) list[4]) & 1;
+  dt_chosen = (((int) list[4]) >> 1) & 1;
 }
 
 int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int, int *)
