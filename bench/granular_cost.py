@@ -1,0 +1,79 @@
+"""Runtime cost of the granular terms (issue 4): each granular scene run as it is and as the same
+scene with the `granular` keyword (and `dpfit`) removed from fix vcsph, i.e. the same particles
+as a fluid (viscosity none in these decks). Wall time per step ("Loop time"), mean PCISPH
+iterations and mean density error; the runs alternate granular/fluid twice and the faster of
+each pair counts, because this machine's speed drifts. Prints a table, writes
+bench/granular_cost.md.
+
+  .venv/bin/python bench/granular_cost.py     (about 2 minutes)
+"""
+import re
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "python"))
+from vcsph import analysis, scenes  # noqa: E402
+from benchlib import run_lmp  # noqa: E402
+
+SCENES = {
+    "instant-snow (2D)": lambda: scenes.instant_snow(dim=2),
+    "column-collapse (2D, aspect 2)": lambda: scenes.column_collapse(aspect=2.0),
+    "sand-pile (2D, phi 30)": lambda: scenes.sand_pile(phi=30.0),
+}
+
+
+def as_fluid(deck):
+    """The same deck without the granular mode of fix vcsph."""
+    out = re.sub(r" granular \S+ \S+ \S+ \S+", "", deck)
+    out = re.sub(r" dpfit \S+", "", out)
+    assert out != deck and " granular " not in out
+    return out
+
+
+def measure(d, deck):
+    p = run_lmp(deck, d)
+    if p.returncode:
+        raise RuntimeError(p.stdout[-2000:])
+    wall, _, steps, atoms = analysis.loop_time(p.stdout)
+    th = analysis.read_thermo(d / "log")[-1]
+    return dict(wall=wall, steps=steps, atoms=atoms, iters=float(th["f_sph[6]"][-1]),
+                err=float(np.mean(th["f_sph[2]"][1:])))
+
+
+def main():
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, build in SCENES.items():
+            deck = build()
+            res = {"granular": [], "fluid": []}
+            for k in range(2):
+                for mode, dk in (("granular", deck), ("fluid", as_fluid(deck))):
+                    res[mode].append(measure(Path(tmp) / f"{len(rows)}-{mode}-{k}", dk))
+            g = min(res["granular"], key=lambda r: r["wall"])
+            f = min(res["fluid"], key=lambda r: r["wall"])
+            rows.append((name, g, f))
+            print(name, "granular", g, "fluid", f, flush=True)
+    lines = ["| scene | atoms | steps granular / fluid | ms/step granular | ms/step fluid | ratio | iterations granular / fluid | mean density error granular / fluid |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, g, f in rows:
+        mg, mf = 1e3 * g["wall"] / g["steps"], 1e3 * f["wall"] / f["steps"]
+        lines.append(f"| {name} | {g['atoms']} | {g['steps']} / {f['steps']} | {mg:.2f} | {mf:.2f} | {mg / mf:.2f} | "
+                     f"{g['iters']:.2f} / {f['iters']:.2f} | {g['err']:.1e} / {f['err']:.1e} |")
+    table = "\n".join(lines)
+    print(table)
+    (ROOT / "bench" / "granular_cost.md").write_text(
+        "# Runtime cost of the granular terms\n\n"
+        "Written by `bench/granular_cost.py`; 1 rank, this machine (2 cores). Each scene's deck as "
+        "it is (granular) and without the `granular` (and `dpfit`) keyword of fix vcsph (fluid, "
+        "viscosity none), same particles; the faster of two alternating runs each. The fluid runs "
+        "follow a different trajectory (they flow instead of resting), so the step counts of the "
+        "adaptive time step differ; compare the per-step times. Atoms include the wall.\n\n"
+        + table + "\n")
+
+
+if __name__ == "__main__":
+    main()
