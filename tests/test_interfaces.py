@@ -32,9 +32,10 @@ def test_rt_lower_layer_rises(rt_runs):
 
 def test_rt_interface_quality(rt_runs):
     # crowding = l_s / median nearest-small-neighbour distance of interface particles.
-    # Measured (2D, l = 5 mm, frames at t = 1.0 and 1.5 s): weighted 1.28-1.33, unweighted
-    # 1.83-1.88; a disordered bulk gives 1.19. The bound 1.5 sits between with 0.17 margin
-    # on each side: the test tells the two forms apart (paper Fig. 4b against 4c).
+    # Measured (2D, l = 5 mm, frames at t = 1.0 and 1.5 s, two trajectories): weighted
+    # 1.26-1.38, unweighted 1.80-1.94; a disordered bulk gives 1.19. The bound 1.5 sits
+    # between with 0.12 and 0.30 margin: the test tells the two forms apart (paper Fig. 4b
+    # against 4c).
     for k in (8, 12):  # steps 2000 and 3000
         w = interface_measures(rt_runs["weighted"][k])
         u = interface_measures(rt_runs["unweighted"][k])
