@@ -1,6 +1,7 @@
 # VCSPH: LAMMPS plugin build.
 #   default: against the `lammps` wheel of the running Python (22Jul2025, MPICH)
 #   -DLAMMPS_DIR=<prefix> (or CMAKE_PREFIX_PATH): against an installed LAMMPS with LAMMPSConfig.cmake
+#   -DLAMMPS_SOURCE_DIR=<lammps>/src: with an install older than 2022 (no fmt headers installed)
 cmake_minimum_required(VERSION 3.16)
 project(vcsph VERSION 0.1.0 LANGUAGES CXX)
 
@@ -49,6 +50,28 @@ if(_use_installed)
   # mpi.h breaks the ABI silently)
   message(STATUS "VCSPH: building against installed LAMMPS ${LAMMPS_VERSION} at ${_loc}")
   target_link_libraries(vcsphplugin PRIVATE LAMMPS::lammps)
+  # installs of LAMMPS before 2022 (29Sep2021) leave out the bundled fmt headers that their
+  # utils.h includes: take them from that version's source tree, -DLAMMPS_SOURCE_DIR=<lammps>/src
+  get_target_property(_inc LAMMPS::lammps INTERFACE_INCLUDE_DIRECTORIES)
+  set(_fmt OFF)
+  foreach(_d IN LISTS _inc)
+    if(EXISTS "${_d}/fmt/format.h" OR EXISTS "${_d}/lammps/fmt/format.h")
+      set(_fmt ON)
+    endif()
+  endforeach()
+  # the neighbour-request and comm API changed in 2Jun2022 (vcsph_compat.h)
+  if(LAMMPS_VERSION AND LAMMPS_VERSION VERSION_LESS 20220602)
+    target_compile_definitions(vcsphplugin PRIVATE VCSPH_LAMMPS_2021)
+  endif()
+  if(LAMMPS_SOURCE_DIR)
+    if(NOT EXISTS "${LAMMPS_SOURCE_DIR}/fmt/format.h")
+      message(FATAL_ERROR "VCSPH: LAMMPS_SOURCE_DIR=${LAMMPS_SOURCE_DIR} has no fmt/format.h; give the src folder of that LAMMPS version")
+    endif()
+    target_include_directories(vcsphplugin PRIVATE "${LAMMPS_SOURCE_DIR}")
+  elseif(NOT _fmt)
+    message(FATAL_ERROR "VCSPH: the LAMMPS install at ${LAMMPS_DIR} has no fmt headers (installs before "
+            "2022 leave them out); pass -DLAMMPS_SOURCE_DIR=<that LAMMPS's source>/src")
+  endif()
   find_program(_readelf readelf)
   if(_readelf AND MPI_CXX_LIBRARIES)
     execute_process(COMMAND ${_readelf} -d ${_loc} OUTPUT_VARIABLE _dyn ERROR_QUIET)

@@ -2,9 +2,10 @@
 
 Runs only where VCSPH_LAMMPS_DIR names such an install (prefix with lib/cmake/LAMMPS and
 bin/lmp, built with PKG_PLUGIN; VCSPH_MPIRUN optionally, e.g. "/usr/bin/mpirun
---allow-run-as-root -np 2"); elsewhere it is reported as skipped, not passed. Measured
-here with Debian's LAMMPS 4Feb2025 source, Open MPI, 2 ranks: thermo equal to the wheel's
-reference log at its printed precision.
+--allow-run-as-root -np 2"; VCSPH_LAMMPS_SRC=<lammps-src>/src for installs before 2022,
+which leave out the fmt headers); elsewhere it is reported as skipped, not passed. Measured
+here with Debian's LAMMPS 4Feb2025 source and with LAMMPS 29Sep2021 update 2 (Debian
+bookworm source), Open MPI, 2 ranks: thermo equal to the wheel's reference log within 1e-6.
 """
 import os
 import shutil
@@ -29,7 +30,9 @@ def test_build_and_run_against_installed_lammps(tmp_path):
     path = ":".join(p for p in os.environ["PATH"].split(":") if p != venv)
     cenv = dict(os.environ, PATH=path)
     cmake = shutil.which("cmake", path=path) or "cmake"
-    subprocess.run([cmake, "-S", str(ROOT), "-B", str(build), f"-DLAMMPS_DIR={PREFIX}"], check=True, env=cenv)
+    src = os.environ.get("VCSPH_LAMMPS_SRC")  # LAMMPS src folder, for installs before 2022
+    extra = [f"-DLAMMPS_SOURCE_DIR={src}"] if src else []
+    subprocess.run([cmake, "-S", str(ROOT), "-B", str(build), f"-DLAMMPS_DIR={PREFIX}"] + extra, check=True, env=cenv)
     subprocess.run([cmake, "--build", str(build), "-j2"], check=True, env=cenv)
     deck = f"plugin load {build / 'vcsphplugin.so'}\n" + (ROOT / "examples/hydrostatic/in.hydrostatic").read_text()
     (tmp_path / "in.h").write_text(deck)

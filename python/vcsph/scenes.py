@@ -55,7 +55,8 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
     if dim == 2:
         top = max(Ly, fluid[3]) * 1.0
         lines += [
-            f"region          box block $(-v_nb-v_l) $({_fmt(Lx)}+v_nb+v_l) $(-v_nb-v_l) {_fmt(top * 1.5)} -0.5 0.5 units box",
+            # z: one lattice plane (LAMMPS 29Sep2021's create_atoms fills every z plane in 2D)
+            f"region          box block $(-v_nb-v_l) $({_fmt(Lx)}+v_nb+v_l) $(-v_nb-v_l) {_fmt(top * 1.5)} $(-0.5*v_l) $(0.5*v_l) units box",
             "create_box      3 box",
             f"region          fluid block {_fmt(fluid[0])} {_fmt(fluid[1])} {_fmt(fluid[2])} {_fmt(fluid[3])} INF INF units box",
             f"region          inner block 0 {_fmt(Lx)} 0 {_fmt(top * 1.5)} INF INF units box side out",

@@ -123,7 +123,7 @@ void PairVCSPH::init_style()
     error->all(FLERR, "Pair style vcsph requires fix vcsph (it owns the particle volumes and integrates)");
   fix = dynamic_cast<FixVCSPH *>(find_fix_by_style(modify, "vcsph"));
   kernel.setup(kernel_type, domain->dimension, h);
-  request_full_list(neighbor, this);
+  request_full_list(neighbor, this, instance_me);
 }
 
 double PairVCSPH::init_one(int, int)

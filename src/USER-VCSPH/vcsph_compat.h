@@ -20,13 +20,15 @@
 
 namespace VCSPH {
 
-template <class Style> inline void request_full_list(LAMMPS_NS::Neighbor *neighbor, Style *style)
+// instance: the style's instance_me (protected in 2021, so the caller passes it)
+template <class Style> inline void request_full_list(LAMMPS_NS::Neighbor *neighbor, Style *style, int instance)
 {
 #if defined(VCSPH_LAMMPS_2021)
-  int irequest = neighbor->request(style, style->instance_me);
+  int irequest = neighbor->request(style, instance);
   neighbor->requests[irequest]->half = 0;
   neighbor->requests[irequest]->full = 1;
 #else
+  (void) instance;
   neighbor->add_request(style, LAMMPS_NS::NeighConst::REQ_FULL);
 #endif
 }
