@@ -31,7 +31,15 @@ setup: $(INST)
 demo: setup
 	$(VPY) -m vcsph.demo --out out/demo
 
+# LAMMPS 29Sep2021 + Open MPI for tests/test_installed_lammps.py, built once into a cache
+# outside the clone (about 4 minutes the first time); if it cannot be built, that test skips
+LMP2021 ?= $(HOME)/.cache/vcsph/lammps-29Sep2021
+
 test: setup
+	@bash cmake/lammps_2021.sh $(LMP2021) || echo "WARNING: LAMMPS 29Sep2021 not built; tests/test_installed_lammps.py will skip"
+	if [ -x $(LMP2021)/install/bin/lmp ]; then \
+	  export VCSPH_LAMMPS_DIR=$(LMP2021)/install VCSPH_LAMMPS_SRC=$(LMP2021)/src/src \
+	         VCSPH_MPIRUN="/usr/bin/mpirun --allow-run-as-root -np 2"; fi; \
 	$(VPY) -m pytest -v tests
 
 bench: setup
