@@ -101,3 +101,27 @@ def wall_standoff(kind, dim, h, l, layers):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if err(mid) > 0 else (lo, mid)
     return hi
+
+
+def shear_viscosity_factor(form, kind, dim, h, l):
+    """Effective over nominal shear viscosity of the SPH viscosity forms of ALGORITHM.md 5 on
+    a lattice of spacing l (support 2h): the ratio of the lattice sum to its continuum value
+    for a shear flow u_x(y), from a Taylor expansion of u about the particle (the first-order
+    term cancels by symmetry). 1 in the continuum limit; tests/test_viscosity.py checks the
+    decay of a shear wave against nu k^2 times this factor.
+      standard:  (d + 2) sum_j V dx^2 dy^2 (-dW/dr) / (r (r^2 + 0.01 h^2))
+      laplacian: 1/2 sum_j V dy^2 lapW(r) / varphi^2,  lapW = 45/(pi R^6) (R - r) in 3D,
+                 40/(pi R^5) (R - r) in 2D, R = 2h; varphi = V sum_j W (self included)"""
+    W, dW = kernel(kind, dim, h)
+    V = l**dim
+    pts = lattice_points(dim, l, 2 * h)
+    r = np.linalg.norm(pts, axis=1)
+    dx, dy = pts[:, 0], pts[:, 1]
+    if form == "standard":
+        return float((dim + 2) * np.sum(V * dx**2 * dy**2 * (-dW(r)) / (r * (r**2 + 0.01 * h * h))))
+    if form == "laplacian":
+        R = 2 * h
+        c = 45.0 / (math.pi * R**6) if dim == 3 else 40.0 / (math.pi * R**5)
+        varphi = V * (W(0.0) + np.sum(W(r)))
+        return float(0.5 * np.sum(V * dy**2 * c * (R - r)) / varphi**2)
+    raise ValueError(form)

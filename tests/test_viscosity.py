@@ -1,0 +1,74 @@
+"""Viscosity (ALGORITHM.md 5) against an analytic solution: a decaying shear wave.
+
+u_x = U sin(k y) in a periodic 2D box is divergence-free, so the pressure stays at rest and the
+amplitude decays as exp(-nu k^2 t). An SPH viscosity form on a lattice acts with nu times its
+lattice factor (vcsph.lattice.shear_viscosity_factor, an independent NumPy sum): the test
+checks the measured rate against nu k^2 times that factor for both forms at two h/l."""
+import math
+
+import numpy as np
+import pytest
+
+from conftest import run_deck
+from vcsph.analysis import read_thermo
+from vcsph.lattice import shear_viscosity_factor
+
+L, L_SPACING, MU, RHO = 0.1, 0.0025, 0.5, 1000.0
+
+DECK = """
+variable l equal {l}
+variable L equal {L}
+units si
+dimension 2
+boundary p p p
+atom_style atomic
+atom_modify map array
+lattice sq ${{l}} origin 0.5 0.5 0.0
+region box block 0 ${{L}} 0 ${{L}} $(-0.5*v_l) $(0.5*v_l) units box
+create_box 1 box
+create_atoms 1 box
+mass * $({rho}*v_l^2)
+group fluid type 1
+pair_style vcsph {h} kernel wendland viscosity {form} {mu}
+pair_coeff * *
+neighbor ${{l}} bin
+neigh_modify every 1 delay 0 check yes
+fix sph fluid vcsph tol 0.01
+variable ux atom 0.01*sin(2*PI*y/${{L}})
+velocity fluid set v_ux 0.0 0.0 units box
+variable proj atom vx*sin(2*PI*y/${{L}})
+compute amp fluid reduce sum v_proj
+variable A equal 2*c_amp/count(fluid)
+timestep 0.001
+thermo_style custom step time ke v_A f_sph[1] f_sph[2]
+thermo_modify norm no format float %.10g
+thermo 25
+run 500
+"""
+
+
+@pytest.mark.parametrize("form", ["standard", "laplacian"])
+@pytest.mark.parametrize("hl", [1.3, 2.0])
+def test_shear_wave_decay(tmp_path, form, hl):
+    h = hl * L_SPACING
+    deck = DECK.format(l=L_SPACING, L=L, rho=RHO, h=h, form=form, mu=MU)
+    _, log, _ = run_deck(deck, tmp_path)
+    th = read_thermo(log)[-1]
+    t, A = th["Time"], th["v_A"]
+    # U = 1 cm/s, nu = 5e-4 m^2/s, k = 2 pi / 0.1 m: nu k^2 = 1.97/s, so A falls to ~0.4 of
+    # its start over the 0.5 s; the rows shear past each other by at most U t = 2 spacings
+    assert A[0] == pytest.approx(0.01, rel=1e-3)
+    rate = -np.polyfit(t[1:], np.log(A[1:]), 1)[0]
+    k = 2 * math.pi / L
+    nominal = MU / RHO * k * k
+    factor = shear_viscosity_factor(form, "wendland", 2, h, L_SPACING)
+    print(f"{form} h/l {hl}: rate {rate:.4f}/s, nu k^2 {nominal:.4f}, lattice factor {factor:.4f}, "
+          f"measured/nominal {rate / nominal:.4f}")
+    # measured/(nu k^2 factor): standard 1.017 (h/l 1.3) and 1.000 (2.0); laplacian 0.983 and
+    # 0.982. 3 %: the lattice sum is exact for the starting lattice only, and the shear moves
+    # rows by up to 2 spacings; a wrong prefactor, sign or missing V_j is off by far more
+    # (the standard form's factor itself is 0.80 at h/l = 1.3)
+    assert rate == pytest.approx(nominal * factor, rel=0.03)
+    # the solver keeps the shear flow incompressible at no cost
+    assert th["f_sph[2]"].max() < 1e-3
+    assert np.all(th["f_sph[1]"][1:] == 3)
