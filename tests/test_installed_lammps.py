@@ -34,21 +34,29 @@ def test_build_and_run_against_installed_lammps(tmp_path):
     extra = [f"-DLAMMPS_SOURCE_DIR={src}"] if src else []
     subprocess.run([cmake, "-S", str(ROOT), "-B", str(build), f"-DLAMMPS_DIR={PREFIX}"] + extra, check=True, env=cenv)
     subprocess.run([cmake, "--build", str(build), "-j2"], check=True, env=cenv)
-    deck = f"plugin load {build / 'vcsphplugin.so'}\n" + (ROOT / "examples/hydrostatic/in.hydrostatic").read_text()
-    (tmp_path / "in.h").write_text(deck)
     env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
     # that LAMMPS's own launcher (the venv's MPICH mpirun cannot start an Open MPI binary)
     mpirun = os.environ.get("VCSPH_MPIRUN")
-    cmd = [f"{PREFIX}/bin/lmp", "-in", "in.h", "-log", "log.h", "-var", "nsteps", "300"]
-    if mpirun:
-        cmd = mpirun.split() + cmd
-    p = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    assert p.returncode == 0, p.stdout[-3000:]
-    a = read_thermo(tmp_path / "log.h")[-1]
-    ref = sorted((ROOT / "examples/hydrostatic").glob("log.*.hydrostatic.g++.1"))[-1]
-    b = read_thermo(ref)[-1]
-    n = len(a["Step"])
-    assert n >= 3
-    for c in ("f_sph[1]", "f_sph[2]", "f_sph[3]", "KinEng"):
-        # another LAMMPS build and MPI: the same tolerance as tests/test_examples.py
-        assert np.allclose(a[c], b[c][:n], rtol=1e-6, atol=1e-6 * np.abs(b[c][:n]).max()), c
+    # the hydrostatic column, and the dam break (atoms migrate between ranks) with the
+    # granular sand pile: against the wheel's 1-rank reference logs at common thermo steps
+    for folder, name, nsteps in (("hydrostatic", "hydrostatic", 300), ("dam-break", "dam-break", 200),
+                                 ("sand-pile", "sand-pile", 300)):
+        deck = f"plugin load {build / 'vcsphplugin.so'}\n" + (ROOT / f"examples/{folder}/in.{name}").read_text()
+        (tmp_path / f"in.{name}").write_text(deck)
+        cmd = [f"{PREFIX}/bin/lmp", "-in", f"in.{name}", "-log", f"log.{name}", "-var", "nsteps", str(nsteps)]
+        if mpirun:
+            cmd = mpirun.split() + cmd
+        p = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        assert p.returncode == 0, p.stdout[-3000:]
+        a = read_thermo(tmp_path / f"log.{name}")[-1]
+        ref = sorted((ROOT / f"examples/{folder}").glob(f"log.*.{name}.g++.1"))[-1]
+        b = read_thermo(ref)[-1]
+        common = [s for s in a["Step"] if s in set(b["Step"])]
+        assert len(common) >= 3, name
+        ia = [list(a["Step"]).index(s) for s in common]
+        ib = [list(b["Step"]).index(s) for s in common]
+        for c in ("f_sph[1]", "f_sph[2]", "f_sph[3]", "KinEng"):
+            # another LAMMPS version, MPI and rank count: the tolerance of tests/test_examples.py
+            # (measured: equal at all 10 printed digits for these three decks, 2 ranks)
+            x, y = a[c][ia], b[c][ib]
+            assert np.allclose(x, y, rtol=1e-6, atol=1e-6 * np.abs(y).max()), (name, c)
