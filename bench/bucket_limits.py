@@ -17,7 +17,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from vcsph import analysis, scenes  # noqa: E402
-from benchlib import run_lmp  # noqa: E402
+from benchlib import run_lmp, write_table  # noqa: E402
 
 
 def run(r, workdir, l0=0.005, H0=0.06):
@@ -68,13 +68,10 @@ def main():
         de = f"{w['emean']:.2e} / {w['emax']:.2e}" if "emean" in w else "-"
         wt = f"{w['wall']:.1f} ({w['steps']})" if "wall" in w else "-"
         lines.append(f"| {w['r']:g} | {w['hl']:.2f} | {'yes' if w['ok'] else 'no'} | {ve} | {it} | {de} | {wt} | {w['warnings']} | {w['error']} |")
-    table = "\n".join(lines)
-    print(table)
-    md = ROOT / "bench" / "bucket_limits.md"
-    md.write_text("# Bucket: largest expansion and contraction (2D, default h = 1.3 V_ref^(1/2), Wendland C2)\n\n"
+    write_table(lines, "bucket_limits.md",
+                "# Bucket: largest expansion and contraction (2D, default h = 1.3 V_ref^(1/2), Wendland C2)\n\n"
                   "Written by `bench/bucket_limits.py`; 1 rank on this machine (2 cores). Schedule 1 -> r_end over "
-                  "0.5 s, hold 0.3 s; volume error from the fill height at the end against r_end N V_ref.\n\n"
-                  + table + "\n")
+                  "0.5 s, hold 0.3 s; volume error from the fill height at the end against r_end N V_ref.\n\n")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -86,7 +83,7 @@ def main():
     ax.set_ylabel("volume error (%)")
     fig.tight_layout()
     fig.savefig(ROOT / "bench" / "bucket_limits.png", dpi=120)
-    print("wrote", md)
+    print("wrote", ROOT / "bench" / "bucket_limits.md")
 
 
 if __name__ == "__main__":

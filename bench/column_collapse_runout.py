@@ -16,8 +16,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-from vcsph import analysis, scenes  # noqa: E402
-from benchlib import run_lmp  # noqa: E402
+from vcsph import scenes  # noqa: E402
+from benchlib import run_measured, write_table  # noqa: E402
 
 
 def main():
@@ -30,10 +30,8 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for a in [float(x) for x in args.aspects.split(",")]:
             d = Path(tmp) / f"a{a}"
-            p = run_lmp(scenes.column_collapse(a=a0, aspect=a, phi=args.phi, t_end=1.5), d)
-            th = analysis.read_thermo(d / "log")[-1]
-            wall, _, steps, _ = analysis.loop_time(p.stdout)
-            nf = re.search(r"(\d+) atoms in group fluid", p.stdout)
+            out, th, (wall, _, steps, _) = run_measured(scenes.column_collapse(a=a0, aspect=a, phi=args.phi, t_end=1.5), d)
+            nf = re.search(r"(\d+) atoms in group fluid", out)
             run = (th["v_front"][-1] - a0) / a0
             rows.append(dict(a=a, runout=run, n=int(nf.group(1)), steps=steps, wall=wall,
                              iters=th["f_sph[6]"][-1], ke=th["KinEng"][-1] / max(th["KinEng"].max(), 1e-300)))
@@ -43,12 +41,11 @@ def main():
     for r in rows:
         lines.append(f"| {r['a']:g} | {r['n']} | {r['runout']:.2f} | {1.2 * r['a']:.2f} | {1.9 * r['a'] ** (2 / 3):.2f} | "
                      f"{r['steps']} | {r['wall']:.1f} | {r['iters']:.2f} | {r['ke']:.1e} |")
-    table = "\n".join(lines)
-    print(table)
-    (ROOT / "bench" / "column_collapse_runout.md").write_text(
+    write_table(
+        lines, "column_collapse_runout.md",
         f"# Granular column collapse: runout against aspect ratio (2D, phi = {args.phi:g} deg, C = 0)\n\n"
         "Written by `bench/column_collapse_runout.py`; 1 rank, this machine (2 cores); t = 1.5 s; "
-        "l = min(L_0, H)/12; Wendland C2, h = 1.3 l; experimental granular mode of fix vcsph.\n\n" + table + "\n")
+        "l = min(L_0, H)/12; Wendland C2, h = 1.3 l; experimental granular mode of fix vcsph.\n\n")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -16,8 +16,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-from vcsph import analysis, scenes  # noqa: E402
-from benchlib import run_lmp  # noqa: E402
+from vcsph import scenes  # noqa: E402
+from benchlib import run_measured, write_table  # noqa: E402
 
 # a resting layer (tests/test_granular.py: hex packing on a floor, periodic in x, 3000 steps):
 # at rest in both modes, so both runs have the same neighbours and the ratio is the cost of
@@ -44,11 +44,7 @@ def as_fluid(deck):
 
 
 def measure(d, deck):
-    p = run_lmp(deck, d)
-    if p.returncode:
-        raise RuntimeError(p.stdout[-2000:])
-    wall, _, steps, atoms = analysis.loop_time(p.stdout)
-    th = analysis.read_thermo(d / "log")[-1]
+    _, th, (wall, _, steps, atoms) = run_measured(deck, d)
     # iterations: mean of the thermo samples of the last step's count (f_sph[1])
     return dict(wall=wall, steps=steps, atoms=atoms, iters=float(np.mean(th["f_sph[1]"][1:])),
                 err=float(np.mean(th["f_sph[2]"][1:])))
@@ -73,9 +69,8 @@ def main():
         mg, mf = 1e3 * g["wall"] / g["steps"], 1e3 * f["wall"] / f["steps"]
         lines.append(f"| {name} | {g['atoms']} | {g['steps']} / {f['steps']} | {mg:.2f} | {mf:.2f} | {mg / mf:.2f} | "
                      f"{g['iters']:.2f} / {f['iters']:.2f} | {g['err']:.1e} / {f['err']:.1e} |")
-    table = "\n".join(lines)
-    print(table)
-    (ROOT / "bench" / "granular_cost.md").write_text(
+    write_table(
+        lines, "granular_cost.md",
         "# Runtime cost of the granular terms\n\n"
         "Written by `bench/granular_cost.py`; 1 rank, this machine (2 cores). Each scene's deck as "
         "it is (granular) and without the `granular` (and `dpfit`) keyword of fix vcsph (fluid, "
@@ -85,8 +80,7 @@ def main():
         "layer is the clean measure: at rest in both modes, with the same neighbours. In the "
         "scenes the fluid version flows further (instant-snow-3d: it spreads over the floor, "
         "which should give it more wall neighbours, not measured), so those ratios mix the "
-        "granular terms' cost with a different particle arrangement.\n\n"
-        + table + "\n")
+        "granular terms' cost with a different particle arrangement.\n\n")
 
 
 if __name__ == "__main__":

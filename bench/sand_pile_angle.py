@@ -15,13 +15,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from vcsph import analysis, scenes  # noqa: E402
-from benchlib import run_lmp  # noqa: E402
+from benchlib import run_measured, write_table  # noqa: E402
 
 
 def run(d, deck):
-    p = run_lmp(deck, d)
-    th = analysis.read_thermo(d / "log")[-1]
-    wall, _, steps, _ = analysis.loop_time(p.stdout)
+    _, th, (wall, _, steps, _) = run_measured(deck, d)
     left, right, _ = analysis.heap_angles(analysis.read_dump(next(d.glob("dump.*"))))
     return dict(angle=0.5 * (left + right), left=left, right=right, steps=steps,
                 wall=wall, iters=float(np.mean(th["f_sph[1]"][1:])),
@@ -47,13 +45,12 @@ def main():
     for r in rows:
         lines.append(f"| {r['phi']:g} | {r['theta0']:g} | {r['iter']} | {r['left']:.1f} / {r['right']:.1f} | "
                      f"{r['angle']:.1f} | {r['steps']} | {r['wall']:.1f} | {r['ke']:.1e} |")
-    table = "\n".join(lines)
-    print(table)
-    (ROOT / "bench" / "sand_pile_angle.md").write_text(
+    write_table(
+        lines, "sand_pile_angle.md",
         "# Sand pile: final flank angle against the friction angle (2D, C = 0, dpfit shear)\n\n"
         "Written by `bench/sand_pile_angle.py`; 1 rank, this machine (2 cores); heap 9 cm high, "
         "l = 3 mm, Wendland C2, h = 1.3 l, t = 1.5 s; flanks fitted between 20 % and 70 % of the "
-        "heap's height (`vcsph.analysis.heap_angles`).\n\n" + table + "\n")
+        "heap's height (`vcsph.analysis.heap_angles`).\n\n")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -11,6 +11,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from vcsph.analysis import loop_time, read_thermo  # noqa: E402
+from benchlib import write_table  # noqa: E402
 
 PAPER = {"bucket-3d": "39k, 0.091 s, 3.9", "rayleigh-taylor": "48k, 0.093 s, 3.1 (3D)"}
 
@@ -28,11 +29,9 @@ def main():
         rows.append(f"| {name} | {nf.group(1)} + {nw.group(1)} | {steps} | {loop / steps:.2e} | "
                     f"{th['f_sph[6]'][-1]:.2f} | {th['f_sph[2]'][1:].mean():.2e} / {th['f_sph[2]'][1:].max():.2e} | "
                     f"{th['f_sph[3]'][1:].max():.2e} | {PAPER.get(name, '')} |")
-    table = "\n".join(rows)
-    print(table)
-    (ROOT / "bench" / "scenes_table.md").write_text(
-        "# Scenes: speed and solver health (1 rank, 2-core machine, reference logs of examples/)\n\n"
-        "Written by `bench/scenes_table.py`. Paper numbers: GeForce 560 Ti GPU.\n\n" + table + "\n")
+    write_table(rows, "scenes_table.md",
+                "# Scenes: speed and solver health (1 rank, 2-core machine, reference logs of examples/)\n\n"
+                "Written by `bench/scenes_table.py`. Paper numbers: GeForce 560 Ti GPU.\n\n")
 
 
 if __name__ == "__main__":
