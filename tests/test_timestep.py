@@ -9,8 +9,7 @@ from vcsph.analysis import read_thermo
 
 def _deck(timestep_line):
     deck = scenes.dam_break(dim=2, a=0.1, t_end=1.0, thermo=1)
-    deck = deck.replace("variable        nsteps index", "variable        nsteps_unused index")
-    deck = deck.replace("run             ${nsteps}", "run             60")
+    assert "timestep        0.0002" in deck
     return deck.replace("timestep        0.0002", timestep_line)
 
 
@@ -20,7 +19,7 @@ def test_initial_timestep_does_not_matter(tmp_path):
     # the initial packing error (2 %) within each tiny step: KE 8e6 J at step 1, measured.
     runs = {}
     for name, line in (("given", "timestep        0.0002"), ("default", ""), ("tiny", "timestep 1e-12")):
-        _, log, _ = run_deck(_deck(line), tmp_path / name)
+        _, log, _ = run_deck(_deck(line), tmp_path / name, variables={"nsteps": 60})
         runs[name] = read_thermo(log)[-1]
     ref = runs["given"]
     dt = ref["f_sph[4]"]
