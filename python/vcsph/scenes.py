@@ -135,6 +135,14 @@ def hydrostatic(dim=2, l=0.01, W=0.2, H=0.4, hfac=1.2, kernel="wendland", mu=WAT
                  comment=f"column W={W} H={H} l={l}: pressure should reach rho g (H - y)")
 
 
+def _halt_at(t_end):
+    """Deck lines that stop a run at simulated time t_end (index variable tend: -var tend T
+    overrides it), whatever the adaptive time step did to the step count."""
+    return (f"variable        tend index {_fmt(t_end)}\n"
+            "variable        tnow equal time\n"
+            "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+
+
 def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER_MU, tol=0.01,
               dt=2.0e-4, t_end=0.25, thermo=None, dump=0, D=None, adapt=(5.0e-4, 0.25)):
     """Martin & Moyce dam break: column a wide and 2a high at the back wall of a tank
@@ -149,9 +157,7 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
         fluid, tank = (0, a, 0, D, 0, 2 * a), (L * a, D, 2.4 * a)
     extra = ("compute         xmax fluid reduce max x\n"
              "variable        front equal c_xmax+0.5*${l}\n"
-             f"variable        tend index {_fmt(t_end)}\n"
-             "variable        tnow equal time\n"
-             "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+             + _halt_at(t_end))
     return _tank(f"dam-break{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, kernel, mu,
                  tol, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_front",
                  extra_cmds=extra, comment=f"a={a} l={l}: front x/a against t sqrt(2g/a)",
@@ -206,9 +212,7 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
     pre = (f"variable        vref equal {_fmt(l0)}^{dim}/{_fmt(r0)}     # V_ref: 100 % volume\n"
            f"variable        ratio equal {schedule_expr(schedule)}\n"
            f"variable        target equal v_ratio*count(fluid)*v_vref   # scheduled volume\n"
-           f"variable        tend index {_fmt(t_end)}\n"
-           "variable        tnow equal time\n"
-           "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+           + _halt_at(t_end))
     mass = f"$({_fmt(RHO_WATER)}*{_fmt(l0)}^{dim}/{_fmt(r0)})"
     return _tank(f"bucket{'' if dim == 2 else '-3d'}", dim, l0, fluid, tank, 0.0, kernel, mu, tol, dt,
                  nsteps, thermo, adapt, dump, extra_thermo=" v_ratio v_target", h=h, mass=mass,
@@ -241,9 +245,7 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
             "group           lowtmp delete\ngroup           alltmp delete\ngroup           uptmp delete")
     pre = ("group           lower type 1\ngroup           upper type 3\n"
            f"variable        ratio equal {schedule_expr([(ramp[0], 1.0), (ramp[1], ratio)])}\n"
-           f"variable        tend index {_fmt(t_end)}\n"
-           "variable        tnow equal time\n"
-           "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+           + _halt_at(t_end))
     name = f"rayleigh-taylor{'' if density == 'weighted' else '-unweighted'}{'' if dim == 2 else '-3d'}"
     return _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt, dump,
                  extra_thermo=" v_ratio", h=h, post_atoms=post, pre_fix=pre,
@@ -293,9 +295,7 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
         fluid, tank = (0, a, 0, D, 0, H), (L * a, D, 1.2 * H)
     extra = ("compute         xmax fluid reduce max x\n"
              "variable        front equal c_xmax+0.5*${l}\n"
-             f"variable        tend index {_fmt(t_end)}\n"
-             "variable        tnow equal time\n"
-             "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+             + _halt_at(t_end))
     return _tank(f"column-collapse{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, kernel, 0.0,
                  tol, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_front", extra_cmds=extra,
                  fix_extra=f" granular fluid {_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + extra_fix,
@@ -320,9 +320,7 @@ def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi
         fluid, tank = (x0, x0 + a, y0, y0 + a, 0, H), (L, D, 2.0 * H)
     pre = (f"variable        ratio equal {schedule_expr([(ramp[0], 1.0), (ramp[1], ratio)])}\n"
            "variable        target equal v_ratio*count(fluid)*${l}^" + str(dim) + "\n"
-           f"variable        tend index {_fmt(t_end)}\n"
-           "variable        tnow equal time\n"
-           "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+           + _halt_at(t_end))
     return _tank(f"instant-snow{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, "wendland", 0.0,
                  0.01, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_ratio v_target", pre_fix=pre,
                  fix_extra=f" volume fluid v_ratio granular fluid {_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}",
@@ -351,9 +349,7 @@ def sand_pile(dim=2, H=0.09, theta0=60.0, l=0.003, phi=30.0, cohesion=0.0, rate=
            "delete_atoms    region cut")
     extra = ("compute         ymax fluid reduce max y\n"
              "variable        top equal c_ymax+0.5*${l}\n"
-             f"variable        tend index {_fmt(t_end)}\n"
-             "variable        tnow equal time\n"
-             "fix             stop all halt 1 v_tnow >= ${tend} error continue")
+             + _halt_at(t_end))
     fix = f" granular fluid {_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + (" dpfit shear" if dpfit == "shear" else "")
     return _tank("sand-pile", dim, l, (xc - half, xc + half, 0, H), (L, 1.2 * H), hfac, "wendland", 0.0,
                  0.01, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_top", extra_cmds=extra,
