@@ -65,6 +65,10 @@ CASES = {
     "stressfactor alone": (deck(fix="stressfactor 0.3"), "need keyword granular"),
     "dpfit alone": (deck(fix="dpfit shear"), "need keyword granular"),
     "dpfit value": (deck(fix="granular fluid 30 0 1 dpfit mohr"), "dpfit must be bui or shear"),
+    "granular rate": (deck(fix="granular fluid 30 0 -1"), "beta rate must be >= 0"),
+    "stressfactor value": (deck(fix="granular fluid 30 0 1 stressfactor 1.5"), "stressfactor must be in (0,1]"),
+    "wallfriction alone": (deck(fix="wallfriction 0.5"), "need keyword granular"),
+    "wallfriction value": (deck(fix="granular fluid 30 0 1 wallfriction -1"), "wallfriction must be >= 0"),
     "bad pair_coeff": (BASE.format(style="atomic") + "pair_style vcsph 0.012\npair_coeff * * 1.0\n",
                        "pair_coeff takes only the two type ranges"),
 }
