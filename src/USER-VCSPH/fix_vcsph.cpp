@@ -65,7 +65,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   gmu_wall = -1.0;
   gstress = 0.5;
   gshear = 0;
+  gmemory = 1;
   fbnd = nullptr;
+  strial = nullptr;
   vrange_lo = vrange_hi = 0.0;
   vref_ivar = -1;
   vref_atomstyle = 0;
@@ -73,7 +75,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   ratio_atom = nullptr;
   nmax_ratio = 0;
 
-  int iarg = 3;
+  int iarg = 3, smemory_set = 0;
   while (iarg < narg) {
     auto need = [&](int n) {
       if (iarg + n >= narg) error->all(FLERR, "Fix vcsph: keyword {} needs {} value(s)", arg[iarg], n);
@@ -187,6 +189,11 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       if (!(gstress > 0.0 && gstress <= 1.0))
         error->all(FLERR, "Fix vcsph: stressfactor must be in (0,1], got {}", arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "stressmemory") == 0) {
+      need(1);
+      gmemory = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      smemory_set = 1;
+      iarg += 2;
     } else if (strcmp(arg[iarg], "dpfit") == 0) {
       need(1);
       if (strcmp(arg[iarg + 1], "bui") == 0)
@@ -222,8 +229,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   restart_global = 1;
   restart_peratom = 1;
-  if (!granular && (gmu_wall >= 0.0 || gstress != 0.5 || gshear))
-    error->all(FLERR, "Fix vcsph: keywords wallfriction, stressfactor and dpfit need keyword granular");
+  if (!granular && (gmu_wall >= 0.0 || gstress != 0.5 || gshear || smemory_set))
+    error->all(FLERR, "Fix vcsph: keywords wallfriction, stressfactor, stressmemory and dpfit need keyword granular");
   comm_forward = granular ? 6 : 3;
   maxexchange = nperatom();
   if (granular) {
@@ -260,6 +267,7 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(beta);
   memory->destroy(yld);
   memory->destroy(fbnd);
+  memory->destroy(strial);
   memory->destroy(vstar);
   memory->destroy(xstar);
   memory->destroy(anp);
@@ -750,8 +758,16 @@ void FixVCSPH::stress_update(double dt)
     if (dim == 2) ds[2] = ds[4] = ds[5] = 0.0;
     deviator(ds, dim);
     double *si = sgr[i];
-    for (int k = 0; k < 6; k++) si[k] += Dinv * ds[k];
-    if (dp_return(si, press[i], beta[i] * gcoh, dp)) yld[i] = 1.0;
+    if (gmemory) {
+      // return mapping of the whole trial s^n + sum_k Dinv D_k with this iteration's p: the
+      // small p of the first iterations (p restarts from zero) does not erase s^n
+      double *st = strial[i];
+      for (int k = 0; k < 6; k++) si[k] = (st[k] += Dinv * ds[k]);
+      yld[i] = dp_return(si, press[i], beta[i] * gcoh, dp) ? 1.0 : 0.0;
+    } else {
+      for (int k = 0; k < 6; k++) si[k] += Dinv * ds[k];
+      if (dp_return(si, press[i], beta[i] * gcoh, dp)) yld[i] = 1.0;
+    }
   }
 }
 
@@ -774,6 +790,23 @@ void FixVCSPH::friction_accel()
     const double minv = 1.0 / mass_of(i);
     for (int d = 0; d < 3; d++) ap[i][d] += f[d] * minv;
   }
+}
+
+// Coulomb friction against boundary particles (ALGORITHM.md 6): the wall's normal impulse
+// dt|F_b|/m removes at most mu times as much tangential velocity (Zhu & Bridson 2005 style)
+void FixVCSPH::wall_friction(int i, double *vel, double dt) const
+{
+  const double *fb3 = fbnd[i];
+  const double fb = sqrt(fb3[0] * fb3[0] + fb3[1] * fb3[1] + fb3[2] * fb3[2]);
+  if (fb <= 0.0) return;
+  const double n[3] = {fb3[0] / fb, fb3[1] / fb, fb3[2] / fb};
+  const double vn = vel[0] * n[0] + vel[1] * n[1] + vel[2] * n[2];
+  double vt[3];
+  for (int d = 0; d < 3; d++) vt[d] = vel[d] - vn * n[d];
+  const double vtn = sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
+  if (vtn <= 0.0) return;
+  const double red = MIN(1.0, gmu_wall * dt * fb / mass_of(i) / vtn);
+  for (int d = 0; d < dim; d++) vel[d] -= red * vt[d];
 }
 
 /* ----------------------------------------------------------------------
@@ -892,8 +925,11 @@ void FixVCSPH::final_integrate()
     anp[i][1] = f[i][1] / m;
     anp[i][2] = f[i][2] / m;
     press[i] = 0.0;    // no warm start (ALGORITHM.md 7, step 4)
-    if (granular) {
-      for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
+    if (granular && (mask[i] & ggroupbit)) {
+      if (gmemory)
+        for (int c = 0; c < 6; c++) strial[i][c] = sgr[i][c];
+      else
+        for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
       yld[i] = 0.0;
     }
     // free-surface floor, ALGORITHM.md 7: e >= min(0, V^(n+1)/V^n - 1)
@@ -904,6 +940,12 @@ void FixVCSPH::final_integrate()
   if (anyout)
     error->all(FLERR, "Fix vcsph: {} particle volumes left the delta table [{:.4g}, {:.4g}] at step {}",
                anyout, table.vmin(), table.vmax(), update->ntimestep);
+
+  // stressmemory: the first prediction already carries the friction of the kept stress
+  if (granular && gmemory) {
+    comm_ghosts(COMM_STRESS);
+    friction_accel();
+  }
 
   int iter = 0, converged = 0;
   double eavg = 0.0, emax = 0.0;
@@ -916,6 +958,13 @@ void FixVCSPH::final_integrate()
           xstar[i][d] = x[i][d] + dt * vstar[i][d];
         }
         if (dim == 2) vstar[i][2] = 0.0, xstar[i][2] = x[i][2];
+        // the wall friction acts on the prediction too (with the last wall force), so that the
+        // stress solve sees the row the wall holds; applied only after the loop, that row moves
+        // with the material above it inside the iterations and the stress cannot hold a slope
+        if (granular && (mask[i] & ggroupbit)) {
+          wall_friction(i, vstar[i], dt);
+          for (int d = 0; d < dim; d++) xstar[i][d] = x[i][d] + dt * vstar[i][d];
+        }
       } else {
         vstar[i][0] = vstar[i][1] = vstar[i][2] = 0.0;
         xstar[i][0] = x[i][0], xstar[i][1] = x[i][1], xstar[i][2] = x[i][2];
@@ -978,19 +1027,7 @@ void FixVCSPH::final_integrate()
       aa += a * a;
     }
     if (granular && (mask[i] & ggroupbit)) {
-      // Coulomb friction against boundary particles: the wall's normal impulse dt|F_b|/m
-      // removes at most mu times as much tangential velocity (Zhu & Bridson 2005 style)
-      const double fb = sqrt(fbnd[i][0] * fbnd[i][0] + fbnd[i][1] * fbnd[i][1] + fbnd[i][2] * fbnd[i][2]);
-      if (fb > 0.0) {
-        double n[3] = {fbnd[i][0] / fb, fbnd[i][1] / fb, fbnd[i][2] / fb}, vt[3];
-        const double vn = v[i][0] * n[0] + v[i][1] * n[1] + v[i][2] * n[2];
-        for (int d = 0; d < 3; d++) vt[d] = v[i][d] - vn * n[d];
-        const double vtn = sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
-        if (vtn > 0.0) {
-          const double red = MIN(1.0, gmu_wall * dt * fb / m / vtn);
-          for (int d = 0; d < dim; d++) v[i][d] -= red * vt[d];
-        }
-      }
+      wall_friction(i, v[i], dt);
       // cohesion intensity (documented rule): rebuilds at rate grate while the particle
       // holds, is lost at the same rate while it flows
       beta[i] = yld[i] > 0.0 ? MAX(0.0, beta[i] - grate * dt) : MIN(1.0, beta[i] + grate * dt);
@@ -1088,6 +1125,7 @@ void FixVCSPH::grow_arrays(int nmax)
     memory->grow(sgr, nmax, 6, "vcsph:stress");
     memory->grow(beta, nmax, "vcsph:beta");
     memory->grow(yld, nmax, "vcsph:yielded");
+    memory->grow(fbnd, nmax, 3, "vcsph:fbnd");
   }
 }
 
@@ -1106,7 +1144,7 @@ void FixVCSPH::grow_scratch()
   memory->grow(efloor, nmax_scratch, "vcsph:efloor");
   memory->grow(vol_old, nmax_scratch, "vcsph:vol_old");
   memory->grow(gfac, nmax_scratch, "vcsph:gfac");
-  if (granular) memory->grow(fbnd, nmax_scratch, 3, "vcsph:fbnd");
+  if (granular && gmemory) memory->grow(strial, nmax_scratch, 6, "vcsph:strial");
 }
 
 void FixVCSPH::copy_arrays(int i, int j, int)
@@ -1120,6 +1158,7 @@ void FixVCSPH::copy_arrays(int i, int j, int)
     for (int c = 0; c < 6; c++) sgr[j][c] = sgr[i][c];
     beta[j] = beta[i];
     yld[j] = yld[i];
+    for (int d = 0; d < 3; d++) fbnd[j][d] = fbnd[i][d];
   }
 }
 
@@ -1133,6 +1172,7 @@ void FixVCSPH::set_arrays(int i)
     for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
     beta[i] = 1.0;    // cohesive until it first yields
     yld[i] = 0.0;
+    fbnd[i][0] = fbnd[i][1] = fbnd[i][2] = 0.0;
   }
 }
 
@@ -1147,6 +1187,7 @@ int FixVCSPH::pack_exchange(int i, double *buf)
     for (int c = 0; c < 6; c++) buf[5 + c] = sgr[i][c];
     buf[11] = beta[i];
     buf[12] = yld[i];
+    for (int d = 0; d < 3; d++) buf[13 + d] = fbnd[i][d];
   }
   return nperatom();
 }
@@ -1162,13 +1203,15 @@ int FixVCSPH::unpack_exchange(int i, double *buf)
     for (int c = 0; c < 6; c++) sgr[i][c] = buf[5 + c];
     beta[i] = buf[11];
     yld[i] = buf[12];
+    for (int d = 0; d < 3; d++) fbnd[i][d] = buf[13 + d];
   }
   return nperatom();
 }
 
 int FixVCSPH::pack_restart(int i, double *buf)
 {
-  // count, then V_ref and V (and for granular material the stress and beta)
+  // count, then V_ref and V (and for granular material the stress, beta and the wall force
+  // that the first prediction of the next step uses)
   const int n = size_restart(i);
   buf[0] = n;
   buf[1] = vref[i];
@@ -1176,6 +1219,7 @@ int FixVCSPH::pack_restart(int i, double *buf)
   if (granular) {
     for (int c = 0; c < 6; c++) buf[3 + c] = sgr[i][c];
     buf[9] = beta[i];
+    for (int d = 0; d < 3; d++) buf[10 + d] = fbnd[i][d];
   }
   return n;
 }
@@ -1193,17 +1237,20 @@ void FixVCSPH::unpack_restart(int nlocal, int nth)
     for (int c = 0; c < 6; c++) sgr[nlocal][c] = extra[nlocal][m++];
     beta[nlocal] = extra[nlocal][m++];
   }
+  if (granular) {    // files written before the wall force was kept: none (as at a run's start)
+    for (int d = 0; d < 3; d++) fbnd[nlocal][d] = (n >= 13) ? extra[nlocal][m++] : 0.0;
+  }
   vref_done = 1;    // V_ref comes from the restart file, not from keyword vref
 }
 
 int FixVCSPH::size_restart(int)
 {
-  return granular ? 10 : 3;
+  return granular ? 13 : 3;
 }
 
 int FixVCSPH::maxsize_restart()
 {
-  return granular ? 10 : 3;
+  return granular ? 13 : 3;
 }
 
 // global state: the last step's accelerations steer the adaptive dt; vref was applied
@@ -1278,7 +1325,7 @@ void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
 double FixVCSPH::memory_usage()
 {
   double bytes = (double) atom->nmax * nperatom() * sizeof(double);
-  bytes += (double) nmax_scratch * (granular ? 22 : 19) * sizeof(double) + (double) nmax_ratio * sizeof(double);
+  bytes += (double) nmax_scratch * (19 + (granular && gmemory ? 6 : 0)) * sizeof(double) + (double) nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   return bytes;
 }

@@ -63,6 +63,7 @@ class FixVCSPH : public Fix {
   // per-atom state (migrates, restarts): reference volume, volume, pressure, varphi, error
   double *vref, *vol, *press, *vphi, *err;
   double **sgr, *beta, *yld;    // granular: deviatoric stress, cohesion intensity, yielded
+  double **fbnd;    // granular: pressure force from boundary particles (Coulomb wall friction)
   double *gfac;    // gradient-consistency factor at x^n (scratch, for output)
   int bgroupbit;    // boundary group (0 if none)
 
@@ -86,6 +87,7 @@ class FixVCSPH : public Fix {
   int ggroupbit;
   double gphi, gcoh, grate, gmu_wall, gstress;
   int gshear;    // dpfit shear (1) or bui (0)
+  int gmemory;    // stressmemory: s carries over between steps (ALGORITHM.md 8)
   VCSPH::DruckerPrager dp;
   double vrange_lo, vrange_hi;
 
@@ -106,7 +108,7 @@ class FixVCSPH : public Fix {
   int nmax_scratch;
   double **vstar, **xstar, **anp, **ap;
   double *vphistar, *dhat, *siglat, *rhorest, *efloor, *vol_old;
-  double **fbnd;    // granular: pressure force from boundary particles (Coulomb wall friction)
+  double **strial;    // granular, stressmemory: s^n plus this step's increments (the trial)
   int ncache_max;
   int *cache_j, *cache_first, *cache_num;    // gradW_ij at x^n, filled by density()
   double *cache_g;
@@ -130,7 +132,8 @@ class FixVCSPH : public Fix {
   void pressure_accel();
   void stress_update(double dt);
   void friction_accel();
-  int nperatom() const { return granular ? 13 : 5; }
+  void wall_friction(int i, double *vel, double dt) const;
+  int nperatom() const { return granular ? 16 : 5; }
   void check_stability();
   void comm_ghosts(int mode);
 };
