@@ -74,28 +74,39 @@ def test_layer_on_incline_holds_below_and_flows_above(workdir, phi):
         _, log, _ = run_deck(deck, workdir / f"t{th:.1f}")
         t = read_thermo(log)[-1]
         res[dth] = t["v_vxm"]
-    # below: bounded slow creep, not accelerating (measured 0.028 m/s, constant); above: the
-    # layer accelerates (measured 0.8 -> 1.0 m/s between 0.75 and 1 s)
+    print(f"phi {phi}: theta_c -/+ 8 deg, vxm", np.round(res[-8.0], 4), np.round(res[8.0], 3))
+    # below: at most a slow creep, not accelerating (measured 0.1 / 0.2 mm/s at the end for
+    # phi 20 / 30; 2.8 cm/s before the stress was kept between steps); above: the layer
+    # accelerates (measured 0.98 -> 1.27 and 0.91 -> 1.15 m/s between 0.75 and 1 s)
     below, above = res[-8.0], res[8.0]
-    assert abs(below[-1]) < 0.1 and abs(below[-1]) < 1.1 * abs(below[-3]) + 1e-3
+    assert abs(below[-1]) < 0.005 and abs(below[-1]) < 1.1 * abs(below[-3]) + 1e-3
     assert above[-1] > 0.5 and above[-1] > 1.1 * above[-3]
 
 
 @pytest.mark.parametrize("phi", [30.0, 40.0])
 def test_incline_at_the_friction_angle_with_dpfit_shear(workdir, phi):
     # dpfit shear: the cone that gives tau = sigma_n tan(phi) in simple shear, so the layer
-    # must hold just below phi and flow just above it (issue 4 item 3). Measured: phi = 30:
-    # 27 deg creeps at a constant 0.05 m/s, 33 deg accelerates 0.50 -> 0.64 m/s; phi = 40:
-    # 36 deg creeps at 0.067 m/s, 44 deg accelerates 0.77 -> 0.99 m/s
+    # must hold just below phi and flow just above it (issue 4 item 3), and above phi slide
+    # as a Coulomb block on the floor (wall friction tan(phi), the default):
+    # a = g (sin theta - tan phi cos theta), the analytic value for a rigid layer.
     res = {}
     for dth in (-4.0, 4.0):
         deck = INCLINE.replace("THETA", f"{phi + dth:.4f}").replace("PHI", f"{phi}")
         deck = deck.replace(" 0 1 adapt", " 0 1 dpfit shear adapt")
         _, log, _ = run_deck(deck, workdir / f"t{dth}")
-        res[dth] = read_thermo(log)[-1]["v_vxm"]
-    below, above = res[-4.0], res[4.0]
-    assert abs(below[-1]) < 0.1 and abs(below[-1]) < 1.05 * abs(below[-3]) + 1e-3
-    assert above[-1] > 0.4 and above[-1] > 1.1 * above[-3]
+        res[dth] = read_thermo(log)[-1]
+    below, above = res[-4.0]["v_vxm"], res[4.0]
+    late = above["Time"] >= 0.5 - 1e-9
+    acc = np.polyfit(above["Time"][late], above["v_vxm"][late], 1)[0]
+    th, ph = math.radians(phi + 4.0), math.radians(phi)
+    coulomb = 9.81 * (math.sin(th) - math.tan(ph) * math.cos(th))
+    print(f"phi {phi}: below vxm {np.round(below, 4)}; above a = {acc:.3f} m/s^2, Coulomb {coulomb:.3f}")
+    # below: measured a constant creep of 1.8 mm/s (phi 30) and 10 mm/s (phi 40); 5 and 6.7
+    # cm/s before the stress was kept between steps. Bound 2 cm/s (0.4 l/s), not accelerating.
+    assert abs(below[-1]) < 0.02 and abs(below[-1]) < 1.05 * abs(below[-3]) + 1e-3
+    # above: measured 0.790 / 0.887 m/s^2 against 0.790 / 0.893 (the internal friction is no
+    # weaker than the wall's); bound 5 %, seven times the largest deviation measured
+    assert abs(acc / coulomb - 1) < 0.05
 
 
 def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
@@ -110,11 +121,13 @@ def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
         late = th["Time"] > 0.75
         assert np.ptp(th["v_front"][late]) < 0.005
         runout[aspect] = (th["v_front"][-1] - 0.05) / 0.05
-    # measured 1.8 (aspect 1) and 3.7 (aspect 2); laws (Lube et al. 2005, Lajeunesse et al.
-    # 2005) give 1.2 a below a ~ 1.7-3 and a^(2/3) above: the runout must grow, less than
-    # in proportion to the aspect ratio, and stay within a factor 2 of 1.2 a
+    # measured 1.60 (aspect 1) and 3.53 (aspect 2); before the stress was kept between steps
+    # 1.8 / 3.7. The laws (Lube et al. 2005, Lajeunesse et al. 2005) give 1.2 a below a ~
+    # 1.7-3 and ~ a^(2/3) above: the runout must grow, by at most the linear law's factor 2
+    # plus 15 % (our collapses run out 1.3-1.5 times the law's 1.2 a), and stay within a
+    # factor 2 of 1.2 a
     print("runout", runout)
-    assert runout[1.0] < runout[2.0] < 2.2 * runout[1.0]
+    assert runout[1.0] < runout[2.0] < 2.3 * runout[1.0]
     for a, r in runout.items():
         assert 0.6 * a < r < 2.4 * a
 
@@ -229,67 +242,74 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
         print(name, "mean/max displacement (l) %.3f %.3f, vrms %.2e m/s, slope %.3f rho g"
               % (res[name][0].mean(), res[name][0].max(), res[name][1], res[name][2]))
     disp, vrms, slope = res["granular"]
-    # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.13 l, max 0.74 l; the same layer
-    # as a fluid rearranges (mean 0.37 l, max 1.6 l). The bound 0.2 l on the mean is 1/25 of
-    # the 5 l that even a 1 mm/s creep would give in that second. Speed: 1.2e-2 m/s rms, a
-    # period-2 mode (v flips sign every step, so it moves nothing; stressfactor 0.25 damps
-    # it to 3e-4 m/s but lets an incline creep faster), against 2.5e-2 m/s of PCISPH noise
-    # in the fluid layer.
-    assert disp.mean() < 0.2 and disp.max() < 1.0
+    # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.029 l, max 0.27 l (0.13 / 0.74 l
+    # before the stress was kept between steps); the same layer as a fluid rearranges (mean
+    # 0.30 l, max 1.1 l). The bound 0.1 l on the mean is 1/50 of the 5 l that even a 1 mm/s
+    # creep would give in that second. Speed: 1.1e-2 m/s rms, a period-2 mode (v flips sign
+    # every step, so it moves nothing), against 2.4e-2 m/s of PCISPH noise in the fluid layer.
+    assert disp.mean() < 0.1 and disp.max() < 1.0
     assert disp.mean() < 0.5 * res["fluid"][0].mean()
     assert vrms < 0.7 * res["fluid"][1]
-    # bulk vertical stress hydrostatic: measured 0.92 rho g granular, 0.96 fluid, and on a
-    # second trajectory (same deck, a different adaptive dt in the first steps) 0.914 and
-    # 0.986 (the hex packing on a square-lattice wall, and the surface band where the kernel
-    # is cut, set the fluid's few %). Bounds: 12 % of rho g, and 10 % of the fluid's slope
-    # (the ratio moved by 3.5 % between the two trajectories).
+    # bulk vertical stress hydrostatic: measured 1.083 rho g granular (its p G/varphi^2 part
+    # alone 1.087, -s_yy -0.004), 0.986 fluid (the hex packing on a square-lattice wall, and
+    # the surface band where the kernel is cut, set the fluid's few %). Before the stress was
+    # kept between steps: 0.92 / 0.96, and 0.914 / 0.986 on a second trajectory (the ratio
+    # moved by 3.5 %). Bounds: 12 % of rho g, and 15 % of the fluid's slope (the 10 %
+    # measured now plus that trajectory spread).
     assert abs(slope - 1) < 0.12
-    assert abs(slope / res["fluid"][2] - 1) < 0.10
+    assert abs(slope / res["fluid"][2] - 1) < 0.15
 
 
-def test_sand_pile_comes_to_rest_steeper_for_larger_phi(tmp_path):
+def test_sand_pile_angle_of_repose(tmp_path):
     from vcsph.analysis import heap_angles, read_dump
 
+    # issue 4 item 3: a heap released a little steeper than phi slumps to within a few
+    # degrees of phi, and one built below phi keeps its angle
     ang = {}
-    for phi in (30.0, 40.0):
-        d = tmp_path / f"phi{phi:.0f}"
-        _, log, _ = run_deck(scenes.sand_pile(phi=phi, dump=3000), d)
+    for phi, theta0 in ((30.0, 36.0), (40.0, 46.0), (30.0, 26.0)):
+        d = tmp_path / f"phi{phi:.0f}from{theta0:.0f}"
+        deck = scenes.sand_pile(phi=phi, theta0=theta0)
+        deck += "\nwrite_dump all custom dump.final id type x y z vx vy vz c_sph[1]\n"
+        _, log, _ = run_deck(deck, d)
         th = read_thermo(log)[-1]
-        # a 60 deg heap slumps and stops: kinetic energy at the end below 3 % of its peak
-        assert th["KinEng"][-1] < 0.03 * th["KinEng"].max()
-        left, right, _ = heap_angles(read_dump(next(d.glob("dump.*"))))
-        ang[phi] = 0.5 * (left + right)
-        print(f"phi {phi}: flanks {left:.1f} {right:.1f} deg")
-    # Issue 4 asks for the angle of repose within a few degrees of phi: NOT met. Measured
-    # (default 3 iterations) 18-19 deg for phi = 30 and 24-30 deg for phi = 40 (23.8 and 26.7
-    # on two trajectories that differ only in the adaptive dt of the first steps): the slump
-    # overshoots and the flanks creep (a heap built at phi - 4 also creeps down; with
-    # `iter 12 50` it settles 5-8 deg below phi, bench/sand_pile_angle.py). What holds, and is
-    # tested: the heap stops below phi, not absurdly far below (20 deg: the slump's 12-16),
-    # and a larger phi gives a clearly steeper heap (measured +6 and +9 deg, flank-to-flank
-    # scatter +-2 deg).
-    for phi, a in ang.items():
-        assert phi - 20.0 < a < phi
-    assert 4.0 < ang[40.0] - ang[30.0] < 14.0
+        left, right, _ = heap_angles(read_dump(d / "dump.final"))
+        ang[(phi, theta0)] = (left, right, th["KinEng"][-1] / th["KinEng"].max())
+        print(f"phi {phi} from {theta0}: flanks {left:.1f} {right:.1f} deg, KE end/peak {ang[(phi, theta0)][2]:.2g}")
+    # measured at t = 1.5 s (bench/sand_pile_angle.py has more): phi 30 from 36: 29.2 / 29.1
+    # deg, and 29.5 / 29.1 at l = 2 / 1.5 mm (bench/sand_pile_resolution.py); phi 40 from 46:
+    # 42.2 / 41.4 (it still creeps: 38.0 at t = 3 s); phi 30 from 26: 26.2 / 26.0. Before the
+    # stress was kept between steps the same heaps ended 10-16 deg below phi and fell further
+    # with resolution. Bounds: 3 deg from phi for the slumped heaps (each flank), and 2 deg
+    # below its start for the one built below phi.
+    for (phi, theta0), (left, right, ke) in ang.items():
+        for a in (left, right):
+            if theta0 > phi:
+                assert abs(a - phi) < 3.0
+            else:
+                assert theta0 - 2.0 < a < theta0 + 1.0
+    # the slumped phi = 30 heap has come to rest: kinetic energy below 10 % of its peak
+    # (measured 3.9 %)
+    assert ang[(30.0, 36.0)][2] < 0.1
 
 
-def test_cohesive_cut_short_holds_better_than_tall(tmp_path):
+def test_cohesive_cut_fails_near_the_critical_height(tmp_path):
     # Mohr-Coulomb critical height of a vertical cut, H_c = 4 c / gamma tan(45 + phi/2):
-    # C = 200 Pa, gamma = 1000 * 9.81, phi = 30 -> H_c = 0.141 m. A column 0.035 m high
-    # (0.25 H_c) should stand, one 0.4 m high (2.8 H_c) must fail. Issue 4 asks that the
-    # short cut stands: NOT met, it creeps (measured front +0.35 a at 0.5 s, +0.73 a at 1 s;
-    # the frictional stress restarts from zero every step and 3 iterations do not rebuild
-    # the static stress, see doc/fix_vcsph.md). What is tested: cohesion slows the short
-    # column to under half the cohesionless one (measured 0.35 a against 1.25 a at 0.5 s),
-    # and the tall one collapses far more (measured 4.4 a) than the short.
+    # C = 200 Pa, gamma = 1000 * 9.81, phi = 30 -> H_c = 0.141 m. Columns of 0.25, 0.5, 1 and
+    # 2.8 H_c, released; the front's advance after 0.3 s in units of the width a. Measured:
+    # 0.095, 0.16, 1.11 and 3.3 a; cohesionless at 0.25 H_c 1.15 a. Below H_c the cut
+    # stands apart from a slow creep (0.25 H_c: 0.23 a after 1.5 s, 0.12 a/s at the end; issue
+    # 4 asks that it stands: only nearly met), at H_c it collapses within 0.3 s: the failure
+    # height is H_c within a factor 2, the order of magnitude item 4 asks for.
     Hc = 4 * 200.0 / (1000 * 9.81) * math.tan(math.radians(45 + 15))
     a = 0.05
     out = {}
-    for name, C, H in (("short", 200.0, 0.25 * Hc), ("short-C0", 0.0, 0.25 * Hc), ("tall", 200.0, 2.8 * Hc)):
-        deck = scenes.column_collapse(a=a, aspect=H / a, cohesion=C, rate=0.0, t_end=0.5)
+    for name, C, f in (("0.25", 200.0, 0.25), ("0.5", 200.0, 0.5), ("1", 200.0, 1.0), ("2.8", 200.0, 2.8),
+                       ("0.25-C0", 0.0, 0.25)):
+        deck = scenes.column_collapse(a=a, aspect=f * Hc / a, cohesion=C, rate=0.0, t_end=0.3)
         _, log, _ = run_deck(deck, tmp_path / name)
         th = read_thermo(log)[-1]
         out[name] = (th["v_front"][-1] - a) / a
     print(out)
-    assert out["short"] < 0.5 * out["short-C0"]
-    assert out["tall"] > 5.0 * out["short"] and out["tall"] > 2.0
+    assert out["0.25"] < 0.2 and out["0.5"] < 0.3
+    assert out["1"] > 0.75 and out["2.8"] > 0.75
+    assert out["0.25"] < 0.25 * out["0.25-C0"]
