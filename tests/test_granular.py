@@ -7,7 +7,7 @@ import pytest
 from conftest import run_deck
 from test_momentum import periodic_deck
 from vcsph import scenes
-from vcsph.analysis import read_thermo
+from vcsph.analysis import read_dump, read_thermo
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -130,6 +130,39 @@ def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
     assert runout[1.0] < runout[2.0] < 2.3 * runout[1.0]
     for a, r in runout.items():
         assert 0.6 * a < r < 2.4 * a
+
+
+def test_granular_restart_continues_run(tmp_path):
+    # the kept stress, beta and the wall force go into the restart file (ALGORITHM.md 8,
+    # doc/fix_vcsph.md): 100 + 100 steps across write_restart / read_restart must equal 200
+    # steps of a slumping heap to round-off
+    deck = scenes.sand_pile(phi=30.0, theta0=60.0, dump=200)
+    head, body = deck.split("pair_style", 1)
+    body = "pair_style" + body
+    variables = "\n".join(l for l in head.splitlines() if l.startswith("variable"))
+    groups = "\n".join(l for l in head.splitlines() if l.startswith("group"))
+    ref = tmp_path / "ref"
+    run_deck(deck.replace("run             ${nsteps}", "run             200"), ref)
+    a = tmp_path / "a"
+    run_deck(deck.replace("run             ${nsteps}", "run             100\nwrite_restart restart.half"), a)
+    rest = "\n".join(l for l in body.splitlines() if not l.startswith(("run", "timestep", "dump")))
+    deck2 = (variables + "\nread_restart ../a/restart.half\n" + groups + "\n" + rest
+             + "\ndump d all custom 100 dump.b id type x y vx vy c_sph[9] c_sph[12]\ndump_modify d sort id\nrun 100\n")
+    b = tmp_path / "b"
+    run_deck(deck2, b)
+    fa = read_dump(next(ref.glob("dump.*")))
+    fb = read_dump(b / "dump.b")
+    assert np.array_equal(fa["id"], fb["id"])
+    sa = np.stack([fa["x"], fa["y"], fa["vx"], fa["vy"]], 1)
+    sb = np.stack([fb["x"], fb["y"], fb["vx"], fb["vy"]], 1)
+    moved = np.abs(sa[:, :2] - np.stack([read_dump(next(ref.glob("dump.*")), 0)[k] for k in "xy"], 1)).max()
+    dx, dv = np.abs(sb[:, :2] - sa[:, :2]).max(), np.abs(sb[:, 2:] - sa[:, 2:]).max()
+    print(f"heap moved {moved:.3g} m; restart |dx| {dx:.3g} m, |dv| {dv:.3g} m/s")
+    assert moved > 0.003  # the heap slumps: more than a spacing in 200 steps
+    # exact doubles in the file, only the neighbour order after re-sorting could differ
+    # (measured: 0 and 0); a second half that drops the kept stress (stressmemory no) ends
+    # 2.4e-3 m away (measured), so the bound tells a lost stress state apart
+    assert dx < 1e-8 * 0.003 and dv < 1e-6
 
 
 def test_granular_rank_count_independence(tmp_path):
