@@ -1,6 +1,7 @@
-"""Sand pile (2D): a 60 deg heap slumps to its angle of repose. Final flank angle against the
-friction angle phi, at the default 3 PCISPH iterations and at a forced 12 (`iter 12 50`),
-and a heap built 4 deg below phi (does it hold?). Prints a table, writes
+"""Sand pile (2D): final flank angle against the friction angle phi for heaps released at
+60 deg, at phi + 6 deg (slumps to its angle of repose) and at phi - 4 deg (does it hold?),
+with the stress kept between steps (`stressmemory yes`, the default) and restarted from zero
+every step (`stressmemory no`, the method before). Prints a table, writes
 bench/sand_pile_angle.md and .png.
 
   .venv/bin/python bench/sand_pile_angle.py [--phis 20,30,40]
@@ -20,7 +21,7 @@ from benchlib import run_measured, write_table  # noqa: E402
 
 def run(d, deck):
     _, th, (wall, _, steps, _) = run_measured(deck, d)
-    left, right, _ = analysis.heap_angles(analysis.read_dump(next(d.glob("dump.*"))))
+    left, right, _ = analysis.heap_angles(analysis.read_dump(d / "dump.final"))
     return dict(angle=0.5 * (left + right), left=left, right=right, steps=steps,
                 wall=wall, iters=float(np.mean(th["f_sph[1]"][1:])),
                 ke=th["KinEng"][-1] / max(th["KinEng"].max(), 1e-300))
@@ -33,21 +34,23 @@ def main():
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for phi in [float(x) for x in args.phis.split(",")]:
-            for theta0 in (60.0, phi - 4.0):
-                for it in ("", " iter 12 50"):
-                    d = Path(tmp) / f"p{phi}t{theta0}{it.strip().replace(' ', '_')}"
-                    r = run(d, scenes.sand_pile(phi=phi, theta0=theta0, dump=3000, extra_fix=it))
-                    r.update(phi=phi, theta0=theta0, iter="12" if it else "3 (default)")
+            for theta0 in (60.0, phi + 6.0, phi - 4.0):
+                for mem in ("yes", "no"):
+                    d = Path(tmp) / f"p{phi}t{theta0}m{mem}"
+                    deck = scenes.sand_pile(phi=phi, theta0=theta0, extra_fix=f" stressmemory {mem}")
+                    deck += "\nwrite_dump all custom dump.final id type x y z vx vy vz c_sph[1]\n"
+                    r = run(d, deck)
+                    r.update(phi=phi, theta0=theta0, mem=mem)
                     rows.append(r)
                     print(r, flush=True)
-    lines = ["| phi (deg) | initial flanks (deg) | iterations | final flanks L / R (deg) | mean | steps | wall s | KE end / peak |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| phi (deg) | initial flanks (deg) | stressmemory | final flanks L / R (deg) | mean - phi | steps | wall s | iterations | KE end / peak |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['phi']:g} | {r['theta0']:g} | {r['iter']} | {r['left']:.1f} / {r['right']:.1f} | "
-                     f"{r['angle']:.1f} | {r['steps']} | {r['wall']:.1f} | {r['ke']:.1e} |")
+        lines.append(f"| {r['phi']:g} | {r['theta0']:g} | {r['mem']} | {r['left']:.1f} / {r['right']:.1f} | "
+                     f"{r['angle'] - r['phi']:+.1f} | {r['steps']} | {r['wall']:.1f} | {r['iters']:.2f} | {r['ke']:.1e} |")
     write_table(
         lines, "sand_pile_angle.md",
-        "# Sand pile: final flank angle against the friction angle (2D, C = 0, dpfit shear)\n\n"
+        "# Sand pile: final flank angle against the friction angle (2D, C = 0, dpfit shear, 3 iterations)\n\n"
         "Written by `bench/sand_pile_angle.py`; 1 rank, this machine (2 cores); heap 9 cm high, "
         "l = 3 mm, Wendland C2, h = 1.3 l, t = 1.5 s; flanks fitted between 20 % and 70 % of the "
         "heap's height (`vcsph.analysis.heap_angles`).\n\n")
@@ -55,12 +58,13 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(5, 3.6))
-    for theta, it, mk in ((60.0, "3 (default)", "o-"), (60.0, "12", "s--")):
-        sel = [r for r in rows if r["theta0"] == theta and r["iter"] == it]
-        ax.plot([r["phi"] for r in sel], [r["angle"] for r in sel], mk, label=f"from 60 deg, {it} iterations")
-    for it, mk in (("3 (default)", "^"), ("12", "v")):
-        sel = [r for r in rows if r["theta0"] != 60.0 and r["iter"] == it]
-        ax.plot([r["phi"] for r in sel], [r["angle"] for r in sel], mk, label=f"from phi - 4, {it} iterations")
+    for mem, mk in (("yes", "-"), ("no", ":")):
+        for k, (lab, sel_t) in enumerate((("60 deg", lambda r: r["theta0"] == 60.0),
+                                          ("phi + 6", lambda r: r["theta0"] == r["phi"] + 6.0),
+                                          ("phi - 4", lambda r: r["theta0"] == r["phi"] - 4.0))):
+            sel = [r for r in rows if r["mem"] == mem and sel_t(r)]
+            ax.plot([r["phi"] for r in sel], [r["angle"] for r in sel], "os^"[k] + mk,
+                    label=f"from {lab}, stressmemory {mem}")
     p = np.array([15, 45])
     ax.plot(p, p, "k:", label="angle = phi")
     ax.set_xlabel("friction angle phi (deg)")

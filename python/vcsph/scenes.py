@@ -365,7 +365,7 @@ EXAMPLES = {
     "examples/bucket/in.bucket": lambda: bucket(dim=2, dump=500),
     "examples/two-layer-column/in.two-layer-column": lambda: two_layer_column(dump=1000),
     "examples/column-collapse/in.column-collapse": lambda: column_collapse(aspect=2.0, dump=1000),
-    "examples/sand-pile/in.sand-pile": lambda: sand_pile(phi=30.0, dump=500),
+    "examples/sand-pile/in.sand-pile": lambda: sand_pile(phi=30.0, theta0=36.0, dump=500),
     "examples/instant-snow/in.instant-snow": lambda: instant_snow(l=0.003, dump=800),
     "examples/instant-snow/in.instant-snow-3d": lambda: instant_snow(dim=3, l=0.006, L=0.3, dump=0),
     "examples/rayleigh-taylor/in.rayleigh-taylor": lambda: rayleigh_taylor(dump=1000),
