@@ -197,8 +197,9 @@ def test_instant_snow_expands_and_spreads(tmp_path):
         i = int(np.argmin(np.abs(th["Step"] - f["_step"])))
         res.append((th["Time"][i], A / th["v_target"][i], w))
     print(np.round(res, 3))
-    # volume from the pile's surface against the schedule (x3): measured +0.5 % at the
-    # start of the ramp to +6.9 % at the end. The surface measure (top particle + l/2 per
+    # volume from the pile's surface against the schedule (x3): measured +0.8 % at the
+    # start of the ramp to +5.2 % at the end (+0.5 / +6.9 % before the stress was kept
+    # between steps). The surface measure (top particle + l/2 per
     # column of 2l) over-counts a pile only ~8 spacings high by about that much; bound 8 %.
     for t, ratio, w in res:
         assert abs(ratio - 1) < 0.08, f"t={t:.2f}: measured/target {ratio:.3f}"
