@@ -76,7 +76,7 @@ def test_layer_on_incline_holds_below_and_flows_above(workdir, phi):
         res[dth] = t["v_vxm"]
     print(f"phi {phi}: theta_c -/+ 8 deg, vxm", np.round(res[-8.0], 4), np.round(res[8.0], 3))
     # below: at most a slow creep, not accelerating (measured 0.1 / 0.2 mm/s at the end for
-    # phi 20 / 30; 2.8 cm/s before the stress was kept between steps); above: the layer
+    # phi 20 / 30; 2.8 cm/s before the stress memory and the wall friction on the predictions); above: the layer
     # accelerates (measured 0.98 -> 1.27 and 0.91 -> 1.15 m/s between 0.75 and 1 s)
     below, above = res[-8.0], res[8.0]
     assert abs(below[-1]) < 0.005 and abs(below[-1]) < 1.1 * abs(below[-3]) + 1e-3
@@ -102,7 +102,7 @@ def test_incline_at_the_friction_angle_with_dpfit_shear(workdir, phi):
     coulomb = 9.81 * (math.sin(th) - math.tan(ph) * math.cos(th))
     print(f"phi {phi}: below vxm {np.round(below, 4)}; above a = {acc:.3f} m/s^2, Coulomb {coulomb:.3f}")
     # below: measured a constant creep of 1.8 mm/s (phi 30) and 10 mm/s (phi 40); 5 and 6.7
-    # cm/s before the stress was kept between steps. Bound 2 cm/s (0.4 l/s), not accelerating.
+    # cm/s before the stress memory. Bound 2 cm/s (0.4 l/s), not accelerating.
     assert abs(below[-1]) < 0.02 and abs(below[-1]) < 1.05 * abs(below[-3]) + 1e-3
     # above: measured 0.790 / 0.887 m/s^2 against 0.790 / 0.893 (the internal friction is no
     # weaker than the wall's); bound 5 %, seven times the largest deviation measured
@@ -121,10 +121,10 @@ def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
         late = th["Time"] > 0.75
         assert np.ptp(th["v_front"][late]) < 0.005
         runout[aspect] = (th["v_front"][-1] - 0.05) / 0.05
-    # measured 1.60 (aspect 1) and 3.53 (aspect 2); before the stress was kept between steps
-    # 1.8 / 3.7. The laws (Lube et al. 2005, Lajeunesse et al. 2005) give 1.2 a below a ~
+    # measured 1.60 (aspect 1) and 3.53 (aspect 2); before the stress memory (and the wall
+    # friction on the predictions) 1.8 / 3.7. The laws (Lube et al. 2005, Lajeunesse et al. 2005) give 1.2 a below a ~
     # 1.7-3 and ~ a^(2/3) above: the runout must grow, by at most the linear law's factor 2
-    # plus 15 % (our collapses run out 1.3-1.5 times the law's 1.2 a), and stay within a
+    # plus 15 % (our collapses run out 1.25-1.5 times the law's 1.2 a), and stay within a
     # factor 2 of 1.2 a
     print("runout", runout)
     assert runout[1.0] < runout[2.0] < 2.3 * runout[1.0]
@@ -198,8 +198,7 @@ def test_instant_snow_expands_and_spreads(tmp_path):
         res.append((th["Time"][i], A / th["v_target"][i], w))
     print(np.round(res, 3))
     # volume from the pile's surface against the schedule (x3): measured +0.8 % at the
-    # start of the ramp to +5.2 % at the end (+0.5 / +6.9 % before the stress was kept
-    # between steps). The surface measure (top particle + l/2 per
+    # start of the ramp to +5.2 % at the end (+0.5 / +6.9 % before the stress memory). The surface measure (top particle + l/2 per
     # column of 2l) over-counts a pile only ~8 spacings high by about that much; bound 8 %.
     for t, ratio, w in res:
         assert abs(ratio - 1) < 0.08, f"t={t:.2f}: measured/target {ratio:.3f}"
@@ -277,7 +276,7 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
               % (res[name][0].mean(), res[name][0].max(), res[name][1], res[name][2]))
     disp, vrms, slope = res["granular"]
     # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.029 l, max 0.27 l (0.13 / 0.74 l
-    # before the stress was kept between steps); the same layer as a fluid rearranges (mean
+    # before the stress memory); the same layer as a fluid rearranges (mean
     # 0.30 l, max 1.1 l). The bound 0.1 l on the mean is 1/50 of the 5 l that even a 1 mm/s
     # creep would give in that second. Speed: 1.1e-2 m/s rms, a period-2 mode (v flips sign
     # every step, so it moves nothing), against 2.4e-2 m/s of PCISPH noise in the fluid layer.
@@ -286,8 +285,8 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
     assert vrms < 0.7 * res["fluid"][1]
     # bulk vertical stress hydrostatic: measured 1.083 rho g granular (its p G/varphi^2 part
     # alone 1.087, -s_yy -0.004), 0.986 fluid (the hex packing on a square-lattice wall, and
-    # the surface band where the kernel is cut, set the fluid's few %). Before the stress was
-    # kept between steps: 0.92 / 0.96, and 0.914 / 0.986 on a second trajectory (the ratio
+    # the surface band where the kernel is cut, set the fluid's few %). Before the stress
+    # memory: 0.92 / 0.96, and 0.914 / 0.986 on a second trajectory (the ratio
     # moved by 3.5 %). Bounds: 12 % of rho g, and 15 % of the fluid's slope (the 10 %
     # measured now plus that trajectory spread).
     assert abs(slope - 1) < 0.12
@@ -312,8 +311,8 @@ def test_sand_pile_angle_of_repose(tmp_path):
     # measured at t = 1.5 s (bench/sand_pile_angle.py has more): phi 30 from 36: 29.2 / 29.1
     # deg, and 29.5 / 29.1 at l = 2 / 1.5 mm (bench/sand_pile_resolution.py); phi 40 from 46:
     # 42.2 / 41.4 (it still creeps: 38.0 at t = 3 s); phi 30 from 26: 26.2 / 26.0. Before the
-    # stress was kept between steps the same heaps ended 10-16 deg below phi and fell further
-    # with resolution. Bounds: 3 deg from phi for the slumped heaps (each flank), and 2 deg
+    # stress memory and the wall friction on the predictions, heaps ended 10-16 deg below phi
+    # and fell further with resolution; with `stressmemory no` alone 5-12 deg below. Bounds: 3 deg from phi for the slumped heaps (each flank), and 2 deg
     # below its start for the one built below phi.
     for (phi, theta0), (left, right, ke) in ang.items():
         for a in (left, right):
