@@ -191,7 +191,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       iarg += 2;
     } else if (strcmp(arg[iarg], "stressmemory") == 0) {
       need(1);
-      gmemory = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      gmemory = VCSPH::logical(FLERR, arg[iarg + 1], lmp);
       smemory_set = 1;
       iarg += 2;
     } else if (strcmp(arg[iarg], "dpfit") == 0) {
