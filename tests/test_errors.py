@@ -69,6 +69,8 @@ CASES = {
     "stressfactor value": (deck(fix="granular fluid 30 0 1 stressfactor 1.5"), "stressfactor must be in (0,1]"),
     "wallfriction alone": (deck(fix="wallfriction 0.5"), "need keyword granular"),
     "stressmemory alone": (deck(fix="stressmemory no"), "need keyword granular"),
+    "stressfactor default alone": (deck(fix="stressfactor 0.5"), "need keyword granular"),
+    "dpfit default alone": (deck(fix="dpfit bui"), "need keyword granular"),
     "stressmemory value": (deck(fix="granular fluid 30 0 1 stressmemory maybe"), "Expected boolean"),
     "wallfriction value": (deck(fix="granular fluid 30 0 1 wallfriction -1"), "wallfriction must be >= 0"),
     "bad pair_coeff": (BASE.format(style="atomic") + "pair_style vcsph 0.012\npair_coeff * * 1.0\n",

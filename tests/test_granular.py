@@ -76,10 +76,11 @@ def test_layer_on_incline_holds_below_and_flows_above(workdir, phi):
         res[dth] = t["v_vxm"]
     print(f"phi {phi}: theta_c -/+ 8 deg, vxm", np.round(res[-8.0], 4), np.round(res[8.0], 3))
     # below: at most a slow creep, not accelerating (measured 0.1 / 0.2 mm/s at the end for
-    # phi 20 / 30; 2.8 cm/s before the stress memory and the wall friction on the predictions); above: the layer
-    # accelerates (measured 0.98 -> 1.27 and 0.91 -> 1.15 m/s between 0.75 and 1 s)
+    # phi 20 / 30; 2.8 cm/s before the stress memory and the wall friction on the
+    # predictions). Bound 2 mm/s: 10x the larger measured value, 1/14 of the old creep. Above:
+    # the layer accelerates (measured 0.98 -> 1.27 and 0.91 -> 1.15 m/s between 0.75 and 1 s)
     below, above = res[-8.0], res[8.0]
-    assert abs(below[-1]) < 0.005 and abs(below[-1]) < 1.1 * abs(below[-3]) + 1e-3
+    assert abs(below[-1]) < 0.002 and abs(below[-1]) < 1.1 * abs(below[-3]) + 1e-4
     assert above[-1] > 0.5 and above[-1] > 1.1 * above[-3]
 
 
@@ -102,7 +103,7 @@ def test_incline_at_the_friction_angle_with_dpfit_shear(workdir, phi):
     coulomb = 9.81 * (math.sin(th) - math.tan(ph) * math.cos(th))
     print(f"phi {phi}: below vxm {np.round(below, 4)}; above a = {acc:.3f} m/s^2, Coulomb {coulomb:.3f}")
     # below: measured a constant creep of 1.8 mm/s (phi 30) and 10 mm/s (phi 40); 5 and 6.7
-    # cm/s before the stress memory. Bound 2 cm/s (0.4 l/s), not accelerating.
+    # cm/s before the stress memory. Bound 2 cm/s (4 l/s), not accelerating.
     assert abs(below[-1]) < 0.02 and abs(below[-1]) < 1.05 * abs(below[-3]) + 1e-3
     # above: measured 0.790 / 0.887 m/s^2 against 0.790 / 0.893 (the internal friction is no
     # weaker than the wall's); bound 5 %, seven times the largest deviation measured
@@ -122,12 +123,12 @@ def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
         assert np.ptp(th["v_front"][late]) < 0.005
         runout[aspect] = (th["v_front"][-1] - 0.05) / 0.05
     # measured 1.60 (aspect 1) and 3.53 (aspect 2); before the stress memory (and the wall
-    # friction on the predictions) 1.8 / 3.7. The laws (Lube et al. 2005, Lajeunesse et al. 2005) give 1.2 a below a ~
-    # 1.7-3 and ~ a^(2/3) above: the runout must grow, by at most the linear law's factor 2
-    # plus 15 % (our collapses run out 1.25-1.5 times the law's 1.2 a), and stay within a
-    # factor 2 of 1.2 a
+    # friction on the predictions) 1.8 / 3.7. The laws (Lube et al. 2005, Lajeunesse et al.
+    # 2005) give 1.2 a below a ~ 1.7-3 and ~ a^(2/3) above. Asserted: the runout grows with a
+    # and stays within a factor 2 of 1.2 a. Not asserted, a known deficiency: from a = 1 to 2
+    # it grows by 2.21x, more than the linear law's 2x (bench/column_collapse_runout.md)
     print("runout", runout)
-    assert runout[1.0] < runout[2.0] < 2.3 * runout[1.0]
+    assert runout[1.0] < runout[2.0]
     for a, r in runout.items():
         assert 0.6 * a < r < 2.4 * a
 

@@ -75,7 +75,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   ratio_atom = nullptr;
   nmax_ratio = 0;
 
-  int iarg = 3, smemory_set = 0;
+  int iarg = 3, granular_kw = 0;    // a keyword that needs `granular` was given
   while (iarg < narg) {
     auto need = [&](int n) {
       if (iarg + n >= narg) error->all(FLERR, "Fix vcsph: keyword {} needs {} value(s)", arg[iarg], n);
@@ -186,16 +186,18 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "stressfactor") == 0) {
       need(1);
       gstress = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      granular_kw = 1;
       if (!(gstress > 0.0 && gstress <= 1.0))
         error->all(FLERR, "Fix vcsph: stressfactor must be in (0,1], got {}", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "stressmemory") == 0) {
       need(1);
       gmemory = VCSPH::logical(FLERR, arg[iarg + 1], lmp);
-      smemory_set = 1;
+      granular_kw = 1;
       iarg += 2;
     } else if (strcmp(arg[iarg], "dpfit") == 0) {
       need(1);
+      granular_kw = 1;
       if (strcmp(arg[iarg + 1], "bui") == 0)
         gshear = 0;
       else if (strcmp(arg[iarg + 1], "shear") == 0)
@@ -206,6 +208,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "wallfriction") == 0) {
       need(1);
       gmu_wall = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      granular_kw = 1;
       if (gmu_wall < 0.0) error->all(FLERR, "Fix vcsph: wallfriction must be >= 0, got {}", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "maxfail") == 0) {
@@ -229,7 +232,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   extvector = 0;
   restart_global = 1;
   restart_peratom = 1;
-  if (!granular && (gmu_wall >= 0.0 || gstress != 0.5 || gshear || smemory_set))
+  if (!granular && granular_kw)
     error->all(FLERR, "Fix vcsph: keywords wallfriction, stressfactor, stressmemory and dpfit need keyword granular");
   comm_forward = granular ? 6 : 3;
   maxexchange = nperatom();
@@ -730,8 +733,9 @@ void FixVCSPH::pressure_accel()
 
 /* ----------------------------------------------------------------------
    granular stress inside the PCISPH iteration, ALGORITHM.md 8:
-   L_i = sum_j V_j (v*_j - v*_i) (x) gradW_ij, s_i += Dinv dev(sym L), then
-   Drucker-Prager radial return with cohesion beta_i C
+   L_i = sum_j V_j (v*_j - v*_i) (x) gradW_ij, increment Dinv dev(sym L), then
+   Drucker-Prager radial return with cohesion beta_i C: of s itself (stressmemory no,
+   s from 0 each step) or of the step's trial s^n + sum of increments (stressmemory yes)
 ------------------------------------------------------------------------- */
 
 void FixVCSPH::stress_update(double dt)
@@ -931,6 +935,8 @@ void FixVCSPH::final_integrate()
       else
         for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
       yld[i] = 0.0;
+    } else if (granular) {    // fluid outside the granular group: no stress, whatever was read
+      for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
     }
     // free-surface floor, ALGORITHM.md 7: e >= min(0, V^(n+1)/V^n - 1)
     efloor[i] = surface_floor ? MIN(0.0, vol[i] / vol_old[i] - 1.0) : -1e300;
@@ -941,7 +947,8 @@ void FixVCSPH::final_integrate()
     error->all(FLERR, "Fix vcsph: {} particle volumes left the delta table [{:.4g}, {:.4g}] at step {}",
                anyout, table.vmin(), table.vmax(), update->ntimestep);
 
-  // stressmemory: the first prediction already carries the friction of the kept stress
+  // stressmemory: the first prediction already carries the friction of the kept stress, so
+  // a_p starts from that force instead of 0 (ALGORITHM.md 7 step 4 restarts p, not a kept s)
   if (granular && gmemory) {
     comm_ghosts(COMM_STRESS);
     friction_accel();
@@ -1237,7 +1244,7 @@ void FixVCSPH::unpack_restart(int nlocal, int nth)
     for (int c = 0; c < 6; c++) sgr[nlocal][c] = extra[nlocal][m++];
     beta[nlocal] = extra[nlocal][m++];
   }
-  if (granular) {    // files written before the wall force was kept: none (as at a run's start)
+  if (granular) {    // files written before the wall force was kept: none (as for a new atom)
     for (int d = 0; d < 3; d++) fbnd[nlocal][d] = (n >= 13) ? extra[nlocal][m++] : 0.0;
   }
   vref_done = 1;    // V_ref comes from the restart file, not from keyword vref

@@ -87,7 +87,7 @@ class FixVCSPH : public Fix {
   int ggroupbit;
   double gphi, gcoh, grate, gmu_wall, gstress;
   int gshear;    // dpfit shear (1) or bui (0)
-  int gmemory;    // stressmemory: s carries over between steps (ALGORITHM.md 8)
+  int gmemory;    // stressmemory: s carries over between steps (ALGORITHM.md 8 leaves it open)
   VCSPH::DruckerPrager dp;
   double vrange_lo, vrange_hi;
 
