@@ -133,6 +133,21 @@ def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
         assert 0.6 * a < r < 2.4 * a
 
 
+def test_kept_stress_turns_with_the_material(probe):
+    # vcsph_granular.h jaumann_rotate (the objective rate of the kept stress): a deviator
+    # under a rigid spin about z and about (1,1,1)/sqrt3 must follow R s0 R^T. The update is
+    # explicit (first order in w dt), so over a quarter turn the error is ~ w dt (measured
+    # 2.2e-3 at w dt = 1e-3, 2.2e-4 at 1e-4) and J2 drifts by ~ 4 w dt; the trace stays zero
+    # to round-off. The scenes turn by w dt <~ 5e-3 per step.
+    errs = {}
+    for wdt, n in ((1e-3, 1571), (1e-4, 15708)):
+        err, dj2, tr = map(float, probe("rotate", wdt, n).split())
+        errs[wdt] = err
+        assert err < 3.0 * wdt and dj2 < 6.0 * wdt and tr < 1e-12
+    assert 8.0 < errs[1e-3] / errs[1e-4] < 12.0  # first-order convergence
+    assert list(map(float, probe("rotate", 0.0, 10).split())) == [0.0, 0.0, 0.0]
+
+
 def test_granular_restart_continues_run(tmp_path):
     # the kept stress, beta and the wall force go into the restart file (ALGORITHM.md 8,
     # doc/fix_vcsph.md): 100 + 100 steps across write_restart / read_restart must equal 200

@@ -735,10 +735,11 @@ void FixVCSPH::pressure_accel()
    granular stress inside the PCISPH iteration, ALGORITHM.md 8:
    L_i = sum_j V_j (v*_j - v*_i) (x) gradW_ij, increment Dinv dev(sym L), then
    Drucker-Prager radial return with cohesion beta_i C: of s itself (stressmemory no,
-   s from 0 each step) or of the step's trial s^n + sum of increments (stressmemory yes)
+   s from 0 each step) or of the step's trial s^n + sum of increments (stressmemory yes),
+   s^n turned by the Jaumann rate at the first iteration
 ------------------------------------------------------------------------- */
 
-void FixVCSPH::stress_update(double dt)
+void FixVCSPH::stress_update(double dt, int first_iter)
 {
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
@@ -764,8 +765,10 @@ void FixVCSPH::stress_update(double dt)
     double *si = sgr[i];
     if (gmemory) {
       // return mapping of the whole trial s^n + sum_k Dinv D_k with this iteration's p: the
-      // small p of the first iterations (p restarts from zero) does not erase s^n
+      // small p of the first iterations (p restarts from zero) does not erase s^n; s^n turns
+      // with the material once per step (Jaumann, spin of the first prediction)
       double *st = strial[i];
+      if (first_iter) jaumann_rotate(st, L, dt);
       for (int k = 0; k < 6; k++) si[k] = (st[k] += Dinv * ds[k]);
       yld[i] = dp_return(si, press[i], beta[i] * gcoh, dp) ? 1.0 : 0.0;
     } else {
@@ -1005,7 +1008,7 @@ void FixVCSPH::final_integrate()
     MPI_Allreduce(&lmax, &emax, 1, MPI_DOUBLE, MPI_MAX, world);
     eavg = glob[0] / MAX(glob[1], 1.0);
 
-    if (granular) stress_update(dt);
+    if (granular) stress_update(dt, iter == 0);
     comm_ghosts(COMM_PRESS);
     pressure_accel();
     if (granular) {

@@ -130,7 +130,7 @@ class FixVCSPH : public Fix {
   void choose_dt();
   void grow_gradient_cache(class NeighList *);
   void pressure_accel();
-  void stress_update(double dt);
+  void stress_update(double dt, int first_iter);
   void friction_accel();
   void wall_friction(int i, double *vel, double dt) const;
   int nperatom() const { return granular ? 16 : 5; }

@@ -39,6 +39,30 @@ VCSPH_INLINE void deviator(double *s, int dim)
   s[2] = (dim == 3) ? s[2] - m : -m;    // plane strain: s_zz carries -trace/3 in 2D
 }
 
+// Jaumann rotation of a kept stress over one step (objective rate, Bui et al. 2008):
+// s += dt (W s - s W), W = (L - L^T)/2 the spin of L_ab = dv_a/dx_b. Without it a stress that
+// carries over between steps stays fixed in space while the material turns.
+VCSPH_INLINE void jaumann_rotate(double *s, const double L[3][3], double dt)
+{
+  const double S[3][3] = {{s[0], s[3], s[4]}, {s[3], s[1], s[5]}, {s[4], s[5], s[2]}};
+  double W[3][3];
+  for (int a = 0; a < 3; a++)
+    for (int b = 0; b < 3; b++) W[a][b] = 0.5 * (L[a][b] - L[b][a]);
+  double R[3][3];
+  for (int a = 0; a < 3; a++)
+    for (int b = 0; b < 3; b++) {
+      double r = 0.0;
+      for (int c = 0; c < 3; c++) r += W[a][c] * S[c][b] - S[a][c] * W[c][b];
+      R[a][b] = r;
+    }
+  s[0] += dt * R[0][0];
+  s[1] += dt * R[1][1];
+  s[2] += dt * R[2][2];
+  s[3] += dt * R[0][1];
+  s[4] += dt * R[0][2];
+  s[5] += dt * R[1][2];
+}
+
 // radial return onto the Drucker-Prager cone with cohesion c (Bui et al. 2008):
 // sqrt(J2) <= k_c - alpha I1, I1 = -3 p. Returns 1 if the stress was scaled (yielded).
 VCSPH_INLINE int dp_return(double *s, double p, double c, const DruckerPrager &dp)

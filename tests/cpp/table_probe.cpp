@@ -1,10 +1,14 @@
-// Test driver for the header-only pieces (vcsph_kernel.h, vcsph_delta_table.h).
+// Test driver for the header-only pieces (vcsph_kernel.h, vcsph_delta_table.h,
+// vcsph_granular.h).
 // Built and run by tests/test_kernel_table.py; prints plain numbers.
 //   table_probe kernel TYPE DIM H           -> normalisation, max |dW/dr - FD|, max |gradW_ij + gradW_ji|
 //   table_probe sums TYPE DIM H V KGRID     -> S sigma_lat lambda_max deltahat neighbors
 //   table_probe table TYPE DIM H VMIN VMAX SAMPLES KGRID
 //        -> node lines "N V deltahat sigma_lat S" and midpoint lines "M V deltahat sigma_lat S"
+//   table_probe rotate WDT NSTEPS           -> jaumann_rotate under a rigid spin about z (w dt =
+//        WDT per step) and about (1,1,1)/sqrt3 in turn: max |s - R s0 R^T|, |J2 / J2_0 - 1|, |tr s|
 #include "vcsph_delta_table.h"
+#include "vcsph_granular.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -18,8 +22,59 @@ static int ktype(const char *s)
   return strcmp(s, "cubic") == 0 ? KERNEL_CUBIC : KERNEL_WENDLAND;
 }
 
+// exact rotation R(theta) about the unit axis n (Rodrigues), applied as R S R^T
+static void rotate_exact(const double *s0, const double *n, double th, double *out)
+{
+  const double c = cos(th), sn = sin(th);
+  const double K[3][3] = {{0, -n[2], n[1]}, {n[2], 0, -n[0]}, {-n[1], n[0], 0}};
+  double R[3][3];
+  for (int a = 0; a < 3; a++)
+    for (int b = 0; b < 3; b++) {
+      double kk = 0.0;
+      for (int m = 0; m < 3; m++) kk += K[a][m] * K[m][b];
+      R[a][b] = (a == b) + sn * K[a][b] + (1 - c) * kk;
+    }
+  const double S[3][3] = {{s0[0], s0[3], s0[4]}, {s0[3], s0[1], s0[5]}, {s0[4], s0[5], s0[2]}};
+  double T[3][3];
+  for (int a = 0; a < 3; a++)
+    for (int b = 0; b < 3; b++) {
+      double t = 0.0;
+      for (int m = 0; m < 3; m++)
+        for (int q = 0; q < 3; q++) t += R[a][m] * S[m][q] * R[b][q];
+      T[a][b] = t;
+    }
+  out[0] = T[0][0], out[1] = T[1][1], out[2] = T[2][2], out[3] = T[0][1], out[4] = T[0][2], out[5] = T[1][2];
+}
+
+static double j2(const double *s)
+{
+  return 0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
+}
+
+static int rotate_probe(double wdt, int nsteps)
+{
+  const double s0[6] = {1.0, -0.4, -0.6, 0.5, 0.3, -0.2};    // a deviator (trace 0)
+  const double r3 = 1.0 / sqrt(3.0);
+  const double axes[2][3] = {{0.0, 0.0, 1.0}, {r3, r3, r3}};
+  double err = 0.0, dj2 = 0.0, tr = 0.0;
+  for (const auto &n : axes) {
+    // rigid rotation v = w n x x: L_ab = dv_a/dx_b = w eps_{a c b} n_c, with dt = 1
+    const double L[3][3] = {{0, -wdt * n[2], wdt * n[1]}, {wdt * n[2], 0, -wdt * n[0]}, {-wdt * n[1], wdt * n[0], 0}};
+    double s[6], ex[6];
+    for (int k = 0; k < 6; k++) s[k] = s0[k];
+    for (int i = 0; i < nsteps; i++) jaumann_rotate(s, L, 1.0);
+    rotate_exact(s0, n, wdt * nsteps, ex);
+    for (int k = 0; k < 6; k++) err = fmax(err, fabs(s[k] - ex[k]));
+    dj2 = fmax(dj2, fabs(j2(s) / j2(s0) - 1.0));
+    tr = fmax(tr, fabs(s[0] + s[1] + s[2]));
+  }
+  printf("%.6e %.6e %.6e\n", err, dj2, tr);
+  return 0;
+}
+
 int main(int argc, char **argv)
 {
+  if (argc == 4 && strcmp(argv[1], "rotate") == 0) return rotate_probe(atof(argv[2]), atoi(argv[3]));
   if (argc < 5) return 2;
   const Kernel k(ktype(argv[2]), atoi(argv[3]), atof(argv[4]));
   if (strcmp(argv[1], "kernel") == 0) {
