@@ -75,10 +75,11 @@ def test_layer_on_incline_holds_below_and_flows_above(workdir, phi):
         t = read_thermo(log)[-1]
         res[dth] = t["v_vxm"]
     print(f"phi {phi}: theta_c -/+ 8 deg, vxm", np.round(res[-8.0], 4), np.round(res[8.0], 3))
-    # below: at most a slow creep, not accelerating (measured 0.1 / 0.2 mm/s at the end for
-    # phi 20 / 30; 2.8 cm/s before the stress memory and the wall friction on the
-    # predictions). Bound 2 mm/s: 10x the larger measured value, 1/14 of the old creep. Above:
-    # the layer accelerates (measured 0.98 -> 1.27 and 0.91 -> 1.15 m/s between 0.75 and 1 s)
+    # below: at most a slow creep, not accelerating (measured 0.1 mm/s at the end for phi 20
+    # and 30; 2.8 cm/s before the stress memory and the wall friction on the predictions).
+    # Bound 2 mm/s: 10x the largest value measured on two builds, 1/14 of the old creep.
+    # Above: the layer accelerates (measured 0.98 -> 1.27 and 0.93 -> 1.16 m/s between 0.75
+    # and 1 s)
     below, above = res[-8.0], res[8.0]
     assert abs(below[-1]) < 0.002 and abs(below[-1]) < 1.1 * abs(below[-3]) + 1e-4
     assert above[-1] > 0.5 and above[-1] > 1.1 * above[-3]
@@ -102,10 +103,10 @@ def test_incline_at_the_friction_angle_with_dpfit_shear(workdir, phi):
     th, ph = math.radians(phi + 4.0), math.radians(phi)
     coulomb = 9.81 * (math.sin(th) - math.tan(ph) * math.cos(th))
     print(f"phi {phi}: below vxm {np.round(below, 4)}; above a = {acc:.3f} m/s^2, Coulomb {coulomb:.3f}")
-    # below: measured a constant creep of 1.8 mm/s (phi 30) and 10 mm/s (phi 40); 5 and 6.7
+    # below: measured a constant creep of 1.5 mm/s (phi 30) and 8 mm/s (phi 40); 5 and 6.7
     # cm/s before the stress memory. Bound 2 cm/s (4 l/s), not accelerating.
     assert abs(below[-1]) < 0.02 and abs(below[-1]) < 1.05 * abs(below[-3]) + 1e-3
-    # above: measured 0.790 / 0.887 m/s^2 against 0.790 / 0.893 (the internal friction is no
+    # above: measured 0.790 / 0.888 m/s^2 against 0.790 / 0.893 (the internal friction is no
     # weaker than the wall's); bound 5 %, seven times the largest deviation measured
     assert abs(acc / coulomb - 1) < 0.05
 
@@ -126,7 +127,7 @@ def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
     # friction on the predictions) 1.8 / 3.7. The laws (Lube et al. 2005, Lajeunesse et al.
     # 2005) give 1.2 a below a ~ 1.7-3 and ~ a^(2/3) above. Asserted: the runout grows with a
     # and stays within a factor 2 of 1.2 a. Not asserted, a known deficiency: from a = 1 to 2
-    # it grows by 2.21x, more than the linear law's 2x (bench/column_collapse_runout.md)
+    # it grows by 2.20x, more than the linear law's 2x (bench/column_collapse_runout.md)
     print("runout", runout)
     assert runout[1.0] < runout[2.0]
     for a, r in runout.items():
@@ -213,8 +214,8 @@ def test_instant_snow_expands_and_spreads(tmp_path):
         i = int(np.argmin(np.abs(th["Step"] - f["_step"])))
         res.append((th["Time"][i], A / th["v_target"][i], w))
     print(np.round(res, 3))
-    # volume from the pile's surface against the schedule (x3): measured +0.8 % at the
-    # start of the ramp to +5.2 % at the end (+0.5 / +6.9 % before the stress memory). The surface measure (top particle + l/2 per
+    # volume from the pile's surface against the schedule (x3): measured +0.3 % at t = 0.4 s
+    # to +5.6 % at the end of the ramp (+0.5 / +6.9 % before the stress memory). The surface measure (top particle + l/2 per
     # column of 2l) over-counts a pile only ~8 spacings high by about that much; bound 8 %.
     for t, ratio, w in res:
         assert abs(ratio - 1) < 0.08, f"t={t:.2f}: measured/target {ratio:.3f}"
@@ -291,19 +292,19 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
         print(name, "mean/max displacement (l) %.3f %.3f, vrms %.2e m/s, slope %.3f rho g"
               % (res[name][0].mean(), res[name][0].max(), res[name][1], res[name][2]))
     disp, vrms, slope = res["granular"]
-    # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.029 l, max 0.27 l (0.13 / 0.74 l
+    # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.029 l, max 0.29 l (0.13 / 0.74 l
     # before the stress memory); the same layer as a fluid rearranges (mean
     # 0.30 l, max 1.1 l). The bound 0.1 l on the mean is 1/50 of the 5 l that even a 1 mm/s
-    # creep would give in that second. Speed: 1.1e-2 m/s rms, a period-2 mode (v flips sign
+    # creep would give in that second. Speed: 1.0e-2 m/s rms, a period-2 mode (v flips sign
     # every step, so it moves nothing), against 2.4e-2 m/s of PCISPH noise in the fluid layer.
     assert disp.mean() < 0.1 and disp.max() < 1.0
     assert disp.mean() < 0.5 * res["fluid"][0].mean()
     assert vrms < 0.7 * res["fluid"][1]
-    # bulk vertical stress hydrostatic: measured 1.083 rho g granular (its p G/varphi^2 part
-    # alone 1.087, -s_yy -0.004), 0.986 fluid (the hex packing on a square-lattice wall, and
+    # bulk vertical stress hydrostatic: measured 1.075 rho g granular (its p G/varphi^2 part
+    # alone 1.076, -s_yy -0.001), 0.986 fluid (the hex packing on a square-lattice wall, and
     # the surface band where the kernel is cut, set the fluid's few %). Before the stress
     # memory: 0.92 / 0.96, and 0.914 / 0.986 on a second trajectory (the ratio
-    # moved by 3.5 %). Bounds: 12 % of rho g, and 15 % of the fluid's slope (the 10 %
+    # moved by 3.5 %). Bounds: 12 % of rho g, and 15 % of the fluid's slope (the 9 %
     # measured now plus that trajectory spread).
     assert abs(slope - 1) < 0.12
     assert abs(slope / res["fluid"][2] - 1) < 0.15
@@ -324,12 +325,13 @@ def test_sand_pile_angle_of_repose(tmp_path):
         left, right, _ = heap_angles(read_dump(d / "dump.final"))
         ang[(phi, theta0)] = (left, right, th["KinEng"][-1] / th["KinEng"].max())
         print(f"phi {phi} from {theta0}: flanks {left:.1f} {right:.1f} deg, KE end/peak {ang[(phi, theta0)][2]:.2g}")
-    # measured at t = 1.5 s (bench/sand_pile_angle.py has more): phi 30 from 36: 29.2 / 29.1
-    # deg, and 29.5 / 29.1 at l = 2 / 1.5 mm (bench/sand_pile_resolution.py); phi 40 from 46:
-    # 42.2 / 41.4 (it still creeps: 38.0 at t = 3 s); phi 30 from 26: 26.2 / 26.0. Before the
-    # stress memory and the wall friction on the predictions, heaps ended 10-16 deg below phi
-    # and fell further with resolution; with `stressmemory no` alone 5-12 deg below. Bounds: 3 deg from phi for the slumped heaps (each flank), and 2 deg
-    # below its start for the one built below phi.
+    # measured at t = 1.5 s (bench/sand_pile_angle.py has more): phi 30 from 36: 29.9 / 28.9
+    # deg, and 29.1 / 29.2 (mean) at l = 2 / 1.5 mm (bench/sand_pile_resolution.py); phi 40
+    # from 46: 38.9 / 42.1 (still creeping); phi 30 from 26: 26.1 / 26.1. Before the stress
+    # memory and the wall friction on the predictions, heaps ended 10-16 deg below phi and fell
+    # further with resolution; with `stressmemory no` alone 5-12 deg below. Bounds: 3 deg from
+    # phi for the slumped heaps (each flank), and 2 deg below its start for the one built
+    # below phi.
     for (phi, theta0), (left, right, ke) in ang.items():
         for a in (left, right):
             if theta0 > phi:
@@ -337,7 +339,7 @@ def test_sand_pile_angle_of_repose(tmp_path):
             else:
                 assert theta0 - 2.0 < a < theta0 + 1.0
     # the slumped phi = 30 heap has come to rest: kinetic energy below 10 % of its peak
-    # (measured 3.9 %)
+    # (measured 5.9 %)
     assert ang[(30.0, 36.0)][2] < 0.1
 
 
@@ -345,8 +347,8 @@ def test_cohesive_cut_fails_near_the_critical_height(tmp_path):
     # Mohr-Coulomb critical height of a vertical cut, H_c = 4 c / gamma tan(45 + phi/2):
     # C = 200 Pa, gamma = 1000 * 9.81, phi = 30 -> H_c = 0.141 m. Columns of 0.25, 0.5, 1 and
     # 2.8 H_c, released; the front's advance after 0.3 s in units of the width a. Measured:
-    # 0.095, 0.16, 1.11 and 3.3 a; cohesionless at 0.25 H_c 1.15 a. Below H_c the cut
-    # stands apart from a slow creep (0.25 H_c: 0.23 a after 1.5 s, 0.12 a/s at the end; issue
+    # 0.092, 0.17, 1.08 and 3.4 a; cohesionless at 0.25 H_c 1.14 a. Below H_c the cut
+    # stands apart from a slow creep (0.25 H_c: 0.235 a after 1.5 s, 0.07 a/s at the end; issue
     # 4 asks that it stands: only nearly met), at H_c it collapses within 0.3 s: the failure
     # height is H_c within a factor 2, the order of magnitude item 4 asks for.
     Hc = 4 * 200.0 / (1000 * 9.81) * math.tan(math.radians(45 + 15))
