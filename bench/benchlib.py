@@ -25,6 +25,21 @@ def run_measured(deck, workdir):
     return p.stdout, analysis.read_thermo(Path(workdir) / "log")[-1], analysis.loop_time(p.stdout)
 
 
+def run_heap(deck, workdir):
+    """A sand-pile deck (vcsph.scenes.sand_pile) run with run_measured and a dump of its final
+    state; returns the two flank angles (vcsph.analysis.heap_angles), their mean, steps, wall
+    time, atoms, mean iterations and the final kinetic energy over its peak."""
+    import numpy as np
+    from vcsph import analysis
+
+    deck += "\nwrite_dump all custom dump.final id type x y z vx vy vz c_sph[1]\n"
+    _, th, (wall, _, steps, atoms) = run_measured(deck, workdir)
+    left, right, _ = analysis.heap_angles(analysis.read_dump(Path(workdir) / "dump.final"))
+    return dict(angle=0.5 * (left + right), left=left, right=right, steps=steps, wall=wall,
+                atoms=atoms, iters=float(np.mean(th["f_sph[1]"][1:])),
+                ke=th["KinEng"][-1] / max(th["KinEng"].max(), 1e-300))
+
+
 def write_table(lines, md_name, heading):
     """Print the Markdown table `lines` and write bench/<md_name> as heading + table; returns
     the table text."""

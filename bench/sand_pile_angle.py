@@ -15,16 +15,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-from vcsph import analysis, scenes  # noqa: E402
-from benchlib import run_measured, write_table  # noqa: E402
-
-
-def run(d, deck):
-    _, th, (wall, _, steps, _) = run_measured(deck, d)
-    left, right, _ = analysis.heap_angles(analysis.read_dump(d / "dump.final"))
-    return dict(angle=0.5 * (left + right), left=left, right=right, steps=steps,
-                wall=wall, iters=float(np.mean(th["f_sph[1]"][1:])),
-                ke=th["KinEng"][-1] / max(th["KinEng"].max(), 1e-300))
+from vcsph import scenes  # noqa: E402
+from benchlib import run_heap, write_table  # noqa: E402
 
 
 def main():
@@ -37,9 +29,7 @@ def main():
             for theta0 in (60.0, phi + 6.0, phi - 4.0):
                 for mem in ("yes", "no"):
                     d = Path(tmp) / f"p{phi}t{theta0}m{mem}"
-                    deck = scenes.sand_pile(phi=phi, theta0=theta0, extra_fix=f" stressmemory {mem}")
-                    deck += "\nwrite_dump all custom dump.final id type x y z vx vy vz c_sph[1]\n"
-                    r = run(d, deck)
+                    r = run_heap(scenes.sand_pile(phi=phi, theta0=theta0, extra_fix=f" stressmemory {mem}"), d)
                     r.update(phi=phi, theta0=theta0, mem=mem)
                     rows.append(r)
                     print(r, flush=True)

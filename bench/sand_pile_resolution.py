@@ -11,12 +11,11 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-from vcsph import analysis, scenes  # noqa: E402
-from benchlib import run_measured, write_table  # noqa: E402
+from vcsph import scenes  # noqa: E402
+from benchlib import run_heap, write_table  # noqa: E402
 
 
 def main():
@@ -30,13 +29,8 @@ def main():
             for theta0, mem in ((phi + 6.0, "yes"), (phi + 6.0, "no"), (phi - 4.0, "yes"), (phi - 4.0, "no")):
                 for l in [float(x) for x in args.spacings.split(",")]:
                     d = Path(tmp) / f"p{phi}t{theta0}l{l}m{mem}"
-                    deck = scenes.sand_pile(phi=phi, theta0=theta0, l=l, extra_fix=f" stressmemory {mem}")
-                    deck += "\nwrite_dump all custom dump.final id type x y z vx vy vz c_sph[1]\n"
-                    _, th, (wall, _, steps, atoms) = run_measured(deck, d)
-                    left, right, _ = analysis.heap_angles(analysis.read_dump(d / "dump.final"))
-                    r = dict(phi=phi, theta0=theta0, mem=mem, l=l, atoms=atoms, left=left, right=right,
-                             angle=0.5 * (left + right), steps=steps, wall=wall,
-                             iters=float(np.mean(th["f_sph[1]"][1:])))
+                    r = run_heap(scenes.sand_pile(phi=phi, theta0=theta0, l=l, extra_fix=f" stressmemory {mem}"), d)
+                    r.update(phi=phi, theta0=theta0, mem=mem, l=l)
                     rows.append(r)
                     print(r, flush=True)
     lines = ["| phi (deg) | initial flanks (deg) | stressmemory | l (mm) | H / l | atoms | final flanks L / R (deg) | mean | steps | wall s | iterations |",
