@@ -963,18 +963,13 @@ void FixVCSPH::final_integrate()
     // predict
     for (int i = 0; i < nlocal; i++) {
       if (mask[i] & groupbit) {
-        for (int d = 0; d < 3; d++) {
-          vstar[i][d] = v[i][d] + dt * (anp[i][d] + ap[i][d]);
-          xstar[i][d] = x[i][d] + dt * vstar[i][d];
-        }
-        if (dim == 2) vstar[i][2] = 0.0, xstar[i][2] = x[i][2];
+        for (int d = 0; d < 3; d++) vstar[i][d] = v[i][d] + dt * (anp[i][d] + ap[i][d]);
+        if (dim == 2) vstar[i][2] = 0.0;
         // the wall friction acts on the prediction too (with the last wall force), so that the
         // stress solve sees the row the wall holds; applied only after the loop, that row moves
         // with the material above it inside the iterations and the stress cannot hold a slope
-        if (granular && (mask[i] & ggroupbit)) {
-          wall_friction(i, vstar[i], dt);
-          for (int d = 0; d < dim; d++) xstar[i][d] = x[i][d] + dt * vstar[i][d];
-        }
+        if (granular && (mask[i] & ggroupbit)) wall_friction(i, vstar[i], dt);
+        for (int d = 0; d < 3; d++) xstar[i][d] = x[i][d] + dt * vstar[i][d];
       } else {
         vstar[i][0] = vstar[i][1] = vstar[i][2] = 0.0;
         xstar[i][0] = x[i][0], xstar[i][1] = x[i][1], xstar[i][2] = x[i][2];
