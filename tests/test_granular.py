@@ -349,7 +349,8 @@ def test_cohesive_cut_fails_near_the_critical_height(tmp_path):
     # 2.8 H_c, released; the front's advance after 0.3 s in units of the width a. Measured:
     # 0.092, 0.17, 1.08 and 3.4 a; cohesionless at 0.25 H_c 1.14 a. Below H_c the cut
     # stands apart from a slow creep (0.25 H_c: 0.235 a after 1.5 s, 0.07 a/s at the end; issue
-    # 4 asks that it stands: only nearly met), at H_c it collapses within 0.3 s: the failure
+    # 4 asks that it stands: only nearly met; the creep falls with dt and also shows without
+    # yield, bench/cohesive_cut_creep.md), at H_c it collapses within 0.3 s: the failure
     # height is H_c within a factor 2, the order of magnitude item 4 asks for.
     Hc = 4 * 200.0 / (1000 * 9.81) * math.tan(math.radians(45 + 15))
     a = 0.05
