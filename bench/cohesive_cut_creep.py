@@ -32,7 +32,9 @@ CASES = [
     ("dt cap 6.25e-5 s", 200.0, 6.25e-5, ""),
     ("stressfactor 0.25", 200.0, 5.0e-4, " stressfactor 0.25"),
     ("stressfactor 0.25, iter 12", 200.0, 5.0e-4, " stressfactor 0.25 iter 12 50"),
+    ("stressfactor 0.125, iter 24", 200.0, 5.0e-4, " stressfactor 0.125 iter 24 50"),
     ("iter 6", 200.0, 5.0e-4, " iter 6 50"),
+    ("iter 12", 200.0, 5.0e-4, " iter 12 50"),
     ("cohesion x100 (never yields)", 20000.0, 5.0e-4, ""),
 ]
 
