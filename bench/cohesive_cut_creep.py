@@ -9,6 +9,7 @@ bench/cohesive_cut_creep.md.
   .venv/bin/python bench/cohesive_cut_creep.py     (about 1 minute)
 """
 import math
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -49,11 +50,11 @@ def main():
             deck = scenes.column_collapse(a=A, aspect=H / A, cohesion=C, rate=0.0, t_end=T_END,
                                           adapt=(dtmax, 0.25), dt=min(2.0e-4, dtmax),
                                           extra_fix=extra, thermo=100)
-            _, th, (wall, _, steps, atoms) = run_measured(deck, Path(tmp) / f"c{k}")
+            out, th, (wall, _, _, _) = run_measured(deck, Path(tmp) / f"c{k}")
             t, front = th["Time"], (th["v_front"] - A) / A
             late = t >= T_END - 0.5
             rate = np.polyfit(t[late], front[late], 1)[0]
-            nfluid = round(A / l) * round(H / l)
+            nfluid = int(re.search(r"(\d+) atoms in group fluid", out).group(1))
             vrms = math.sqrt(2.0 * th["KinEng"][-1] / (nfluid * mass))
             lines.append(f"| {label} | {front[-1]:.3f} | {rate:.3f} | {1e3 * vrms:.1f} | "
                          f"{np.mean(th['f_sph[1]'][1:]):.2f} | {wall:.1f} |")
