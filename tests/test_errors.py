@@ -67,6 +67,11 @@ CASES = {
     "dpfit value": (deck(fix="granular fluid 30 0 1 dpfit mohr"), "dpfit must be bui or shear"),
     "granular rate": (deck(fix="granular fluid 30 0 -1"), "beta rate must be >= 0"),
     "stressfactor value": (deck(fix="granular fluid 30 0 1 stressfactor 1.5"), "stressfactor must be in (0,1]"),
+    # 2D bound 3 (2/omega - 1)/(4 d): 0.375 at omega 1 (0.4 is refused), 0.125 at omega 1.5
+    "stressfactor diverges": (deck(fix="granular fluid 30 0 1 stressfactor 0.4"),
+                              "stressfactor 0.4 makes the coupled pressure-stress iteration diverge"),
+    "stressfactor diverges at omega": (deck(fix="omega 1.5 granular fluid 30 0 1 stressfactor 0.3"),
+                                       "limit 3 (2/omega - 1)/(4 d) = 0.125 at omega 1.5 in 2D"),
     "wallfriction alone": (deck(fix="wallfriction 0.5"), "need keyword granular"),
     "stressmemory alone": (deck(fix="stressmemory no"), "need keyword granular"),
     "stressfactor default alone": (deck(fix="stressfactor 0.5"), "need keyword granular"),

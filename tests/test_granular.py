@@ -76,12 +76,15 @@ def test_layer_on_incline_holds_below_and_flows_above(workdir, phi):
         res[dth] = t["v_vxm"]
     print(f"phi {phi}: theta_c -/+ 8 deg, vxm", np.round(res[-8.0], 4), np.round(res[8.0], 3))
     # below: at most a slow creep, not accelerating (measured 0.1 mm/s at the end for phi 20
-    # and 30; 2.8 cm/s before the stress memory and the wall friction on the predictions).
-    # Bound 2 mm/s: 10x the largest value measured on two builds, 1/14 of the old creep.
+    # and 30, -0.2 to +0.2 mm/s over the run at the stress factor 0.15; 2.8 cm/s before the
+    # stress memory and the wall friction on the predictions). Bound 2 mm/s: 10x the largest
+    # value measured, 1/14 of the old creep. Not accelerating: the last value at most 10 %
+    # above the one 0.25 s earlier plus 0.5 mm/s, since at rest the mean velocity jitters
+    # around zero with both signs and a ratio of two such values means nothing.
     # Above: the layer accelerates (measured 0.98 -> 1.27 and 0.93 -> 1.16 m/s between 0.75
     # and 1 s)
     below, above = res[-8.0], res[8.0]
-    assert abs(below[-1]) < 0.002 and abs(below[-1]) < 1.1 * abs(below[-3]) + 1e-4
+    assert abs(below[-1]) < 0.002 and abs(below[-1]) < 1.1 * abs(below[-3]) + 5e-4
     assert above[-1] > 0.5 and above[-1] > 1.1 * above[-3]
 
 

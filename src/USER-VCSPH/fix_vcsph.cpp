@@ -63,7 +63,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   ggroupbit = 0;
   gphi = gcoh = grate = 0.0;
   gmu_wall = -1.0;
-  gstress = 0.5;
+  gstress = -1.0;    // resolved below: 0.3/d
   gshear = 0;
   gmemory = 1;
   fbnd = nullptr;
@@ -237,6 +237,20 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   comm_forward = granular ? 6 : 3;
   maxexchange = nperatom();
   if (granular) {
+    // stress factor f: the pressure and the stress both answer the normal strain rate along a
+    // mode's gradient, so the worst lattice mode is multiplied per iteration by
+    // 1 - omega (1 + 4 d f / 3) (ALGORITHM.md 8, "cap it like delta"); f = 0.3/d makes that
+    // -0.4 in 2D and 3D, and f must stay below the bound where it reaches -1
+    const double fmax = 3.0 * (2.0 / omega - 1.0) / (4.0 * dim);
+    if (fmax <= 0.0)
+      error->all(FLERR, "Fix vcsph: omega {} leaves granular material no stable stress factor; use omega < 2 (default 1)", omega);
+    const double fdef = MIN(0.3 / dim, 0.8 * fmax);
+    if (gstress < 0.0) gstress = fdef;
+    if (gstress >= fmax)
+      error->all(FLERR,
+                 "Fix vcsph: stressfactor {} makes the coupled pressure-stress iteration diverge "
+                 "(limit 3 (2/omega - 1)/(4 d) = {:.4g} at omega {} in {}D); use stressfactor <= {:.3g}",
+                 gstress, fmax, omega, dim, fdef);
     dp.setup(gphi * VCSPH_PI / 180.0, gshear);
     if (gmu_wall < 0.0) gmu_wall = tan(gphi * VCSPH_PI / 180.0);
   }
