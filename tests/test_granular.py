@@ -152,11 +152,12 @@ def test_kept_stress_turns_with_the_material(probe):
     assert list(map(float, probe("rotate", 0.0, 10).split())) == [0.0, 0.0, 0.0]
 
 
-def test_granular_restart_continues_run(tmp_path):
-    # the kept stress, beta and the wall force go into the restart file (ALGORITHM.md 8,
-    # doc/fix_vcsph.md): 100 + 100 steps across write_restart / read_restart must equal 200
-    # steps of a slumping heap to round-off
-    deck = scenes.sand_pile(phi=30.0, theta0=60.0, dump=200)
+@pytest.mark.parametrize("extra", ["", " pressurememory yes"])
+def test_granular_restart_continues_run(tmp_path, extra):
+    # the kept stress, beta, the wall force (and with pressurememory the kept pressure) go into
+    # the restart file (ALGORITHM.md 8, doc/fix_vcsph.md): 100 + 100 steps across
+    # write_restart / read_restart must equal 200 steps of a slumping heap to round-off
+    deck = scenes.sand_pile(phi=30.0, theta0=60.0, dump=200, extra_fix=extra)
     head, body = deck.split("pair_style", 1)
     body = "pair_style" + body
     variables = "\n".join(l for l in head.splitlines() if l.startswith("variable"))
@@ -181,17 +182,19 @@ def test_granular_restart_continues_run(tmp_path):
     assert moved > 0.003  # the heap slumps: more than a spacing in 200 steps
     # exact doubles in the file, only the neighbour order after re-sorting could differ
     # (measured: 0 and 0); a second half that drops the kept stress (stressmemory no) ends
-    # 2.4e-3 m away (measured), so the bound tells a lost stress state apart
+    # 2.4e-3 m away, and with pressurememory a build that read the kept pressure as 0 ended
+    # 4.4e-4 m away (both measured), so the bound tells a lost state apart
     assert dx < 1e-8 * 0.003 and dv < 1e-6
 
 
-def test_granular_rank_count_independence(tmp_path):
+@pytest.mark.parametrize("extra", ["", " pressurememory yes"])
+def test_granular_rank_count_independence(tmp_path, extra):
     from test_mpi_restart import final_state
 
     states, th = {}, {}
     for np_ in (1, 2, 4):
         d = tmp_path / f"np{np_}"
-        deck = "processors * 1 1\n" + scenes.column_collapse(aspect=1.0, t_end=10.0, dump=200)
+        deck = "processors * 1 1\n" + scenes.column_collapse(aspect=1.0, t_end=10.0, dump=200, extra_fix=extra)
         deck = deck.replace("run             ${nsteps}", "run             200")
         _, log, _ = run_deck(deck, d, np=np_)
         states[np_], _ = final_state(d)
@@ -349,11 +352,11 @@ def test_sand_pile_angle_of_repose(tmp_path):
 def test_cohesive_cut_fails_near_the_critical_height(tmp_path):
     # Mohr-Coulomb critical height of a vertical cut, H_c = 4 c / gamma tan(45 + phi/2):
     # C = 200 Pa, gamma = 1000 * 9.81, phi = 30 -> H_c = 0.141 m. Columns of 0.25, 0.5, 1 and
-    # 2.8 H_c, released; the front's advance after 0.3 s in units of the width a. Measured:
-    # 0.092, 0.17, 1.08 and 3.4 a; cohesionless at 0.25 H_c 1.14 a. Below H_c the cut
-    # stands apart from a slow creep (0.25 H_c: 0.235 a after 1.5 s, 0.07 a/s at the end; issue
-    # 4 asks that it stands: only nearly met; the creep falls with dt and also shows without
-    # yield, bench/cohesive_cut_creep.md), at H_c it collapses within 0.3 s: the failure
+    # 2.8 H_c, released; the front's advance after 0.3 s in units of the width a. Measured
+    # (default settings): 0.066, 0.13, 1.14 and 3.34 a; cohesionless at 0.25 H_c about 1.1 a.
+    # Below H_c the default cut creeps (0.25 H_c: 0.24 a after 1.5 s; the pressure restarts
+    # from 0 every step beside a kept stress, bench/cohesive_cut_creep.md); with
+    # `pressurememory yes` it stands (next test). At H_c it collapses within 0.3 s: the failure
     # height is H_c within a factor 2, the order of magnitude item 4 asks for.
     Hc = 4 * 200.0 / (1000 * 9.81) * math.tan(math.radians(45 + 15))
     a = 0.05
@@ -368,3 +371,29 @@ def test_cohesive_cut_fails_near_the_critical_height(tmp_path):
     assert out["0.25"] < 0.2 and out["0.5"] < 0.3
     assert out["1"] > 0.75 and out["2.8"] > 0.75
     assert out["0.25"] < 0.25 * out["0.25-C0"]
+
+
+def test_cohesive_cut_stands_with_pressure_memory(tmp_path):
+    # issue 4 item 4 with `pressurememory yes` (the velocity-level part of the granular pressure
+    # kept beside the kept stress): short cuts stand, tall ones fail. Front advance / a,
+    # measured: 0.25 H_c 0.010 at 0.3 s and 0.010 at 1.5 s, 0.5 H_c 0.062 and 0.061 (the
+    # elastic settling of the first steps, then nothing: rms speed below 0.1 mm/s); 1 H_c
+    # 1.05 a after 0.3 s; cohesionless 0.25 H_c collapses. Bounds: standing = less than 0.1 a
+    # in all and less than 0.01 a (half a millimetre, a sixth of a spacing) between 0.5 and
+    # 1.5 s, where the default build's 0.25 H_c cut moves 0.13 a; failing = more than 0.75 a.
+    Hc = 4 * 200.0 / (1000 * 9.81) * math.tan(math.radians(45 + 15))
+    a = 0.05
+    out = {}
+    for name, C, f, t_end in (("0.25", 200.0, 0.25, 1.5), ("0.5", 200.0, 0.5, 1.5), ("1", 200.0, 1.0, 0.3),
+                              ("0.25-C0", 0.0, 0.25, 0.3)):
+        deck = scenes.column_collapse(a=a, aspect=f * Hc / a, cohesion=C, rate=0.0, t_end=t_end,
+                                      extra_fix=" pressurememory yes")
+        _, log, _ = run_deck(deck, tmp_path / name)
+        th = read_thermo(log)[-1]
+        fr = (th["v_front"] - a) / a
+        out[name] = (fr[np.argmin(np.abs(th["Time"] - 0.5))], fr[-1])
+    print(out)
+    for name in ("0.25", "0.5"):
+        half, end = out[name]
+        assert end < 0.1 and abs(end - half) < 0.01, name
+    assert out["1"][1] > 0.75 and out["0.25-C0"][1] > 0.75

@@ -66,7 +66,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   gstress = -1.0;    // resolved below: 0.3/d
   gshear = 0;
   gmemory = 1;
+  gpmemory = 0;
   fbnd = nullptr;
+  pkeep = nullptr;
   strial = nullptr;
   vrange_lo = vrange_hi = 0.0;
   vref_ivar = -1;
@@ -195,6 +197,11 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       gmemory = VCSPH::logical(FLERR, arg[iarg + 1], lmp);
       granular_kw = 1;
       iarg += 2;
+    } else if (strcmp(arg[iarg], "pressurememory") == 0) {
+      need(1);
+      gpmemory = VCSPH::logical(FLERR, arg[iarg + 1], lmp);
+      granular_kw = 1;
+      iarg += 2;
     } else if (strcmp(arg[iarg], "dpfit") == 0) {
       need(1);
       granular_kw = 1;
@@ -233,7 +240,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   if (!granular && granular_kw)
-    error->all(FLERR, "Fix vcsph: keywords wallfriction, stressfactor, stressmemory and dpfit need keyword granular");
+    error->all(FLERR, "Fix vcsph: keywords wallfriction, stressfactor, stressmemory, pressurememory and dpfit need keyword granular");
+  if (gpmemory && !gmemory)
+    error->all(FLERR, "Fix vcsph: pressurememory yes keeps p beside a kept stress; it needs stressmemory yes");
   comm_forward = granular ? 6 : 3;
   maxexchange = nperatom();
   if (granular) {
@@ -945,7 +954,8 @@ void FixVCSPH::final_integrate()
     anp[i][0] = f[i][0] / m;
     anp[i][1] = f[i][1] / m;
     anp[i][2] = f[i][2] / m;
-    press[i] = 0.0;    // no warm start (ALGORITHM.md 7, step 4)
+    // no warm start (ALGORITHM.md 7, step 4); pressurememory: the kept part of the granular p
+    press[i] = (gpmemory && (mask[i] & ggroupbit)) ? pkeep[i] : 0.0;
     if (granular && (mask[i] & ggroupbit)) {
       if (gmemory)
         for (int c = 0; c < 6; c++) strial[i][c] = sgr[i][c];
@@ -964,8 +974,12 @@ void FixVCSPH::final_integrate()
     error->all(FLERR, "Fix vcsph: {} particle volumes left the delta table [{:.4g}, {:.4g}] at step {}",
                anyout, table.vmin(), table.vmax(), update->ntimestep);
 
-  // stressmemory: the first prediction already carries the friction of the kept stress, so
-  // a_p starts from that force instead of 0 (ALGORITHM.md 7 step 4 restarts p, not a kept s)
+  // stressmemory: the first prediction already carries the friction of the kept stress (and
+  // with pressurememory the force of the kept pressure), so a_p starts from them instead of 0
+  if (granular && gpmemory) {
+    comm_ghosts(COMM_PRESS);
+    pressure_accel();
+  }
   if (granular && gmemory) {
     comm_ghosts(COMM_STRESS);
     friction_accel();
@@ -1030,6 +1044,18 @@ void FixVCSPH::final_integrate()
       break;
     }
   }
+
+  // pressurememory: keep p without the increments that answered the density error already
+  // present at x^n (each iteration added deltahat/dt^2 rho_rest e(x^n) of it): kept, that
+  // position-level part makes slow compression modes grow from step to step (x1.15 per step
+  // at 3 iterations, linearised), while the velocity-level rest damps them
+  if (granular && gpmemory)
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & ggroupbit)) continue;
+      const double epos = vphi[i] / siglat[i] - 1.0;
+      const double pk = press[i] - iter * dhat[i] * dtinv2 * rhorest[i] * epos;
+      pkeep[i] = MAX(0.0, MIN(press[i], pk));
+    }
 
   // symplectic Euler (ALGORITHM.md 7, step 6); f becomes the total force
   double amx = 0.0, asum[4] = {0.0, 0.0, 0.0, 0.0};
@@ -1145,6 +1171,7 @@ void FixVCSPH::grow_arrays(int nmax)
     memory->grow(beta, nmax, "vcsph:beta");
     memory->grow(yld, nmax, "vcsph:yielded");
     memory->grow(fbnd, nmax, 3, "vcsph:fbnd");
+    memory->grow(pkeep, nmax, "vcsph:pkeep");
   }
 }
 
@@ -1178,6 +1205,7 @@ void FixVCSPH::copy_arrays(int i, int j, int)
     beta[j] = beta[i];
     yld[j] = yld[i];
     for (int d = 0; d < 3; d++) fbnd[j][d] = fbnd[i][d];
+    pkeep[j] = pkeep[i];
   }
 }
 
@@ -1192,6 +1220,7 @@ void FixVCSPH::set_arrays(int i)
     beta[i] = 1.0;    // cohesive until it first yields
     yld[i] = 0.0;
     fbnd[i][0] = fbnd[i][1] = fbnd[i][2] = 0.0;
+    pkeep[i] = 0.0;
   }
 }
 
@@ -1207,6 +1236,7 @@ int FixVCSPH::pack_exchange(int i, double *buf)
     buf[11] = beta[i];
     buf[12] = yld[i];
     for (int d = 0; d < 3; d++) buf[13 + d] = fbnd[i][d];
+    buf[16] = pkeep[i];
   }
   return nperatom();
 }
@@ -1223,14 +1253,15 @@ int FixVCSPH::unpack_exchange(int i, double *buf)
     beta[i] = buf[11];
     yld[i] = buf[12];
     for (int d = 0; d < 3; d++) fbnd[i][d] = buf[13 + d];
+    pkeep[i] = buf[16];
   }
   return nperatom();
 }
 
 int FixVCSPH::pack_restart(int i, double *buf)
 {
-  // count, then V_ref and V (and for granular material the stress, beta and the wall force
-  // that the first prediction of the next step uses)
+  // count, then V_ref and V (and for granular material the stress, beta, the wall force and
+  // the kept pressure that the first prediction of the next step uses)
   const int n = size_restart(i);
   buf[0] = n;
   buf[1] = vref[i];
@@ -1239,6 +1270,7 @@ int FixVCSPH::pack_restart(int i, double *buf)
     for (int c = 0; c < 6; c++) buf[3 + c] = sgr[i][c];
     buf[9] = beta[i];
     for (int d = 0; d < 3; d++) buf[10 + d] = fbnd[i][d];
+    buf[13] = pkeep[i];
   }
   return n;
 }
@@ -1256,20 +1288,21 @@ void FixVCSPH::unpack_restart(int nlocal, int nth)
     for (int c = 0; c < 6; c++) sgr[nlocal][c] = extra[nlocal][m++];
     beta[nlocal] = extra[nlocal][m++];
   }
-  if (granular) {    // files written before the wall force was kept: none (as for a new atom)
+  if (granular) {    // files written before the wall force / kept p existed: none (as for a new atom)
     for (int d = 0; d < 3; d++) fbnd[nlocal][d] = (n >= 13) ? extra[nlocal][m++] : 0.0;
+    pkeep[nlocal] = (n >= 14) ? extra[nlocal][m++] : 0.0;
   }
   vref_done = 1;    // V_ref comes from the restart file, not from keyword vref
 }
 
 int FixVCSPH::size_restart(int)
 {
-  return granular ? 13 : 3;
+  return granular ? 14 : 3;
 }
 
 int FixVCSPH::maxsize_restart()
 {
-  return granular ? 13 : 3;
+  return granular ? 14 : 3;
 }
 
 // global state: the last step's accelerations steer the adaptive dt; vref was applied

@@ -64,6 +64,7 @@ class FixVCSPH : public Fix {
   double *vref, *vol, *press, *vphi, *err;
   double **sgr, *beta, *yld;    // granular: deviatoric stress, cohesion intensity, yielded
   double **fbnd;    // granular: pressure force from boundary particles (Coulomb wall friction)
+  double *pkeep;    // granular, pressurememory: the kept (velocity-level) part of p
   double *gfac;    // gradient-consistency factor at x^n (scratch, for output)
   int bgroupbit;    // boundary group (0 if none)
 
@@ -88,6 +89,7 @@ class FixVCSPH : public Fix {
   double gphi, gcoh, grate, gmu_wall, gstress;
   int gshear;    // dpfit shear (1) or bui (0)
   int gmemory;    // stressmemory: s carries over between steps (ALGORITHM.md 8 leaves it open)
+  int gpmemory;    // pressurememory: the velocity-level part of p carries over too
   VCSPH::DruckerPrager dp;
   double vrange_lo, vrange_hi;
 
@@ -133,7 +135,7 @@ class FixVCSPH : public Fix {
   void stress_update(double dt, int first_iter);
   void friction_accel();
   void wall_friction(int i, double *vel, double dt) const;
-  int nperatom() const { return granular ? 16 : 5; }
+  int nperatom() const { return granular ? 17 : 5; }
   void check_stability();
   void comm_ghosts(int mode);
 };
