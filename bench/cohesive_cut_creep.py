@@ -1,7 +1,8 @@
 """Creep of a short cohesive cut (issue 4, item 4: "stands when short"): the 0.25 H_c column of
 tests/test_granular.py (C = 200 Pa, phi = 30 deg, a = 0.05 m, H = 0.035 m, l = H/12) run for
 1.5 s while one setting changes at a time: the time step cap, the stress factor, the PCISPH
-iteration floor, and a cohesion 100 times larger (H = 0.0025 H_c, never yields). Front advance
+iteration floor, a cohesion 100 times larger (H = 0.0025 H_c, never yields), and the kept
+granular pressure (`pressurememory yes`). Front advance
 (front - a)/a at the end, its rate over the last 0.5 s, the rms particle speed at the end (from
 the kinetic energy), mean iterations and wall time. Prints a table, writes
 bench/cohesive_cut_creep.md.
@@ -27,16 +28,17 @@ H = 0.25 * HC
 
 # (label, cohesion Pa, dt cap s, extra fix keywords)
 CASES = [
-    ("default (dt cap 5e-4 s, stressfactor 0.5, iter 3)", 200.0, 5.0e-4, ""),
+    ("default (dt cap 5e-4 s, stressfactor 0.15, iter 3)", 200.0, 5.0e-4, ""),
     ("dt cap 2.5e-4 s", 200.0, 2.5e-4, ""),
     ("dt cap 1.25e-4 s", 200.0, 1.25e-4, ""),
     ("dt cap 6.25e-5 s", 200.0, 6.25e-5, ""),
-    ("stressfactor 0.25", 200.0, 5.0e-4, " stressfactor 0.25"),
-    ("stressfactor 0.25, iter 12", 200.0, 5.0e-4, " stressfactor 0.25 iter 12 50"),
-    ("stressfactor 0.125, iter 24", 200.0, 5.0e-4, " stressfactor 0.125 iter 24 50"),
-    ("iter 6", 200.0, 5.0e-4, " iter 6 50"),
+    ("stressfactor 0.3", 200.0, 5.0e-4, " stressfactor 0.3"),
+    ("stressfactor 0.3, iter 12", 200.0, 5.0e-4, " stressfactor 0.3 iter 12 50"),
     ("iter 12", 200.0, 5.0e-4, " iter 12 50"),
     ("cohesion x100 (never yields)", 20000.0, 5.0e-4, ""),
+    ("pressurememory yes", 200.0, 5.0e-4, " pressurememory yes"),
+    ("pressurememory yes, cohesion x100", 20000.0, 5.0e-4, " pressurememory yes"),
+    ("pressurememory yes, dt cap 1.25e-4 s", 200.0, 1.25e-4, " pressurememory yes"),
 ]
 
 
