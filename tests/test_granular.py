@@ -220,12 +220,13 @@ def test_instant_snow_expands_and_spreads(tmp_path):
         i = int(np.argmin(np.abs(th["Step"] - f["_step"])))
         res.append((th["Time"][i], A / th["v_target"][i], w))
     print(np.round(res, 3))
-    # volume from the pile's surface against the schedule (x3): measured +0.3 % at t = 0.4 s
-    # to +5.6 % at the end of the ramp (+0.5 / +6.9 % before the stress memory). The surface measure (top particle + l/2 per
+    # volume from the pile's surface against the schedule (x3): measured +0.8 % at t = 0.4 s
+    # to +5.5 % at the end of the ramp (+0.5 / +6.9 % before the stress memory). The surface measure (top particle + l/2 per
     # column of 2l) over-counts a pile only ~8 spacings high by about that much; bound 8 %.
     for t, ratio, w in res:
         assert abs(ratio - 1) < 0.08, f"t={t:.2f}: measured/target {ratio:.3f}"
-    # the pile spreads while it expands (width keeps growing through the ramp), instead of
+    # the pile spreads while it expands (width keeps growing through the ramp; measured only
+    # 0.268 -> 0.270 m, the outermost particles ran out in the first collapse), instead of
     # compressing: and the solver stays at its tolerance
     widths = [w for t, r, w in res if 0.35 < t < 1.25]
     assert all(b > a for a, b in zip(widths, widths[1:]))
@@ -298,15 +299,15 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
         print(name, "mean/max displacement (l) %.3f %.3f, vrms %.2e m/s, slope %.3f rho g"
               % (res[name][0].mean(), res[name][0].max(), res[name][1], res[name][2]))
     disp, vrms, slope = res["granular"]
-    # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.029 l, max 0.29 l (0.13 / 0.74 l
+    # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.033 l, max 0.26 l (0.13 / 0.74 l
     # before the stress memory); the same layer as a fluid rearranges (mean
     # 0.30 l, max 1.1 l). The bound 0.1 l on the mean is 1/50 of the 5 l that even a 1 mm/s
-    # creep would give in that second. Speed: 1.0e-2 m/s rms, a period-2 mode (v flips sign
-    # every step, so it moves nothing), against 2.4e-2 m/s of PCISPH noise in the fluid layer.
+    # creep would give in that second. Speed: 3.5e-4 m/s rms (1.0e-2 m/s, a period-2 mode, at
+    # the former stress factor 0.5), against 2.4e-2 m/s of PCISPH noise in the fluid layer.
     assert disp.mean() < 0.1 and disp.max() < 1.0
     assert disp.mean() < 0.5 * res["fluid"][0].mean()
     assert vrms < 0.7 * res["fluid"][1]
-    # bulk vertical stress hydrostatic: measured 1.075 rho g granular (its p G/varphi^2 part
+    # bulk vertical stress hydrostatic: measured 1.072 rho g granular (1.075 at factor 0.5) (its p G/varphi^2 part
     # alone 1.076, -s_yy -0.001), 0.986 fluid (the hex packing on a square-lattice wall, and
     # the surface band where the kernel is cut, set the fluid's few %). Before the stress
     # memory: 0.92 / 0.96, and 0.914 / 0.986 on a second trajectory (the ratio
@@ -331,9 +332,11 @@ def test_sand_pile_angle_of_repose(tmp_path):
         left, right, _ = heap_angles(read_dump(d / "dump.final"))
         ang[(phi, theta0)] = (left, right, th["KinEng"][-1] / th["KinEng"].max())
         print(f"phi {phi} from {theta0}: flanks {left:.1f} {right:.1f} deg, KE end/peak {ang[(phi, theta0)][2]:.2g}")
-    # measured at t = 1.5 s (bench/sand_pile_angle.py has more): phi 30 from 36: 29.9 / 28.9
-    # deg, and 29.1 / 29.2 (mean) at l = 2 / 1.5 mm (bench/sand_pile_resolution.py); phi 40
-    # from 46: 38.9 / 42.1 (still creeping); phi 30 from 26: 26.1 / 26.1. Before the stress
+    # measured at t = 1.5 s (bench/sand_pile_angle.py has more): phi 30 from 36: 28.7 / 28.4
+    # deg, and 26.7 / 26.3 (mean) at l = 2 / 1.5 mm (bench/sand_pile_resolution.py); phi 40
+    # from 46: 42.0 / 39.2; phi 30 from 26: 25.3 / 24.4 (0.4 deg inside the bound; 26.1 / 26.1
+    # at the former stress factor 0.5, which held slopes better at every resolution but is
+    # beyond the divergence bound of the coupled pressure-stress mode). Before the stress
     # memory and the wall friction on the predictions, heaps ended 10-16 deg below phi and fell
     # further with resolution; with `stressmemory no` alone 5-12 deg below. Bounds: 3 deg from
     # phi for the slumped heaps (each flank), and 2 deg below its start for the one built
@@ -345,7 +348,7 @@ def test_sand_pile_angle_of_repose(tmp_path):
             else:
                 assert theta0 - 2.0 < a < theta0 + 1.0
     # the slumped phi = 30 heap has come to rest: kinetic energy below 10 % of its peak
-    # (measured 5.9 %)
+    # (measured 0.37 %; 5.9 % at the former stress factor 0.5)
     assert ang[(30.0, 36.0)][2] < 0.1
 
 
