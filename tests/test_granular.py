@@ -218,18 +218,23 @@ def test_instant_snow_expands_and_spreads(tmp_path):
     for f in frames:
         A, w, l = pile_area(f)
         i = int(np.argmin(np.abs(th["Step"] - f["_step"])))
-        res.append((th["Time"][i], A / th["v_target"][i], w))
+        x = f["x"][f["type"] == 1]
+        core = np.percentile(x, 95) - np.percentile(x, 5)  # extent of the middle 90 % of the grains
+        res.append((th["Time"][i], A / th["v_target"][i], w, core))
     print(np.round(res, 3))
     # volume from the pile's surface against the schedule (x3): measured +0.8 % at t = 0.4 s
     # to +5.5 % at the end of the ramp (+0.5 / +6.9 % before the stress memory). The surface measure (top particle + l/2 per
     # column of 2l) over-counts a pile only ~8 spacings high by about that much; bound 8 %.
-    for t, ratio, w in res:
+    for t, ratio, w, core in res:
         assert abs(ratio - 1) < 0.08, f"t={t:.2f}: measured/target {ratio:.3f}"
-    # the pile spreads while it expands (width keeps growing through the ramp; measured only
-    # 0.268 -> 0.270 m, the outermost particles ran out in the first collapse), instead of
-    # compressing: and the solver stays at its tolerance
-    widths = [w for t, r, w in res if 0.35 < t < 1.25]
-    assert all(b > a for a, b in zip(widths, widths[1:]))
+    # the pile spreads while it expands, instead of compressing: the extent of its middle 90 %
+    # keeps growing through the ramp (measured 0.148 -> 0.165 -> 0.182 m at t = 0.4 / 0.8 / 1.2 s,
+    # x1.23 while the area grows x2.14; it also thickens, 43 -> 70 mm); bound x1.1. The full
+    # width (outermost particles) barely moves (0.268 -> 0.270 m: a few grains ran out in the
+    # first collapse), so it is asserted only not to shrink.
+    mid = [(w, core) for t, r, w, core in res if 0.35 < t < 1.25]
+    assert all(b[1] > a[1] for a, b in zip(mid, mid[1:])) and mid[-1][1] > 1.1 * mid[0][1]
+    assert all(b[0] >= a[0] for a, b in zip(mid, mid[1:]))
     assert th["f_sph[2]"][1:].max() < 0.01
 
 
