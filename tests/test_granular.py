@@ -106,11 +106,12 @@ def test_incline_at_the_friction_angle_with_dpfit_shear(workdir, phi):
     th, ph = math.radians(phi + 4.0), math.radians(phi)
     coulomb = 9.81 * (math.sin(th) - math.tan(ph) * math.cos(th))
     print(f"phi {phi}: below vxm {np.round(below, 4)}; above a = {acc:.3f} m/s^2, Coulomb {coulomb:.3f}")
-    # below: measured a constant creep of 1.5 mm/s (phi 30) and 8 mm/s (phi 40); 5 and 6.7
+    # below: measured a creep of 3.9 mm/s (phi 30) and 6.6 mm/s (phi 40) at the end (1.5 and
+    # 8 mm/s at the former stress factor 0.5); 5 and 6.7
     # cm/s before the stress memory. Bound 2 cm/s (4 l/s), not accelerating.
     assert abs(below[-1]) < 0.02 and abs(below[-1]) < 1.05 * abs(below[-3]) + 1e-3
-    # above: measured 0.790 / 0.888 m/s^2 against 0.790 / 0.893 (the internal friction is no
-    # weaker than the wall's); bound 5 %, seven times the largest deviation measured
+    # above: measured 0.788 / 0.898 m/s^2 against 0.790 / 0.893 (the internal friction is no
+    # weaker than the wall's); bound 5 %, about nine times the largest deviation measured
     assert abs(acc / coulomb - 1) < 0.05
 
 
@@ -126,11 +127,12 @@ def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
         late = th["Time"] > 0.75
         assert np.ptp(th["v_front"][late]) < 0.005
         runout[aspect] = (th["v_front"][-1] - 0.05) / 0.05
-    # measured 1.60 (aspect 1) and 3.53 (aspect 2); before the stress memory (and the wall
+    # measured 1.67 (aspect 1) and 3.78 (aspect 2; 1.60 / 3.53 at the former stress factor
+    # 0.5); before the stress memory (and the wall
     # friction on the predictions) 1.8 / 3.7. The laws (Lube et al. 2005, Lajeunesse et al.
     # 2005) give 1.2 a below a ~ 1.7-3 and ~ a^(2/3) above. Asserted: the runout grows with a
     # and stays within a factor 2 of 1.2 a. Not asserted, a known deficiency: from a = 1 to 2
-    # it grows by 2.20x, more than the linear law's 2x (bench/column_collapse_runout.md)
+    # it grows by 2.27x, more than the linear law's 2x (bench/column_collapse_runout.md)
     print("runout", runout)
     assert runout[1.0] < runout[2.0]
     for a, r in runout.items():
@@ -312,8 +314,8 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
     assert disp.mean() < 0.1 and disp.max() < 1.0
     assert disp.mean() < 0.5 * res["fluid"][0].mean()
     assert vrms < 0.7 * res["fluid"][1]
-    # bulk vertical stress hydrostatic: measured 1.072 rho g granular (1.075 at factor 0.5) (its p G/varphi^2 part
-    # alone 1.076, -s_yy -0.001), 0.986 fluid (the hex packing on a square-lattice wall, and
+    # bulk vertical stress hydrostatic: measured 1.072 rho g granular (1.075 at factor 0.5; its
+    # p G/varphi^2 part 1.051, -s_yy 0.021), 0.986 fluid (the hex packing on a square-lattice wall, and
     # the surface band where the kernel is cut, set the fluid's few %). Before the stress
     # memory: 0.92 / 0.96, and 0.914 / 0.986 on a second trajectory (the ratio
     # moved by 3.5 %). Bounds: 12 % of rho g, and 15 % of the fluid's slope (the 9 %
@@ -326,7 +328,7 @@ def test_sand_pile_angle_of_repose(tmp_path):
     from vcsph.analysis import heap_angles, read_dump
 
     # issue 4 item 3: a heap released a little steeper than phi slumps to within a few
-    # degrees of phi, and one built below phi keeps its angle
+    # degrees of phi, and one built below phi keeps its angle to within 2 deg
     ang = {}
     for phi, theta0 in ((30.0, 36.0), (40.0, 46.0), (30.0, 26.0)):
         d = tmp_path / f"phi{phi:.0f}from{theta0:.0f}"

@@ -293,6 +293,7 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(beta);
   memory->destroy(yld);
   memory->destroy(fbnd);
+  memory->destroy(pkeep);
   memory->destroy(strial);
   memory->destroy(vstar);
   memory->destroy(xstar);
@@ -788,7 +789,7 @@ void FixVCSPH::stress_update(double dt, int first_iter)
     double *si = sgr[i];
     if (gmemory) {
       // return mapping of the whole trial s^n + sum_k Dinv D_k with this iteration's p: the
-      // small p of the first iterations (p restarts from zero) does not erase s^n; s^n turns
+      // small p of the first iterations (p restarts from zero by default) does not erase s^n; s^n turns
       // with the material once per step (Jaumann, spin of the first prediction)
       double *st = strial[i];
       if (first_iter) jaumann_rotate(st, L, dt);
@@ -962,6 +963,7 @@ void FixVCSPH::final_integrate()
       else
         for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
       yld[i] = 0.0;
+      if (!gpmemory) pkeep[i] = 0.0;    // a restart written with pressurememory yes: not kept
     } else if (granular) {    // fluid outside the granular group: no stress, whatever was read
       for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
     }
@@ -975,7 +977,8 @@ void FixVCSPH::final_integrate()
                anyout, table.vmin(), table.vmax(), update->ntimestep);
 
   // stressmemory: the first prediction already carries the friction of the kept stress (and
-  // with pressurememory the force of the kept pressure), so a_p starts from them instead of 0
+  // with pressurememory the force of the kept pressure, whose boundary part then replaces the
+  // last step's F_b in the first prediction's wall friction), so a_p starts from them, not 0
   if (granular && gpmemory) {
     comm_ghosts(COMM_PRESS);
     pressure_accel();
