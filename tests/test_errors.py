@@ -67,6 +67,7 @@ CASES = {
     "dpfit value": (deck(fix="granular fluid 30 0 1 dpfit mohr"), "dpfit must be bui or shear"),
     "granular rate": (deck(fix="granular fluid 30 0 -1"), "beta rate must be >= 0"),
     "stressfactor value": (deck(fix="granular fluid 30 0 1 stressfactor 1.5"), "stressfactor must be in (0,1]"),
+    "surface value": (deck(fix="surface open"), "surface must be floor, relative or bilateral"),
     # 2D bound 3 (2/omega - 1)/(4 d): 0.375 at omega 1 (0.4 is refused), 0.125 at omega 1.5
     "stressfactor diverges": (deck(fix="granular fluid 30 0 1 stressfactor 0.4"),
                               "stressfactor 0.4 makes the coupled pressure-stress iteration diverge"),

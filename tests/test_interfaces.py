@@ -32,10 +32,11 @@ def test_rt_lower_layer_rises(rt_runs):
 
 def test_rt_interface_quality(rt_runs):
     # crowding = l_s / median nearest-small-neighbour distance of interface particles.
-    # Measured (2D, l = 5 mm, frames at t = 1.0 and 1.5 s, two trajectories): weighted
-    # 1.26-1.38, unweighted 1.80-1.94; a disordered bulk gives 1.19. The bound 1.5 sits
-    # between with 0.12 and 0.30 margin: the test tells the two forms apart (paper Fig. 4b
-    # against 4c).
+    # Measured (2D, l = 5 mm, frames at t = 1.0 and 1.5 s, `surface relative`, three
+    # trajectories with interface amplitudes A = 8, 10, 12 mm): weighted 1.27-1.31, unweighted
+    # 1.68-1.78 (1.26-1.38 and 1.80-1.94 with `surface floor`); a disordered bulk gives 1.19.
+    # The bound 1.5 sits between with 0.19 and 0.18 margin: the test tells the two forms apart
+    # (paper Fig. 4b against 4c).
     for k in (8, 12):  # steps 2000 and 3000
         w = interface_measures(rt_runs["weighted"][k])
         u = interface_measures(rt_runs["unweighted"][k])
@@ -43,16 +44,15 @@ def test_rt_interface_quality(rt_runs):
         assert w["n_interface"] > 100 and u["n_interface"] > 100
         assert w["crowding"] < 1.5
         assert u["crowding"] > 1.5
-    # weighted: small-large pairs closer than half the small spacing (issue 3 asks for none:
-    # NOT met). Measured on two trajectories (13 frames every 250 steps; they differ only in
-    # the adaptive dt of the first steps): 3 such pairs in all, at most 2 in a frame, all at the
-    # free surface (within 2 h of it), where the floored pressure is zero; the closest pair per
-    # frame is 0.37-0.85 l_s. Small-small pairs come closer far more often (in the same
-    # frames 9-46 per frame, down to 0.02 l_s, also deep inside): per neighbour pair (within
-    # 2h) the small-large rate is 1.2e-4 against 4.4e-3 small-small. Asserted: at most 6
-    # small-large pairs over the frames, a rate under a tenth of the small-small rate (the
-    # interface brings particles no closer than the small layer's own packing does), and a
-    # median closest distance above 0.6 l_s.
+    # weighted: no small-large pair closer than half the small spacing (issue 3 item 4), in
+    # any of the 13 frames (every 250 steps). Measured with the deck's `surface relative`: 0 on
+    # the three trajectories above (closest pair per frame: median 0.72-0.78 l_s). With `surface
+    # floor` the same trajectories had 3, 2 and 2 such pairs, all within 2 h of the free surface
+    # where the rising layer meets it and the floored pressure is zero (Wendland pairs such
+    # particles: its gradient vanishes at r -> 0), so this assertion tells the two apart.
+    # Small-small pairs still come that close (189-196 over the frames, 326-343 with `floor`),
+    # in the small layer's own packing; asserted too: the small-large rate per neighbour pair
+    # stays under a tenth of the small-small one, and the median closest distance above 0.6 l_s.
     mins, close, rate = [], 0, {"SL": [0, 0], "SS": [0, 0]}
     for f in rt_runs["weighted"][1:]:
         P = np.stack([f["x"], f["y"]], 1)
@@ -66,7 +66,7 @@ def test_rt_interface_quality(rt_runs):
             rate[key][1] += int((dd < 2 * 1.3 * 0.005).sum())
     print("closest small-large pair per frame (l_s):", np.round(mins, 2), "pairs < 0.5 l_s:", close,
           "close/neighbour pairs:", rate)
-    assert close <= 6
+    assert close == 0
     assert rate["SL"][0] / rate["SL"][1] < 0.1 * rate["SS"][0] / rate["SS"][1]
     assert np.median(mins) > 0.6
 

@@ -223,11 +223,14 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
 
 def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ramp=(0.1, 0.6),
                     density="weighted", hfac=1.3, kernel="wendland", mu=WATER_MU, tol=0.01,
-                    t_end=1.67, dt=2.0e-4, adapt=(5.0e-4, 0.25), thermo=None, dump=0, D=None):
+                    t_end=1.67, dt=2.0e-4, adapt=(5.0e-4, 0.25), thermo=None, dump=0, D=None,
+                    surface="relative"):
     """Paper Fig. 4: two layers of equal-volume particles with a wavy interface
     y = H1 + A cos(2 pi x / W); the lower layer (type 1, group lower) grows to `ratio` times
     its volume over `ramp` and rises through the upper one (type 3, group upper).
-    density: weighted (paper Eq. 8 and 10) or unweighted (Solenthaler & Pajarola 2008)."""
+    density: weighted (paper Eq. 8 and 10) or unweighted (Solenthaler & Pajarola 2008).
+    surface: fix vcsph keyword `surface` (relative: no pairing of zero-pressure surface
+    particles where the rising layer reaches the free surface; doc/fix_vcsph.md)."""
     up = "y" if dim == 2 else "z"
     nsteps = int(round(t_end / dt))
     thermo = thermo or max(1, nsteps // 100)
@@ -249,7 +252,8 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
     name = f"rayleigh-taylor{'' if density == 'weighted' else '-unweighted'}{'' if dim == 2 else '-3d'}"
     return _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt, dump,
                  extra_thermo=" v_ratio", h=h, post_atoms=post, pre_fix=pre,
-                 fix_extra=f" volume lower v_ratio density {density}", touch=("x", "y"),
+                 fix_extra=f" volume lower v_ratio density {density}" + ("" if surface == "floor" else f" surface {surface}"),
+                 touch=("x", "y"),
                  comment=f"lower layer V x{ratio} over t in {ramp}; density {density}")
 
 

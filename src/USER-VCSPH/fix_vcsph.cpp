@@ -41,7 +41,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     sgr(nullptr), beta(nullptr), yld(nullptr), gfac(nullptr),
     bgroupbit(0), pair(nullptr), bgroup_id(nullptr), nmax_scratch(0), vstar(nullptr),
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
-    rhorest(nullptr), efloor(nullptr), vol_old(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
+    rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
     cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0)
 {
   dim = domain->dimension;
@@ -133,8 +133,10 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
         surface_floor = 1;
       else if (strcmp(arg[iarg + 1], "bilateral") == 0)
         surface_floor = 0;
+      else if (strcmp(arg[iarg + 1], "relative") == 0)
+        surface_floor = 2;
       else
-        error->all(FLERR, "Fix vcsph: surface must be floor or bilateral, got {}", arg[iarg + 1]);
+        error->all(FLERR, "Fix vcsph: surface must be floor, relative or bilateral, got {}", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "adapt") == 0) {
       need(2);
@@ -304,6 +306,7 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(siglat);
   memory->destroy(rhorest);
   memory->destroy(efloor);
+  memory->destroy(edef);
   memory->destroy(vol_old);
   memory->destroy(gfac);
   memory->destroy(ratio_atom);
@@ -969,6 +972,10 @@ void FixVCSPH::final_integrate()
     }
     // free-surface floor, ALGORITHM.md 7: e >= min(0, V^(n+1)/V^n - 1)
     efloor[i] = surface_floor ? MIN(0.0, vol[i] / vol_old[i] - 1.0) : -1e300;
+    // surface relative: a particle that already lacks neighbours at x^n (error below the
+    // volume change) counts its error from that deficit, so approaching surface particles
+    // repel instead of pairing at zero pressure, and receding ones still feel no tension
+    if (surface_floor == 2) edef[i] = MIN(0.0, vphi[i] / siglat[i] - 1.0 - efloor[i]);
   }
   int anyout;
   MPI_Allreduce(&outside, &anyout, 1, MPI_INT, MPI_SUM, world);
@@ -1021,6 +1028,7 @@ void FixVCSPH::final_integrate()
         press[i] = MAX(0.0, press[i] + dhat[i] * dtinv2 * rhorest[i] * e);
         e = MAX(e, 0.0);
       } else {
+        if (surface_floor == 2) e -= edef[i];
         if (e < efloor[i]) e = efloor[i];
         press[i] += dhat[i] * dtinv2 * rhorest[i] * e;
       }
@@ -1191,6 +1199,7 @@ void FixVCSPH::grow_scratch()
   memory->grow(siglat, nmax_scratch, "vcsph:siglat");
   memory->grow(rhorest, nmax_scratch, "vcsph:rhorest");
   memory->grow(efloor, nmax_scratch, "vcsph:efloor");
+  if (surface_floor == 2) memory->grow(edef, nmax_scratch, "vcsph:edef");
   memory->grow(vol_old, nmax_scratch, "vcsph:vol_old");
   memory->grow(gfac, nmax_scratch, "vcsph:gfac");
   if (granular && gmemory) memory->grow(strial, nmax_scratch, 6, "vcsph:strial");
@@ -1380,7 +1389,7 @@ void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
 double FixVCSPH::memory_usage()
 {
   double bytes = (double) atom->nmax * nperatom() * sizeof(double);
-  bytes += (double) nmax_scratch * (19 + (granular && gmemory ? 6 : 0)) * sizeof(double) + (double) nmax_ratio * sizeof(double);
+  bytes += (double) nmax_scratch * (19 + (granular && gmemory ? 6 : 0) + (surface_floor == 2 ? 1 : 0)) * sizeof(double) + (double) nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   return bytes;
 }

@@ -76,7 +76,7 @@ class FixVCSPH : public Fix {
 
   // parameters
   double tol, tolmax, omega, spacing;
-  int kmin, kmax, samples, kgrid, surface_floor, maxfail;
+  int kmin, kmax, samples, kgrid, surface_floor, maxfail;    // surface_floor: 0 bilateral, 1 floor, 2 relative
   int adaptive;
   double dtmax, cfl;
   char *bgroup_id;
@@ -110,6 +110,7 @@ class FixVCSPH : public Fix {
   int nmax_scratch;
   double **vstar, **xstar, **anp, **ap;
   double *vphistar, *dhat, *siglat, *rhorest, *efloor, *vol_old;
+  double *edef;    // surface relative: the error deficit at x^n beyond the volume change
   double **strial;    // granular, stressmemory: s^n plus this step's increments (the trial)
   int ncache_max;
   int *cache_j, *cache_first, *cache_num;    // gradW_ij at x^n, filled by density()
