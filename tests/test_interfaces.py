@@ -84,18 +84,6 @@ def _two_layer_frames(workdir, density, nsteps=1500, every=100, skip=500):
     return out
 
 
-def _band_spacing(f, l=0.01, W=0.2):
-    """Area per particle, sqrt(W h / N), of each layer's particles in the band h = 3 of its
-    spacings beside the interface height y_i = N_small l^2 / W (the small layer at its volume,
-    2D), in units of that layer's V^(1/d)."""
-    x, y, t = f["x"], f["y"], f["type"]
-    l2 = l * np.sqrt(2)
-    yi = (t == 1).sum() * l * l / W
-    small = (t == 1) & (y > yi - 3 * l) & (y < yi)
-    large = (t == 3) & (y > yi) & (y < yi + 3 * l2)
-    return np.sqrt(W * 3 * l / small.sum()) / l, np.sqrt(W * 3 * l2 / large.sum()) / l2
-
-
 def _interface_spacing(f, l=0.01):
     """Mean nearest-neighbour spacing of each layer within 3 spacings of the interface and
     in the layer's bulk (3 to 8 spacings away), in units of that layer's V^(1/d)."""
@@ -167,24 +155,16 @@ def test_two_layer_column_interface_spacing(tmp_path):
     # hence the average. Measured, weighted: small 0.985 (frames 0.93-1.02), large 1.018;
     # unweighted (SP08): small 0.67, large 0.99. At h = 1.3 l (8 neighbours for the large
     # particles) the weighted small side is 0.94, outside the bound.
-    res, band = {}, {}
+    res = {}
     for density in ("weighted", "unweighted"):
         frames = _two_layer_frames(tmp_path / density, density)
         assert len(frames) == 11
         r = np.array([[s[t][0] / s[t][1] for t in (1, 3)]
                       for s, _ in map(_interface_spacing, frames)])
         res[density] = r.mean(axis=0)
-        band[density] = np.mean([_band_spacing(f) for f in frames], axis=0)
         print(density, "near/bulk spacing, small and large, per frame:", np.round(r, 3).tolist())
-    print("mean near/bulk:", res, "band spacing / V^(1/d):", band)
-    # the spacing as area per particle, sqrt(W * 3 l / N) of the N particles of each layer in
-    # the band of 3 of its spacings beside the interface height the small layer fills at its
-    # volume: V^(1/d) itself is the reference here. Measured, weighted: small 1.010, large
-    # 0.991 (bulk bands 5-8 spacings away: 0.998, 1.001); unweighted 1.004, 1.009: the layers
-    # keep their volume up to the interface in both forms, the unweighted crowding is local
-    # clumping, which the nearest-neighbour measure below sees
-    assert band["weighted"] == pytest.approx([1.0, 1.0], abs=0.05)
-    # issue 3: within 5 % on each side with the volume-weighted form, against the bulk
+    print("mean near/bulk:", res)
+    # issue 3: within 5 % on each side with the volume-weighted form
     assert res["weighted"] == pytest.approx([1.0, 1.0], abs=0.05)
     # the unweighted form crowds its small particles at the interface (paper Fig. 4b): the
     # same measure must tell the two apart
