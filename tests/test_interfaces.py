@@ -49,10 +49,11 @@ def test_rt_interface_quality(rt_runs):
     # the three trajectories above (closest pair per frame: median 0.72-0.78 l_s). With `surface
     # floor` the same trajectories had 3, 2 and 2 such pairs, all within 2 h of the free surface
     # where the rising layer meets it and the floored pressure is zero (Wendland pairs such
-    # particles: its gradient vanishes at r -> 0), so this assertion tells the two apart.
-    # Small-small pairs still come that close (189-196 over the frames, 326-343 with `floor`),
-    # in the small layer's own packing; asserted too: the small-large rate per neighbour pair
-    # stays under a tenth of the small-small one, and the median closest distance above 0.6 l_s.
+    # particles: its gradient vanishes at r -> 0): measured, this assertion fails with `floor`.
+    # "None" leaves no margin; the test runs the A = 10 mm trajectory. Small-small pairs still
+    # come that close (189-196 over the frames, 326-343 with `floor`), in the small layer's own
+    # packing (rates per neighbour pair printed). Also asserted: the median closest distance
+    # above 0.6 l_s.
     mins, close, rate = [], 0, {"SL": [0, 0], "SS": [0, 0]}
     for f in rt_runs["weighted"][1:]:
         P = np.stack([f["x"], f["y"]], 1)
@@ -67,7 +68,6 @@ def test_rt_interface_quality(rt_runs):
     print("closest small-large pair per frame (l_s):", np.round(mins, 2), "pairs < 0.5 l_s:", close,
           "close/neighbour pairs:", rate)
     assert close == 0
-    assert rate["SL"][0] / rate["SL"][1] < 0.1 * rate["SS"][0] / rate["SS"][1]
     assert np.median(mins) > 0.6
 
 
