@@ -966,7 +966,6 @@ void FixVCSPH::final_integrate()
       else
         for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
       yld[i] = 0.0;
-      if (!gpmemory) pkeep[i] = 0.0;    // a restart written with pressurememory yes: not kept
     } else if (granular) {    // fluid outside the granular group: no stress, whatever was read
       for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
     }
@@ -1056,18 +1055,6 @@ void FixVCSPH::final_integrate()
     }
   }
 
-  // pressurememory: keep p without the increments that answered the density error already
-  // present at x^n (each iteration added deltahat/dt^2 rho_rest e(x^n) of it): kept, that
-  // position-level part makes slow compression modes grow from step to step (x1.15 per step
-  // at 3 iterations, linearised), while the velocity-level rest damps them
-  if (granular && gpmemory)
-    for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & ggroupbit)) continue;
-      const double epos = vphi[i] / siglat[i] - 1.0;
-      const double pk = press[i] - iter * dhat[i] * dtinv2 * rhorest[i] * epos;
-      pkeep[i] = MAX(0.0, MIN(press[i], pk));
-    }
-
   // symplectic Euler (ALGORITHM.md 7, step 6); f becomes the total force
   double amx = 0.0, asum[4] = {0.0, 0.0, 0.0, 0.0};
   for (int i = 0; i < nlocal; i++) {
@@ -1087,6 +1074,14 @@ void FixVCSPH::final_integrate()
       // cohesion intensity (documented rule): rebuilds at rate grate while the particle
       // holds, is lost at the same rate while it flows
       beta[i] = yld[i] > 0.0 ? MAX(0.0, beta[i] - grate * dt) : MIN(1.0, beta[i] + grate * dt);
+      // pressurememory: keep p without the increments that answered the density error already
+      // present at x^n (each iteration added deltahat/dt^2 rho_rest e(x^n) of it): kept, that
+      // position-level part makes slow compression modes grow from step to step (x1.15 per
+      // step at 3 iterations, linearised), while the velocity-level rest damps them
+      if (gpmemory) {
+        const double pk = press[i] - iter * dhat[i] * dtinv2 * rhorest[i] * (vphi[i] / siglat[i] - 1.0);
+        pkeep[i] = MAX(0.0, MIN(press[i], pk));
+      }
     }
     for (int d = 0; d < dim; d++) x[i][d] += dt * v[i][d];
     amx = MAX(amx, aa);
@@ -1302,7 +1297,10 @@ void FixVCSPH::unpack_restart(int nlocal, int nth)
   }
   if (granular) {    // files written before the wall force / kept p existed: none (as for a new atom)
     for (int d = 0; d < 3; d++) fbnd[nlocal][d] = (n >= 13) ? extra[nlocal][m++] : 0.0;
-    pkeep[nlocal] = (n >= 14) ? extra[nlocal][m++] : 0.0;
+    // the kept pressure only where it is kept: a file written with pressurememory yes, read
+    // by a fix without it, leaves p^keep at 0
+    pkeep[nlocal] = (n >= 14 && gpmemory) ? extra[nlocal][m] : 0.0;
+    if (n >= 14) m++;
   }
   vref_done = 1;    // V_ref comes from the restart file, not from keyword vref
 }
