@@ -368,7 +368,7 @@ def test_cohesive_cut_fails_near_the_critical_height(tmp_path):
     # from 0 every step beside a kept stress, bench/cohesive_cut_creep.md); with
     # `pressurememory yes` it stands (next test). At H_c it collapses within 0.3 s: the failure
     # height is H_c within a factor 2, the order of magnitude item 4 asks for.
-    Hc = 4 * 200.0 / (1000 * 9.81) * math.tan(math.radians(45 + 15))
+    Hc = scenes.critical_height(200.0, 30.0)  # 4 C / (rho g) tan(45 + phi/2) = 0.141 m
     a = 0.05
     out = {}
     for name, C, f in (("0.25", 200.0, 0.25), ("0.5", 200.0, 0.5), ("1", 200.0, 1.0), ("2.8", 200.0, 2.8),
@@ -391,7 +391,7 @@ def test_cohesive_cut_stands_with_pressure_memory(tmp_path):
     # 1.05 a after 0.3 s; cohesionless 0.25 H_c collapses. Bounds: standing = less than 0.1 a
     # in all and less than 0.01 a (half a millimetre, a sixth of a spacing) between 0.5 and
     # 1.5 s, where the default build's 0.25 H_c cut moves 0.13 a; failing = more than 0.75 a.
-    Hc = 4 * 200.0 / (1000 * 9.81) * math.tan(math.radians(45 + 15))
+    Hc = scenes.critical_height(200.0, 30.0)  # 4 C / (rho g) tan(45 + phi/2) = 0.141 m
     a = 0.05
     out = {}
     for name, C, f, t_end in (("0.25", 200.0, 0.25, 1.5), ("0.5", 200.0, 0.5, 1.5), ("1", 200.0, 1.0, 0.3),

@@ -282,7 +282,7 @@ def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.6, kernel="wend
 
 def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesion=0.0, rate=1.0,
                     hfac=1.3, kernel="wendland", tol=0.01, t_end=1.0, dt=2.0e-4,
-                    adapt=(5.0e-4, 0.25), thermo=None, dump=0, D=None, extra_fix=""):
+                    adapt=(5.0e-4, 0.25), thermo=None, dump=0, D=None, extra_fix="", name=None, comment=None):
     """Granular column collapse (2D planar): a column a wide and aspect*a high at the back
     wall of a long tank, released at t = 0. Granular mode of fix vcsph (ALGORITHM.md 8):
     friction angle phi (deg), cohesion (Pa), cohesion-intensity rate (1/s); no viscosity.
@@ -300,10 +300,29 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
     extra = ("compute         xmax fluid reduce max x\n"
              "variable        front equal c_xmax+0.5*${l}\n"
              + _halt_at(t_end))
-    return _tank(f"column-collapse{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, kernel, 0.0,
+    name = name or f"column-collapse{'' if dim == 2 else '-3d'}"
+    return _tank(name, dim, l, fluid, tank, hfac, kernel, 0.0,
                  tol, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_front", extra_cmds=extra,
                  fix_extra=f" granular fluid {_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + extra_fix,
-                 touch=("y",), comment=f"granular column a={a} aspect={aspect} phi={phi} C={cohesion}")
+                 touch=("y",), comment=comment or f"granular column a={a} aspect={aspect} phi={phi} C={cohesion}")
+
+
+def critical_height(cohesion, phi, rho=RHO_WATER):
+    """Mohr-Coulomb critical height of a vertical cut, H_c = 4 c / (rho g) tan(45 + phi/2) (m)."""
+    return 4.0 * cohesion / (rho * G) * math.tan(math.radians(45.0 + 0.5 * phi))
+
+
+def cohesive_cut(height=0.5, a=0.05, phi=30.0, cohesion=200.0, memory=True, t_end=1.5, dump=0,
+                 name="cohesive-cut", **kw):
+    """Issue 4 item 4: a free-standing cohesive column (a vertical cut) `height` times the
+    Mohr-Coulomb critical height high, a wide, at the back wall, released at t = 0 (2D).
+    memory: `pressurememory yes`, with which a cut below H_c stands (doc/fix_vcsph.md).
+    No cohesion loss (rate 0), so the cut keeps its strength while it deforms."""
+    aspect = height * critical_height(cohesion, phi) / a
+    return column_collapse(a=a, aspect=aspect, phi=phi, cohesion=cohesion, rate=0.0, t_end=t_end,
+                           dump=dump, name=name, extra_fix=" pressurememory yes" if memory else "",
+                           comment=f"cohesive cut {_fmt(height)} H_c (H_c = {critical_height(cohesion, phi):.4f} m) "
+                                   f"a={a} phi={phi} C={cohesion}", **kw)
 
 
 def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi=35.0,
@@ -370,6 +389,9 @@ EXAMPLES = {
     "examples/two-layer-column/in.two-layer-column": lambda: two_layer_column(dump=1000),
     "examples/column-collapse/in.column-collapse": lambda: column_collapse(aspect=2.0, dump=1000),
     "examples/sand-pile/in.sand-pile": lambda: sand_pile(phi=30.0, theta0=36.0, dump=500),
+    "examples/cohesive-cut/in.cohesive-cut": lambda: cohesive_cut(height=0.5, dump=1000),
+    "examples/cohesive-cut/in.cohesive-cut-tall": lambda: cohesive_cut(height=2.0, t_end=0.5, dump=500,
+                                                                        name="cohesive-cut-tall"),
     "examples/instant-snow/in.instant-snow": lambda: instant_snow(l=0.003, dump=800),
     "examples/instant-snow/in.instant-snow-3d": lambda: instant_snow(dim=3, l=0.006, L=0.3, dump=0),
     "examples/rayleigh-taylor/in.rayleigh-taylor": lambda: rayleigh_taylor(dump=1000),
