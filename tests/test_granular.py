@@ -275,6 +275,7 @@ run 1000
 dump d fluid custom 200 dump.layer id x y vx vy c_c[6] c_c[10]
 dump_modify d sort id
 run 2000
+write_dump fluid custom dump.final id x y c_c[1] c_c[3] c_c[4] c_c[9] c_c[10] c_c[12]
 """
 
 
@@ -295,7 +296,18 @@ def layer_stats(path):
     top = max(f["y"].max() for f in frames) + 0.0025
     m = (y > 0.02) & (y < top - 0.02)
     slope = np.polyfit(top - y[m], szz[m], 1)[0] / (1000 * 9.81)
-    return disp, vrms, slope
+    # the forces the fix applies, recomputed from the last frame's dumped fields, on the
+    # particles whose whole support lies in the layer (2h above the floor, 2h below the top)
+    from vcsph.analysis import pair_forces_2d
+
+    f = read_dump(path.parent / "dump.final")
+    mass = 1000 * 0.005**2
+    vphi = f["c_c[3]"] * f["c_c[1]"] / mass
+    Fp, Fs = pair_forces_2d(f["x"], f["y"], f["c_c[1]"], vphi, f["c_c[4]"], f["c_c[9]"], f["c_c[10]"],
+                            f["c_c[12]"], 1.3 * 0.005, period_x=Lx)
+    b = (f["y"] > 0.0015 + 2.6 * 0.005) & (f["y"] < f["y"].max() - 2.6 * 0.005)
+    share = (Fp[b, 1].mean() / (mass * 9.81), Fs[b, 1].mean() / (mass * 9.81))
+    return disp, vrms, slope, share
 
 
 def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
@@ -303,9 +315,10 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
     for name, gran in (("fluid", ""), ("granular", "granular fluid 30 0 1")):
         run_deck(RESTING.replace("GRAN", gran), tmp_path / name)
         res[name] = layer_stats(tmp_path / name / "dump.layer")
-        print(name, "mean/max displacement (l) %.3f %.3f, vrms %.2e m/s, slope %.3f rho g"
-              % (res[name][0].mean(), res[name][0].max(), res[name][1], res[name][2]))
-    disp, vrms, slope = res["granular"]
+        print(name, "mean/max displacement (l) %.3f %.3f, vrms %.2e m/s, slope %.3f rho g, weight carried "
+              "by pressure %.3f, by stress %.3f" % (res[name][0].mean(), res[name][0].max(), res[name][1],
+                                                     res[name][2], *res[name][3]))
+    disp, vrms, slope, share = res["granular"]
     # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.033 l, max 0.26 l (0.13 / 0.74 l
     # before the stress memory); the same layer as a fluid rearranges (mean
     # 0.30 l, max 1.1 l). The bound 0.1 l on the mean is 1/50 of the 5 l that even a 1 mm/s
@@ -322,6 +335,16 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
     # measured now plus that trajectory spread).
     assert abs(slope - 1) < 0.12
     assert abs(slope / res["fluid"][2] - 1) < 0.15
+    # the same in terms of the applied forces (the straight-line fit above depends on the band
+    # and frames it uses; doc/fix_vcsph.md): in the bulk the pressure force carries the weight
+    # (measured 0.983 of m g, the friction force 0.017; fluid 1.000), and together they hold
+    # it (1.000: the layer is at rest and the dumped p, s, V, varphi are the applied ones).
+    # Bounds: 5 % for the pressure's share (three times the stress's measured share; with
+    # pressurememory yes it is 0.68), 1 % for the sum (a bulk whose mean acceleration were 1 %
+    # of g would move 0.1 l in 0.1 s, the displacement bound above).
+    assert abs(share[0] - 1) < 0.05
+    assert abs(share[0] + share[1] - 1) < 0.01
+    assert abs(res["fluid"][3][0] - 1) < 0.01
 
 
 def test_sand_pile_angle_of_repose(tmp_path):

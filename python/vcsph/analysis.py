@@ -88,6 +88,34 @@ def front_errors(T, Z, Tref, Zref, window=(1.0, 3.0)):
     return out
 
 
+def pair_forces_2d(x, y, V, vphi, p, sxx, syy, sxy, h, kind="wendland", period_x=None):
+    """Pressure and friction forces (ALGORITHM.md 5 and 8, paper Eq. 10 and 11) on each of a 2D
+    set of particles from its neighbours in the same set, recomputed with the independent
+    kernels of vcsph.lattice from dumped values (V, varphi = rho V / m, p, deviatoric stress):
+    F_i = sum_j V_i V_j (sigma_i/varphi_i^2 + sigma_j/varphi_j^2) . gradW_ij, sigma = -p I + s.
+    Boundary particles are left out, so only particles 2h away from walls get their whole
+    force. period_x: the box length if x is periodic. Returns (F_p, F_s), arrays (n, 2)."""
+    from .lattice import kernel
+
+    _, dW = kernel(kind, 2, h)
+    Fp, Fs = np.zeros((len(x), 2)), np.zeros((len(x), 2))
+    for i in range(len(x)):
+        dx, dy = x[i] - x, y[i] - y
+        if period_x:
+            dx -= period_x * np.round(dx / period_x)
+        r = np.hypot(dx, dy)
+        nb = (r > 0) & (r < 2 * h)
+        g = dW(r[nb]) / r[nb]
+        gx, gy = g * dx[nb], g * dy[nb]
+        vv = V[i] * V[nb]
+        a_i, a_j = 1.0 / vphi[i] ** 2, 1.0 / vphi[nb] ** 2
+        bp = vv * (p[i] * a_i + p[nb] * a_j)
+        bxx, byy, bxy = (vv * (c[i] * a_i + c[nb] * a_j) for c in (sxx, syy, sxy))
+        Fp[i] = -(bp * gx).sum(), -(bp * gy).sum()
+        Fs[i] = (bxx * gx + bxy * gy).sum(), (bxy * gx + byy * gy).sum()
+    return Fp, Fs
+
+
 def read_dump(path, frame=-1):
     """One frame (default the last) of a LAMMPS custom text dump as dict column -> array."""
     lines = Path(path).read_text().splitlines()
