@@ -1,13 +1,14 @@
 """Vertical cohesive cuts of 0.25 to 2.8 times the Mohr-Coulomb critical height H_c (issue 4,
 item 4): C = 200 Pa, phi = 30 deg, H_c = 4 C / (rho g) tan(45 + phi/2) = 0.141 m, width a =
 0.05 m, no cohesion loss. Each height with the default settings and with `pressurememory yes`
-(vcsph.scenes.cohesive_cut). Front advance (front - a)/a at 0.3 s and at the end (1.5 s below
+(vcsph.scenes.cohesive_cut). Front advance (front(t) - front(0))/a at 0.3 s and at the end (1.5 s below
 H_c, 0.6 s from H_c on), its rate over the last 0.5 s of the short cuts, particles, steps,
-mean iterations, wall time. Prints a table and writes bench/cohesive_cut_height.md, the
+mean iterations, wall time; the front advance is counted from the front at t = 0 (the fluid
+sits at the wall's rest standoff, 0.006-0.009 a beyond x = a). Prints a table and writes bench/cohesive_cut_height.md, the
 front-against-time plot bench/cohesive_cut_height.png, and the picture of the two example
 decks (0.5 and 2 H_c, pressurememory yes) examples/cohesive-cut/cohesive-cut.png.
 
-  .venv/bin/python bench/cohesive_cut_height.py     (about 2 minutes)
+  .venv/bin/python bench/cohesive_cut_height.py     (about 35 s)
 """
 import sys
 import tempfile
@@ -42,7 +43,8 @@ def main():
             for height in HEIGHTS:
                 deck = scenes.cohesive_cut(height=height, memory=memory, t_end=t_end(height), thermo=100)
                 out, th, (wall, _, steps, atoms) = run_measured(deck, Path(tmp) / f"c{k}-{height}")
-                t, front = th["Time"], (th["v_front"] - A) / A
+                # advance since t = 0: (front - a)/a starts at the wall standoff (0.006-0.009 a)
+                t, front = th["Time"], (th["v_front"] - th["v_front"][0]) / A
                 at03 = front[np.argmin(np.abs(t - 0.3))]
                 rate = "-"
                 if height < 1.0:
@@ -86,8 +88,8 @@ def main():
         plt.close(fig)
     write_table(lines, "cohesive_cut_height.md",
                 "# Cohesive cut against height (bench/cohesive_cut_height.py)\n\n"
-                "Front advance (front - a)/a of a vertical cut released at t = 0, C = 200 Pa, phi = 30 deg,\n"
-                "H_c = 0.141 m, a = 0.05 m, l = min(a, H)/12; 1 rank, this machine. Plot: cohesive_cut_height.png.\n\n")
+                "Front advance (front(t) - front(0))/a of a vertical cut released at t = 0, C = 200 Pa, phi = 30 deg,\n"
+                "H_c = 0.141 m, a = 0.05 m, l = min(a, H)/12; iterations: mean of the thermo samples of f_sph[1]; 1 rank, this machine. Plot: cohesive_cut_height.png.\n\n")
 
 
 if __name__ == "__main__":

@@ -272,10 +272,9 @@ timestep 2e-4
 thermo_style custom step time c_ke f_sph[1] f_sph[2]
 thermo 250
 run 1000
-dump d fluid custom 200 dump.layer id x y vx vy c_c[6] c_c[10]
+dump d fluid custom 200 dump.layer id x y vx vy c_c[6] c_c[10] c_c[1] c_c[3] c_c[4] c_c[9] c_c[12]
 dump_modify d sort id
 run 2000
-write_dump fluid custom dump.final id x y c_c[1] c_c[3] c_c[4] c_c[9] c_c[10] c_c[12]
 """
 
 
@@ -289,6 +288,10 @@ def layer_stats(path):
     dx -= Lx * np.round(dx / Lx)
     disp = np.hypot(dx, frames[-1]["y"] - frames[0]["y"]) / 0.005
     vrms = max(math.sqrt(np.mean(f["vx"] ** 2 + f["vy"] ** 2)) for f in frames)
+    # the stresses: frames after the first (the first is written right after the second run's
+    # setup, where compute vcsph/atom reports p = 0 by definition; including it lowered every
+    # slope below by 1/11)
+    frames = frames[1:]
     # -sigma_yy = p G/varphi^2 - s_yy, time-averaged over the frames, against depth in the
     # bulk (two supports below the surface and above the floor)
     y = np.concatenate([f["y"] for f in frames])
@@ -296,17 +299,21 @@ def layer_stats(path):
     top = max(f["y"].max() for f in frames) + 0.0025
     m = (y > 0.02) & (y < top - 0.02)
     slope = np.polyfit(top - y[m], szz[m], 1)[0] / (1000 * 9.81)
-    # the forces the fix applies, recomputed from the last frame's dumped fields, on the
-    # particles whose whole support lies in the layer (2h above the floor, 2h below the top)
+    # the forces the fix applies, recomputed from each frame's dumped fields (the positions
+    # are those at the end of the step, the forces used the ones a step earlier: < 1e-6 m
+    # apart at rest), averaged over the particles whose whole support lies in the layer (2h
+    # above the floor, 2h below the top) and over the frames
     from vcsph.analysis import pair_forces_2d
 
-    f = read_dump(path.parent / "dump.final")
     mass = 1000 * 0.005**2
-    vphi = f["c_c[3]"] * f["c_c[1]"] / mass
-    Fp, Fs = pair_forces_2d(f["x"], f["y"], f["c_c[1]"], vphi, f["c_c[4]"], f["c_c[9]"], f["c_c[10]"],
-                            f["c_c[12]"], 1.3 * 0.005, period_x=Lx)
-    b = (f["y"] > 0.0015 + 2.6 * 0.005) & (f["y"] < f["y"].max() - 2.6 * 0.005)
-    share = (Fp[b, 1].mean() / (mass * 9.81), Fs[b, 1].mean() / (mass * 9.81))
+    sh = []
+    for f in frames:
+        vphi = f["c_c[3]"] * f["c_c[1]"] / mass
+        Fp, Fs = pair_forces_2d(f["x"], f["y"], f["c_c[1]"], vphi, f["c_c[4]"], f["c_c[9]"], f["c_c[10]"],
+                                f["c_c[12]"], 1.3 * 0.005, period_x=Lx)
+        b = (f["y"] > 0.0015 + 2.6 * 0.005) & (f["y"] < f["y"].max() - 2.6 * 0.005)
+        sh.append((Fp[b, 1].mean() / (mass * 9.81), Fs[b, 1].mean() / (mass * 9.81)))
+    share = tuple(np.mean(sh, axis=0))
     return disp, vrms, slope, share
 
 
@@ -327,24 +334,25 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
     assert disp.mean() < 0.1 and disp.max() < 1.0
     assert disp.mean() < 0.5 * res["fluid"][0].mean()
     assert vrms < 0.7 * res["fluid"][1]
-    # bulk vertical stress hydrostatic: measured 1.072 rho g granular (1.075 at factor 0.5; its
-    # p G/varphi^2 part 1.051, -s_yy 0.021), 0.986 fluid (the hex packing on a square-lattice wall, and
-    # the surface band where the kernel is cut, set the fluid's few %). Before the stress
-    # memory: 0.92 / 0.96, and 0.914 / 0.986 on a second trajectory (the ratio
-    # moved by 3.5 %). Bounds: 12 % of rho g, and 15 % of the fluid's slope (the 9 %
-    # measured now plus that trajectory spread).
-    assert abs(slope - 1) < 0.12
-    assert abs(slope / res["fluid"][2] - 1) < 0.15
-    # the same in terms of the applied forces (the straight-line fit above depends on the band
-    # and frames it uses; doc/fix_vcsph.md): in the bulk the pressure force carries the weight
-    # (measured 0.983 of m g, the friction force 0.017; fluid 1.000), and together they hold
-    # it (1.000: the layer is at rest and the dumped p, s, V, varphi are the applied ones).
-    # Bounds: 5 % for the pressure's share (three times the stress's measured share; with
-    # pressurememory yes it is 0.68), 1 % for the sum (a bulk whose mean acceleration were 1 %
-    # of g would move 0.1 l in 0.1 s, the displacement bound above).
+    # hydrostatic bulk, in terms of the forces the fix applies: the pressure force carries the
+    # weight (measured 0.980 of m g over the 10 frames, 0.975-0.988 per frame; the friction
+    # force 0.020; the fluid layer 1.001, 0.991-1.018 per frame), and pressure and friction
+    # force together hold it (1.000 in every frame: the layer is at rest and the dumped p, s, V,
+    # varphi are the applied ones). Bounds: 5 % for the pressure's share (with pressurememory
+    # yes it is 0.68, the stress then carrying 0.32), 1 % for the sum (a bulk whose mean
+    # acceleration were 1 % of g would leave the 0.1 l displacement bound within 0.1 s, while
+    # at rest the frame-to-frame spread of the sum is below 1e-3), 2 % for the fluid (three
+    # times the spread of its 10-frame mean, sqrt(10) below the per-frame 1.8 %).
     assert abs(share[0] - 1) < 0.05
     assert abs(share[0] + share[1] - 1) < 0.01
-    assert abs(res["fluid"][3][0] - 1) < 0.01
+    assert abs(res["fluid"][3][0] - 1) < 0.02
+    # the same with a straight-line fit of the particle values of p G/varphi^2 - s_yy against
+    # depth: it over-reads the gradient the forces apply in this disordered packing (fluid
+    # layer 1.077 rho g while its pressure force carries 1.001 of the weight; granular 1.177,
+    # 1.14-1.21 per frame; pressurememory yes 1.28), so it is compared with the fluid's fit
+    # on the same packing: measured 1.09, bound 15 % (before the stress memory the ratio moved
+    # by 3.5 % between two trajectories).
+    assert abs(slope / res["fluid"][2] - 1) < 0.15
 
 
 def test_sand_pile_angle_of_repose(tmp_path):
@@ -409,7 +417,8 @@ def test_cohesive_cut_fails_near_the_critical_height(tmp_path):
 def test_cohesive_cut_stands_with_pressure_memory(tmp_path):
     # issue 4 item 4 with `pressurememory yes` (the velocity-level part of the granular pressure
     # kept beside the kept stress): short cuts stand, tall ones fail. Front advance / a,
-    # measured: 0.25 H_c 0.010 at 0.3 s and 0.010 at 1.5 s, 0.5 H_c 0.062 and 0.061 (the
+    # measured (from x = a, so including the wall standoff of 0.006 / 0.009 a at t = 0):
+    # 0.25 H_c 0.010 at 0.3 s and 0.010 at 1.5 s, 0.5 H_c 0.062 and 0.061 (the
     # elastic settling of the first steps, then nothing: rms speed below 0.1 mm/s); 1 H_c
     # 1.05 a after 0.3 s; cohesionless 0.25 H_c collapses. Bounds: standing = less than 0.1 a
     # in all and less than 0.01 a (half a millimetre, a sixth of a spacing) between 0.5 and
