@@ -78,3 +78,28 @@ def test_restart_continues_run(tmp_path):
     # restart writes exact doubles; only the re-sorted neighbour order differs (round-off)
     assert np.abs(s_b[:, :2] - s_ref[:, :2]).max() < 1e-8 * 0.005
     assert np.abs(s_b[:, 2:4] - s_ref[:, 2:4]).max() < 1e-6
+
+
+def test_second_run_starts_with_the_last_steps_output(tmp_path):
+    # `run 100` twice: the thermo row and dump frame written at the second run's setup show the
+    # pressure, density error and iterations of the last step (as one long run would at that
+    # step), not the p = 0 / e(x^n) that the first run's setup reports. The trajectory is not
+    # involved (p restarts from 0 every step); only the output at run boundaries is.
+    deck = short_deck(nsteps=100, dump=100)
+    deck = deck.replace("thermo_style    custom step time ke", "compute         pmax fluid reduce max c_sph[4]\n"
+                        "thermo_style    custom step time ke c_pmax")
+    deck = deck.replace("thermo          50", "thermo          100")
+    # a dump defined between the runs writes its first frame at the second run's setup
+    deck += "dump d2 fluid custom 100 setup.txt id c_sph[4]\nrun 100\n"
+    _, log, _ = run_deck(deck, tmp_path)
+    first, second = read_thermo(log)[-2:]
+    end, start = {k: v[-1] for k, v in first.items()}, {k: v[0] for k, v in second.items()}
+    assert start["Step"] == end["Step"] == 100
+    assert end["c_pmax"] > 100.0 and end["f_sph[1]"] >= 3  # a real pressure and solve
+    for col in end:
+        if col not in ("f_sph[6]", "f_sph[7]"):  # mean iterations and failures of *this* run
+            assert start[col] == end[col], col
+    at_setup = read_dump(tmp_path / "setup.txt", 0)
+    assert at_setup["_step"] == 100
+    # the dump's 6 significant digits
+    assert at_setup["c_sph[4]"].max() == pytest.approx(end["c_pmax"], rel=1e-5)

@@ -271,7 +271,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   atom->add_callback(Atom::RESTART);
   for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
 
-  niter_last = nfail_consec = warned_fail = 0;
+  niter_last = nfail_consec = warned_fail = stepped = 0;
   err_avg = err_max = vol_total = acc_max_last = 0.0;
   dt_chosen = 0;
   gmean[0] = gmean[1] = gmean[2] = 0.0;
@@ -426,26 +426,30 @@ void FixVCSPH::setup(int)
     }
     store_accel_stats(amx, asum);
   }
-  // density error and volume at x^n for thermo output at the first step
+  // output at the first step: the volume at x^n, and before this fix's first step p = 0 and
+  // the density error at x^n; at the setup of a later run p, e and the solver figures stay
+  // those of the last step, so dumps and thermo at a run boundary read as in one long run
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   double sum[3] = {0.0, 0.0, 0.0}, emx = -1.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    sum[2] += vol[i];
+    if (stepped) continue;
     double dh, sl;
     table.lookup(vol[i], dh, sl);
     err[i] = vphi[i] / sl - 1.0;
     press[i] = 0.0;
     sum[0] += MAX(err[i], 0.0);
     sum[1] += 1.0;
-    sum[2] += vol[i];
     emx = MAX(emx, err[i]);
   }
   double all[3];
   MPI_Allreduce(sum, all, 3, MPI_DOUBLE, MPI_SUM, world);
+  vol_total = all[2];
+  if (stepped) return;
   MPI_Allreduce(&emx, &err_max, 1, MPI_DOUBLE, MPI_MAX, world);
   err_avg = all[0] / MAX(all[1], 1.0);
-  vol_total = all[2];
   niter_last = 0;
 }
 
@@ -1089,6 +1093,7 @@ void FixVCSPH::final_integrate()
   store_accel_stats(sqrt(amx), asum);
 
   niter_last = iter;
+  stepped = 1;
   err_avg = eavg;
   err_max = emax;
   nsteps_run++;

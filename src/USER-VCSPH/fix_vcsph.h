@@ -119,6 +119,7 @@ class FixVCSPH : public Fix {
 
   // statistics (global, reduced)
   int niter_last, nfail_consec, warned_fail;
+  int stepped;    // 1 once this fix has taken a step (a later run's setup keeps p, e)
   double err_avg, err_max, vol_total, acc_max_last, gmean[3];
   bigint nsteps_run, niter_run, nfail_run;
   int boundary_stale, table_ready;
