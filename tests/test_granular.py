@@ -288,10 +288,8 @@ def layer_stats(path):
     dx -= Lx * np.round(dx / Lx)
     disp = np.hypot(dx, frames[-1]["y"] - frames[0]["y"]) / 0.005
     vrms = max(math.sqrt(np.mean(f["vx"] ** 2 + f["vy"] ** 2)) for f in frames)
-    # the stresses: frames after the first (the first is written right after the second run's
-    # setup, where compute vcsph/atom reports p = 0 by definition; including it lowered every
-    # slope below by 1/11)
-    frames = frames[1:]
+    # (the first frame is written at the second run's setup: it shows the last step's p since
+    # 9d8278e; before, p = 0 there lowered every slope below by 1/11)
     # -sigma_yy = p G/varphi^2 - s_yy, time-averaged over the frames, against depth in the
     # bulk (two supports below the surface and above the floor)
     y = np.concatenate([f["y"] for f in frames])
@@ -335,22 +333,22 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
     assert disp.mean() < 0.5 * res["fluid"][0].mean()
     assert vrms < 0.7 * res["fluid"][1]
     # hydrostatic bulk, in terms of the forces the fix applies: the pressure force carries the
-    # weight (measured 0.980 of m g over the 10 frames, 0.975-0.988 per frame; the friction
-    # force 0.020; the fluid layer 1.001, 0.991-1.018 per frame), and pressure and friction
+    # weight (measured 0.980 of m g over the 11 frames, 0.975-0.988 per frame; the friction
+    # force 0.020; the fluid layer 1.002, 0.991-1.018 per frame), and pressure and friction
     # force together hold it (1.000 in every frame: the layer is at rest and the dumped p, s, V,
     # varphi are the applied ones). Bounds: 5 % for the pressure's share (with pressurememory
     # yes it is 0.68, the stress then carrying 0.32), 1 % for the sum (a bulk whose mean
     # acceleration were 1 % of g would leave the 0.1 l displacement bound within 0.1 s, while
     # at rest the frame-to-frame spread of the sum is below 1e-3), 2 % for the fluid (three
-    # times the spread of its 10-frame mean, sqrt(10) below the per-frame 1.8 %).
+    # times the spread of its 11-frame mean, sqrt(11) below the per-frame 1.8 %).
     assert abs(share[0] - 1) < 0.05
     assert abs(share[0] + share[1] - 1) < 0.01
     assert abs(res["fluid"][3][0] - 1) < 0.02
     # the same with a straight-line fit of the particle values of p G/varphi^2 - s_yy against
     # depth: it over-reads the gradient the forces apply in this disordered packing (fluid
-    # layer 1.077 rho g while its pressure force carries 1.001 of the weight; granular 1.177,
-    # 1.14-1.21 per frame; pressurememory yes 1.28), so it is compared with the fluid's fit
-    # on the same packing: measured 1.09, bound 15 % (before the stress memory the ratio moved
+    # layer 1.075 rho g while its pressure force carries 1.002 of the weight; granular 1.181,
+    # 1.14-1.22 per frame; pressurememory yes 1.28), so it is compared with the fluid's fit
+    # on the same packing: measured 1.10, bound 15 % (before the stress memory the ratio moved
     # by 3.5 % between two trajectories).
     assert abs(slope / res["fluid"][2] - 1) < 0.15
 
