@@ -104,3 +104,18 @@ def test_instability_reports_step_and_atom(workdir):
     rc, log, out = run_deck(text, workdir, check=False)
     assert rc != 0
     assert "ERROR: Fix vcsph: instability at step" in out and "atom" in out
+
+
+def test_collapsing_adaptive_step_is_reported(workdir):
+    # `surface bilateral` (no free-surface floor) on the dam break: the surface particles pull
+    # together with ever larger tension, the kinetic energy grows about fivefold per step while
+    # PCISPH still converges, and the adaptive dt follows it down (3e-7 s at step 10). Without
+    # this check the run went on for 670 steps to KE 1e45 J before a non-finite state stopped it.
+    from vcsph import scenes
+
+    text = scenes.dam_break(dim=2, a=0.1, t_end=0.05).replace(" adapt 0.0005 0.25", " adapt 0.0005 0.25 surface bilateral")
+    rc, log, out = run_deck(text, workdir, check=False)
+    assert rc != 0
+    assert "ERROR: Fix vcsph: instability at step" in out and "adaptive time step fell" in out
+    step = int(out.split("instability at step ")[1].split(":")[0])
+    assert step < 50  # caught while the state is still finite

@@ -908,6 +908,23 @@ void FixVCSPH::choose_dt()
   // density error within that one step, whatever its length (ALGORITHM.md 9)
   if (dt_chosen) dt = MIN(dt, 1.2 * update->dt);
   dt_chosen = 1;
+  // a step a thousand times below its cap means speeds or accelerations that no flow of this
+  // resolution has: an instability the position check would see only once it is non-finite
+  if (dt < 1e-3 * dtmax) {
+    double best[2] = {-1.0, 0.0};
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const double vv = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
+      if (vv > best[0]) best[0] = vv, best[1] = (double) atom->tag[i];
+    }
+    double gbest[2];
+    MPI_Allreduce(best, gbest, 1, MPI_2DOUBLE_PRECISION, MPI_MAXLOC, world);
+    error->all(FLERR, "Fix vcsph: instability at step {}: the adaptive time step fell to {:.3g}, below "
+               "1e-3 of its cap {:.3g} (fastest atom {} at {:.3g} velocity units, largest acceleration "
+               "{:.3g}); with a free surface use surface floor or relative, else check the resolution "
+               "and the forces",
+               update->ntimestep, dt, dtmax, (tagint) gbest[1], vmax, amax);
+  }
   if (dt == update->dt) return;
 
   // steps up to ntimestep-1 ran with the old dt (as fix dt/reset does)
