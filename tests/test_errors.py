@@ -119,3 +119,18 @@ def test_collapsing_adaptive_step_is_reported(workdir):
     assert "ERROR: Fix vcsph: instability at step" in out and "adaptive time step fell" in out
     step = int(out.split("instability at step ")[1].split(":")[0])
     assert step < 50  # caught while the state is still finite
+
+
+def test_small_viscous_time_step_is_not_an_instability(workdir):
+    # a very viscous fluid (mu = 1e4 Pa s) needs dt <= 0.125 h^2 rho / mu = 4.5e-7 s, below 1e-3
+    # of the cap 5e-4 s: a legitimate limit of the scene, which the instability check above
+    # must not take for a collapse (it compares the motion's limits with the scene's)
+    from vcsph import scenes
+    from vcsph.analysis import read_thermo
+
+    text = scenes.dam_break(dim=2, a=0.1, t_end=0.05).replace("viscosity standard 0.001", "viscosity standard 1e4")
+    text = text.replace("run             ${nsteps}", "run             20")
+    rc, log, out = run_deck(text, workdir, check=False)
+    assert rc == 0, out[-1500:]
+    dt = read_thermo(log)[-1]["f_sph[4]"][-1]
+    assert dt == pytest.approx(0.125 * 0.006**2 * 1000.0 / 1e4, rel=1e-6)

@@ -895,22 +895,25 @@ void FixVCSPH::choose_dt()
   const double h = pair->h;
   const double vmax = sqrt(gmx[0]), amax = gmx[1];
   const double lmin = pow(gmn[0], 1.0 / dim);
-  double dt = dtmax;
-  if (vmax > 0.0) dt = MIN(dt, cfl * lmin / vmax);
+  // limits set by the motion (speed, acceleration) and by the scene (cap, viscosity, depth)
+  double dtmotion = 1e300, dtscene = dtmax;
+  if (vmax > 0.0) dtmotion = MIN(dtmotion, cfl * lmin / vmax);
   // x* = x + dt v* must stay inside the neighbour list: a step may use a quarter of the skin
-  if (vmax > 0.0 && neighbor->skin > 0.0) dt = MIN(dt, 0.25 * neighbor->skin / vmax);
-  if (amax > 0.0) dt = MIN(dt, 0.25 * sqrt(h / amax));
-  if (pair->mu > 0.0) dt = MIN(dt, 0.125 * h * h * gmn[2] / pair->mu);
-  if (gH > 0.0) dt = MIN(dt, sqrt(4.0 * tol * gmn[1] / gH));
+  if (vmax > 0.0 && neighbor->skin > 0.0) dtmotion = MIN(dtmotion, 0.25 * neighbor->skin / vmax);
+  if (amax > 0.0) dtmotion = MIN(dtmotion, 0.25 * sqrt(h / amax));
+  if (pair->mu > 0.0) dtscene = MIN(dtscene, 0.125 * h * h * gmn[2] / pair->mu);
+  if (gH > 0.0) dtscene = MIN(dtscene, sqrt(4.0 * tol * gmn[1] / gH));
+  double dt = MIN(dtmotion, dtscene);
   // grow gently, the estimates lag one step; the first choice of the fix's life (not of a run:
   // a restart or a second run continues the ramp) takes the estimate, since a deck's initial
   // timestep may be far below it (LAMMPS's SI default 1e-8 s) and PCISPH removes the initial
   // density error within that one step, whatever its length (ALGORITHM.md 9)
   if (dt_chosen) dt = MIN(dt, 1.2 * update->dt);
   dt_chosen = 1;
-  // a step a thousand times below its cap means speeds or accelerations that no flow of this
-  // resolution has: an instability the position check would see only once it is non-finite
-  if (dt < 1e-3 * dtmax) {
+  // speeds or accelerations that ask for a step a thousand times below what the scene allows
+  // (cap, viscosity, depth) belong to no flow of this resolution: an instability that the
+  // position check would see only once it is non-finite
+  if (dtmotion < 1e-3 * dtscene) {
     double best[2] = {-1.0, 0.0};
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
@@ -920,10 +923,10 @@ void FixVCSPH::choose_dt()
     double gbest[2];
     MPI_Allreduce(best, gbest, 1, MPI_2DOUBLE_PRECISION, MPI_MAXLOC, world);
     error->all(FLERR, "Fix vcsph: instability at step {}: the adaptive time step fell to {:.3g}, below "
-               "1e-3 of its cap {:.3g} (fastest atom {} at {:.3g} velocity units, largest acceleration "
-               "{:.3g}); with a free surface use surface floor or relative, else check the resolution "
-               "and the forces",
-               update->ntimestep, dt, dtmax, (tagint) gbest[1], vmax, amax);
+               "1e-3 of the {:.3g} that the cap, viscosity and depth allow (fastest atom {} at {:.3g} "
+               "velocity units, largest acceleration {:.3g}); with a free surface use surface floor "
+               "or relative, else check the resolution and the forces",
+               update->ntimestep, dtmotion, dtscene, (tagint) gbest[1], vmax, amax);
   }
   if (dt == update->dt) return;
 
