@@ -106,25 +106,29 @@ def test_instability_reports_step_and_atom(workdir):
     assert "ERROR: Fix vcsph: instability at step" in out and "atom" in out
 
 
-def test_collapsing_adaptive_step_is_reported(workdir):
+@pytest.mark.parametrize("np_", [1, 2])
+def test_collapsing_adaptive_step_is_reported(workdir, np_):
     # `surface bilateral` (no free-surface floor) on the dam break: the surface particles pull
     # together with ever larger tension, the kinetic energy grows about fivefold per step while
-    # PCISPH still converges, and the adaptive dt follows it down (3e-7 s at step 10). Without
-    # this check the run went on for 670 steps to KE 1e45 J before a non-finite state stopped it.
+    # PCISPH still converges, and the adaptive dt follows it down (3e-7 s at step 10, 3.6e-10 s
+    # at step 26, where the check stops it: below 1e-6 of the 5e-4 s cap). Without the check the
+    # run went on for 670 steps to KE 1e45 J before a non-finite state stopped it.
     from vcsph import scenes
 
     text = scenes.dam_break(dim=2, a=0.1, t_end=0.05).replace(" adapt 0.0005 0.25", " adapt 0.0005 0.25 surface bilateral")
-    rc, log, out = run_deck(text, workdir, check=False)
+    rc, log, out = run_deck(text, workdir, np=np_, check=False)
     assert rc != 0
-    assert "ERROR: Fix vcsph: instability at step" in out and "adaptive time step fell" in out
+    assert "ERROR: Fix vcsph: instability at step" in out and "ask for a time step of" in out
+    assert "with a free surface use surface floor or relative" in out
     step = int(out.split("instability at step ")[1].split(":")[0])
     assert step < 50  # caught while the state is still finite
 
 
 def test_small_viscous_time_step_is_not_an_instability(workdir):
-    # a very viscous fluid (mu = 1e4 Pa s) needs dt <= 0.125 h^2 rho / mu = 4.5e-7 s, below 1e-3
-    # of the cap 5e-4 s: a legitimate limit of the scene, which the instability check above
-    # must not take for a collapse (it compares the motion's limits with the scene's)
+    # a very viscous fluid (mu = 1e4 Pa s) needs dt <= 0.125 h^2 rho / mu = 4.5e-7 s, 1e-3 of
+    # the cap 5e-4 s: a legitimate limit of the scene, which the instability check above must
+    # not take for a collapse (it compares the motion's limits with the scene's; a check against
+    # the cap alone at 1e-3, its first version, stopped this run)
     from vcsph import scenes
     from vcsph.analysis import read_thermo
 

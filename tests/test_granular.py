@@ -335,12 +335,12 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
     # hydrostatic bulk, in terms of the forces the fix applies: the pressure force carries the
     # weight (measured 0.980 of m g over the 11 frames, 0.975-0.988 per frame; the friction
     # force 0.020; the fluid layer 1.002, 0.991-1.018 per frame), and pressure and friction
-    # force together hold it (1.000 in every frame: the layer is at rest and the dumped p, s, V,
-    # varphi are the applied ones). Bounds: 5 % for the pressure's share (with pressurememory
+    # force together hold it (1.000 in every frame: the layer is at rest, and the dumped p, s,
+    # V, varphi are the ones the step's forces used, at positions a step apart). Bounds: 5 % for the pressure's share (with pressurememory
     # yes it is 0.68, the stress then carrying 0.32), 1 % for the sum (a bulk whose mean
     # acceleration were 1 % of g would leave the 0.1 l displacement bound within 0.1 s, while
-    # at rest the frame-to-frame spread of the sum is below 1e-3), 2 % for the fluid (three
-    # times the spread of its 11-frame mean, sqrt(11) below the per-frame 1.8 %).
+    # at rest the frame-to-frame spread of the sum is below 1e-3), 2 % for the fluid (its frames
+    # range over -0.9 .. +1.8 %, so their mean stays well inside it).
     assert abs(share[0] - 1) < 0.05
     assert abs(share[0] + share[1] - 1) < 0.01
     assert abs(res["fluid"][3][0] - 1) < 0.02

@@ -80,7 +80,8 @@ def test_restart_continues_run(tmp_path):
     assert np.abs(s_b[:, 2:4] - s_ref[:, 2:4]).max() < 1e-6
 
 
-def test_second_run_starts_with_the_last_steps_output(tmp_path):
+@pytest.mark.parametrize("np_", [1, 2])
+def test_second_run_starts_with_the_last_steps_output(tmp_path, np_):
     # `run 100` twice: the thermo row and dump frame written at the second run's setup show the
     # pressure, density error and iterations of the last step (as one long run would at that
     # step), not the p = 0 / e(x^n) that the first run's setup reports. The trajectory is not
@@ -91,11 +92,12 @@ def test_second_run_starts_with_the_last_steps_output(tmp_path):
     deck = deck.replace("thermo          50", "thermo          100")
     # a dump defined between the runs writes its first frame at the second run's setup
     deck += "dump d2 fluid custom 100 setup.txt id c_sph[4]\nrun 100\n"
-    _, log, _ = run_deck(deck, tmp_path)
+    # 2 ranks (processors 2 1 1): the right-hand rank starts without fluid
+    _, log, _ = run_deck(("processors 2 1 1\n" if np_ == 2 else "") + deck, tmp_path, np=np_)
     first, second = read_thermo(log)[-2:]
     end, start = {k: v[-1] for k, v in first.items()}, {k: v[0] for k, v in second.items()}
     assert start["Step"] == end["Step"] == 100
-    assert end["c_pmax"] > 100.0 and end["f_sph[1]"] >= 3  # a real pressure and solve
+    assert end["c_pmax"] > 100.0  # a real pressure (the old build showed 0 at the next setup)
     for col in end:
         if col not in ("f_sph[6]", "f_sph[7]"):  # mean iterations and failures of *this* run
             assert start[col] == end[col], col

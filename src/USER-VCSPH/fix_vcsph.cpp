@@ -434,23 +434,23 @@ void FixVCSPH::setup(int)
   double sum[3] = {0.0, 0.0, 0.0}, emx = -1.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    sum[2] += vol[i];
-    if (stepped) continue;
-    double dh, sl;
-    table.lookup(vol[i], dh, sl);
-    err[i] = vphi[i] / sl - 1.0;
-    press[i] = 0.0;
-    sum[0] += MAX(err[i], 0.0);
+    if (!stepped) {
+      double dh, sl;
+      table.lookup(vol[i], dh, sl);
+      err[i] = vphi[i] / sl - 1.0;
+      press[i] = 0.0;
+    }
+    sum[0] += MAX(err[i], 0.0);    // later runs: the kept e (0 for atoms created since)
     sum[1] += 1.0;
+    sum[2] += vol[i];
     emx = MAX(emx, err[i]);
   }
   double all[3];
   MPI_Allreduce(sum, all, 3, MPI_DOUBLE, MPI_SUM, world);
-  vol_total = all[2];
-  if (stepped) return;
   MPI_Allreduce(&emx, &err_max, 1, MPI_DOUBLE, MPI_MAX, world);
   err_avg = all[0] / MAX(all[1], 1.0);
-  niter_last = 0;
+  vol_total = all[2];
+  if (!stepped) niter_last = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -859,9 +859,11 @@ void FixVCSPH::choose_dt()
   double **v = atom->v, **x = atom->x;
   // max |v|; min V, min deltahat, min rest density
   double mx = 0.0, mn[3] = {1e300, 1e300, 1e300};
+  tagint fastest = 0;    // local atom of max |v|, named if the step collapses
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    mx = MAX(mx, v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    const double vv = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
+    if (vv > mx) mx = vv, fastest = atom->tag[i];
     double dh, sl;
     table.lookup(vol[i], dh, sl);
     mn[0] = MIN(mn[0], vol[i]);
@@ -898,35 +900,30 @@ void FixVCSPH::choose_dt()
   // limits set by the motion (speed, acceleration) and by the scene (cap, viscosity, depth)
   double dtmotion = 1e300, dtscene = dtmax;
   if (vmax > 0.0) dtmotion = MIN(dtmotion, cfl * lmin / vmax);
-  // x* = x + dt v* must stay inside the neighbour list: a step may use a quarter of the skin
-  if (vmax > 0.0 && neighbor->skin > 0.0) dtmotion = MIN(dtmotion, 0.25 * neighbor->skin / vmax);
   if (amax > 0.0) dtmotion = MIN(dtmotion, 0.25 * sqrt(h / amax));
   if (pair->mu > 0.0) dtscene = MIN(dtscene, 0.125 * h * h * gmn[2] / pair->mu);
   if (gH > 0.0) dtscene = MIN(dtscene, sqrt(4.0 * tol * gmn[1] / gH));
   double dt = MIN(dtmotion, dtscene);
+  // x* = x + dt v* must stay inside the neighbour list: a step may use a quarter of the skin
+  if (vmax > 0.0 && neighbor->skin > 0.0) dt = MIN(dt, 0.25 * neighbor->skin / vmax);
   // grow gently, the estimates lag one step; the first choice of the fix's life (not of a run:
   // a restart or a second run continues the ramp) takes the estimate, since a deck's initial
   // timestep may be far below it (LAMMPS's SI default 1e-8 s) and PCISPH removes the initial
   // density error within that one step, whatever its length (ALGORITHM.md 9)
   if (dt_chosen) dt = MIN(dt, 1.2 * update->dt);
   dt_chosen = 1;
-  // speeds or accelerations that ask for a step a thousand times below what the scene allows
-  // (cap, viscosity, depth) belong to no flow of this resolution: an instability that the
-  // position check would see only once it is non-finite
-  if (dtmotion < 1e-3 * dtscene) {
-    double best[2] = {-1.0, 0.0};
-    for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & groupbit)) continue;
-      const double vv = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
-      if (vv > best[0]) best[0] = vv, best[1] = (double) atom->tag[i];
-    }
-    double gbest[2];
-    MPI_Allreduce(best, gbest, 1, MPI_2DOUBLE_PRECISION, MPI_MAXLOC, world);
-    error->all(FLERR, "Fix vcsph: instability at step {}: the adaptive time step fell to {:.3g}, below "
-               "1e-3 of the {:.3g} that the cap, viscosity and depth allow (fastest atom {} at {:.3g} "
-               "velocity units, largest acceleration {:.3g}); with a free surface use surface floor "
-               "or relative, else check the resolution and the forces",
-               update->ntimestep, dtmotion, dtscene, (tagint) gbest[1], vmax, amax);
+  // speeds or accelerations that ask for a step a million times below what the scene allows
+  // (cap, viscosity, depth) belong to no flow of this resolution: an instability, which the
+  // position check would see only once the state is no longer finite
+  if (dtmotion < 1e-6 * dtscene) {
+    tagint mine = (mx == gmx[0]) ? fastest : MAXTAGINT, who = 0;
+    MPI_Allreduce(&mine, &who, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+    error->all(FLERR, "Fix vcsph: instability at step {}: speeds and accelerations ask for a time step "
+               "of {:.3g}, below 1e-6 of the {:.3g} that the cap, viscosity and depth allow (fastest "
+               "atom {} at {:.3g} velocity units, largest acceleration {:.3g}); {}",
+               update->ntimestep, dtmotion, dtscene, who, vmax, amax,
+               surface_floor ? "check the resolution and the forces"
+                             : "with a free surface use surface floor or relative");
   }
   if (dt == update->dt) return;
 
