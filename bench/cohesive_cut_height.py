@@ -8,7 +8,7 @@ sits at the wall's rest standoff, 0.006-0.009 a beyond x = a). Prints a table an
 front-against-time plot bench/cohesive_cut_height.png, and the picture of the two example
 decks (0.5 and 2 H_c, pressurememory yes) examples/cohesive-cut/cohesive-cut.png.
 
-  .venv/bin/python bench/cohesive_cut_height.py     (about 35 s)
+  .venv/bin/python bench/cohesive_cut_height.py     (about 1 minute)
 """
 import sys
 import tempfile
@@ -22,7 +22,7 @@ from vcsph import analysis, scenes  # noqa: E402
 from benchlib import run_measured, write_table  # noqa: E402
 
 A = 0.05
-HEIGHTS = (0.25, 0.5, 1.0, 2.0, 2.8)
+HEIGHTS = (0.25, 0.5, 0.6, 0.65, 0.75, 1.0, 2.0, 2.8)
 
 
 def t_end(height):
@@ -37,7 +37,7 @@ def main():
 
     lines = ["| H / H_c | setting | particles | steps | iterations | front advance / a at 0.3 s | at the end "
              "| rate over the last 0.5 s (a/s) | wall (s) |", "|---|---|---|---|---|---|---|---|---|"]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11.5, 4), sharey=True)
     with tempfile.TemporaryDirectory() as tmp:
         for k, (label, memory) in enumerate((("default", False), ("pressurememory yes", True))):
             for height in HEIGHTS:
@@ -59,7 +59,7 @@ def main():
             axes[k].set_yscale("log")
             axes[k].axhline(0.1, color="0.5", lw=0.8, ls=":")
         axes[0].set_ylabel("front advance / a")
-        axes[1].legend(loc="center right")
+        axes[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.suptitle("vertical cut, C = 200 Pa, phi = 30 deg, H_c = 0.141 m (dotted: 0.1 a)")
         fig.tight_layout()
         fig.savefig(ROOT / "bench" / "cohesive_cut_height.png", dpi=110)

@@ -418,14 +418,17 @@ def test_cohesive_cut_stands_with_pressure_memory(tmp_path):
     # measured (from x = a, so including the wall standoff of 0.006 / 0.009 a at t = 0):
     # 0.25 H_c 0.010 at 0.3 s and 0.010 at 1.5 s, 0.5 H_c 0.062 and 0.061 (the
     # elastic settling of the first steps, then nothing: rms speed below 0.1 mm/s); 1 H_c
-    # 1.05 a after 0.3 s; cohesionless 0.25 H_c collapses. Bounds: standing = less than 0.1 a
-    # in all and less than 0.01 a (half a millimetre, a sixth of a spacing) between 0.5 and
-    # 1.5 s, where the default build's 0.25 H_c cut moves 0.13 a; failing = more than 0.75 a.
+    # 1.05 a after 0.3 s; cohesionless 0.25 H_c collapses. Between them (bench/cohesive_cut_height.md)
+    # 0.6 H_c still stands and 0.65 H_c fails: the failure height is near the 2/3 H_c of the
+    # Mohr-Coulomb estimate with a tension crack (Terzaghi), and 0.75 H_c, above it, runs out
+    # 1.0 a by 0.3 s. Bounds: standing = less than 0.1 a in all and less than 0.01 a (half a
+    # millimetre, a sixth of a spacing) between 0.5 and 1.5 s, where the default build's 0.25
+    # H_c cut moves 0.13 a; failing = more than 0.75 a.
     Hc = scenes.critical_height(200.0, 30.0)  # 4 C / (rho g) tan(45 + phi/2) = 0.141 m
     a = 0.05
     out = {}
-    for name, C, f, t_end in (("0.25", 200.0, 0.25, 1.5), ("0.5", 200.0, 0.5, 1.5), ("1", 200.0, 1.0, 0.3),
-                              ("0.25-C0", 0.0, 0.25, 0.3)):
+    for name, C, f, t_end in (("0.25", 200.0, 0.25, 1.5), ("0.5", 200.0, 0.5, 1.5), ("0.75", 200.0, 0.75, 0.3),
+                              ("1", 200.0, 1.0, 0.3), ("0.25-C0", 0.0, 0.25, 0.3)):
         deck = scenes.column_collapse(a=a, aspect=f * Hc / a, cohesion=C, rate=0.0, t_end=t_end,
                                       extra_fix=" pressurememory yes")
         _, log, _ = run_deck(deck, tmp_path / name)
@@ -436,4 +439,4 @@ def test_cohesive_cut_stands_with_pressure_memory(tmp_path):
     for name in ("0.25", "0.5"):
         half, end = out[name]
         assert end < 0.1 and abs(end - half) < 0.01, name
-    assert out["1"][1] > 0.75 and out["0.25-C0"][1] > 0.75
+    assert out["0.75"][1] > 0.75 and out["1"][1] > 0.75 and out["0.25-C0"][1] > 0.75
