@@ -138,3 +138,17 @@ def test_small_viscous_time_step_is_not_an_instability(workdir):
     assert rc == 0, out[-1500:]
     dt = read_thermo(log)[-1]["f_sph[4]"][-1]
     assert dt == pytest.approx(0.125 * 0.006**2 * 1000.0 / 1e4, rel=1e-6)
+
+
+def test_exhausted_iterations_report_step_and_atom(workdir):
+    # a tolerance no 3 iterations can meet: the first non-converged step warns, `maxfail 5`
+    # consecutive ones stop the run, both naming the step and the atom with the largest error
+    text = deck(fix="tol 1e-9 iter 3 3 maxfail 5", extra="fix g fluid gravity 9.81 vector 0 -1 0\n")
+    text = text.replace("run 2", "run 20")
+    rc, log, out = run_deck(text, workdir, check=False)
+    assert rc != 0
+    assert "WARNING: Fix vcsph: PCISPH not converged in 3 iterations at step 1" in out
+    err = [l for l in out.splitlines() if l.startswith("ERROR")][0]
+    assert "did not converge for 5 consecutive steps (step 5," in err
+    atom = int(err.split(" at atom ")[1].split(")")[0])
+    assert 1 <= atom <= 100  # a fluid atom: create_atoms numbers the 10 x 10 fluid block first

@@ -1128,15 +1128,23 @@ void FixVCSPH::final_integrate()
   } else {
     nfail_consec++;
     nfail_run++;
-    if (!warned_fail && comm->me == 0)
-      error->warning(FLERR, "Fix vcsph: PCISPH not converged in {} iterations at step {} (average error "
-                     "{:.3g}, max {:.3g}, tol {:.3g}); reduce the time step or raise iter max",
-                     kmax, update->ntimestep, err_avg, err_max, tol);
-    warned_fail = 1;
-    if (nfail_consec >= maxfail)
-      error->all(FLERR, "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
-                 "error {:.3g}, max {:.3g}); the solver is unstable: reduce the time step",
-                 nfail_consec, update->ntimestep, err_avg, err_max);
+    const int stop = nfail_consec >= maxfail;
+    if (!warned_fail || stop) {
+      // name the atom with the largest error (lowest ID among equals), collectively
+      tagint mine = MAXTAGINT, who = 0;
+      for (int i = 0; i < nlocal; i++)
+        if ((mask[i] & groupbit) && err[i] == err_max) mine = MIN(mine, atom->tag[i]);
+      MPI_Allreduce(&mine, &who, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+      if (stop)
+        error->all(FLERR, "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
+                   "error {:.3g}, max {:.3g} at atom {}); the solver is unstable: reduce the time step",
+                   nfail_consec, update->ntimestep, err_avg, err_max, who);
+      if (comm->me == 0)
+        error->warning(FLERR, "Fix vcsph: PCISPH not converged in {} iterations at step {} (average error "
+                       "{:.3g}, max {:.3g} at atom {}, tol {:.3g}); reduce the time step or raise iter max",
+                       kmax, update->ntimestep, err_avg, err_max, who, tol);
+      warned_fail = 1;
+    }
   }
 }
 
