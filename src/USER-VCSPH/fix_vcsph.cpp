@@ -453,6 +453,17 @@ void FixVCSPH::setup(int)
   if (!stepped) niter_last = 0;
 }
 
+// lowest ID over the ranks of the atoms each rank flags (NO_ATOM where a rank flags none):
+// the atom an error message names, the same whatever the rank count
+static constexpr tagint NO_ATOM = std::numeric_limits<tagint>::max();
+
+tagint FixVCSPH::lowest_tag(tagint mine) const
+{
+  tagint all;
+  MPI_Allreduce(&mine, &all, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+  return all;
+}
+
 /* ----------------------------------------------------------------------
    called by pair vcsph before the density pass
 ------------------------------------------------------------------------- */
@@ -519,7 +530,7 @@ void FixVCSPH::update_volumes(int setup)
   }
 
   // bad values, rate of change, range
-  tagint bad = std::numeric_limits<tagint>::max();
+  tagint bad = NO_ATOM;
   double mn = 1e300, mx[2] = {0.0, 0.0};    // min V; max V, max |ln(V/V_old)|
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -531,9 +542,8 @@ void FixVCSPH::update_volumes(int setup)
     mx[0] = MAX(mx[0], vol[i]);
     if (!setup && vol_old[i] > 0.0) mx[1] = MAX(mx[1], fabs(log(vol[i] / vol_old[i])));
   }
-  tagint gbad;
-  MPI_Allreduce(&bad, &gbad, 1, MPI_LMP_TAGINT, MPI_MIN, world);
-  if (gbad != std::numeric_limits<tagint>::max())
+  const tagint gbad = lowest_tag(bad);
+  if (gbad != NO_ATOM)
     error->all(FLERR, "Fix vcsph: the volume of atom {} is not positive and finite at step {}: "
                "check the volume/vref variables (r must stay > 0)", gbad, update->ntimestep);
   double gmn, gmx[2];
@@ -859,11 +869,9 @@ void FixVCSPH::choose_dt()
   double **v = atom->v, **x = atom->x;
   // max |v|; min V, min deltahat, min rest density
   double mx = 0.0, mn[3] = {1e300, 1e300, 1e300};
-  tagint fastest = 0;    // local atom of max |v|, named if the step collapses
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double vv = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
-    if (vv > mx) mx = vv, fastest = atom->tag[i];
+    mx = MAX(mx, v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     double dh, sl;
     table.lookup(vol[i], dh, sl);
     mn[0] = MIN(mn[0], vol[i]);
@@ -916,8 +924,11 @@ void FixVCSPH::choose_dt()
   // (cap, viscosity, depth) belong to no flow of this resolution: an instability, which the
   // position check would see only once the state is no longer finite
   if (dtmotion < 1e-6 * dtscene) {
-    tagint mine = (mx == gmx[0]) ? fastest : MAXTAGINT, who = 0;
-    MPI_Allreduce(&mine, &who, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+    tagint fastest = NO_ATOM;    // the same expression as for mx, so equal bits at the max
+    for (int i = 0; i < nlocal; i++)
+      if ((mask[i] & groupbit) && v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2] == gmx[0])
+        fastest = MIN(fastest, atom->tag[i]);
+    const tagint who = lowest_tag(fastest);
     error->all(FLERR, "Fix vcsph: instability at step {}: speeds and accelerations ask for a time step "
                "of {:.3g}, below 1e-6 of the {:.3g} that the cap, viscosity and depth allow (fastest "
                "atom {} at {:.3g} velocity units, largest acceleration {:.3g}); {}",
@@ -1131,10 +1142,10 @@ void FixVCSPH::final_integrate()
     const int stop = nfail_consec >= maxfail;
     if (!warned_fail || stop) {
       // name the atom with the largest error (lowest ID among equals), collectively
-      tagint mine = MAXTAGINT, who = 0;
+      tagint mine = NO_ATOM;
       for (int i = 0; i < nlocal; i++)
         if ((mask[i] & groupbit) && err[i] == err_max) mine = MIN(mine, atom->tag[i]);
-      MPI_Allreduce(&mine, &who, 1, MPI_LMP_TAGINT, MPI_MIN, world);
+      const tagint who = lowest_tag(mine);
       if (stop)
         error->all(FLERR, "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
                    "error {:.3g}, max {:.3g} at atom {}); the solver is unstable: reduce the time step",
@@ -1155,16 +1166,15 @@ void FixVCSPH::check_stability()
   const int *mask = atom->mask;
   const tagint *tag = atom->tag;
   const double lim = pair->h / update->dt;
-  tagint bad = std::numeric_limits<tagint>::max();
+  tagint bad = NO_ATOM;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double vv = v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2];
     const bool finite = std::isfinite(vv) && std::isfinite(x[i][0] + x[i][1] + x[i][2]);
     if (!finite || vv > lim * lim) bad = MIN(bad, tag[i]);
   }
-  tagint gbad;
-  MPI_Allreduce(&bad, &gbad, 1, MPI_LMP_TAGINT, MPI_MIN, world);
-  if (gbad != std::numeric_limits<tagint>::max())
+  const tagint gbad = lowest_tag(bad);
+  if (gbad != NO_ATOM)
     error->all(FLERR, "Fix vcsph: instability at step {}: atom {} has a non-finite state or moved more "
                "than h in one step; reduce the time step (or use keyword adapt)",
                update->ntimestep, gbad);

@@ -139,6 +139,7 @@ class FixVCSPH : public Fix {
   void wall_friction(int i, double *vel, double dt) const;
   int nperatom() const { return granular ? 17 : 5; }
   void check_stability();
+  tagint lowest_tag(tagint mine) const;
   void comm_ghosts(int mode);
 };
 
