@@ -10,7 +10,6 @@ bench/cohesive_cut_creep.md.
   .venv/bin/python bench/cohesive_cut_creep.py     (about 1 minute)
 """
 import math
-import re
 import sys
 import tempfile
 from pathlib import Path
@@ -20,10 +19,11 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from vcsph import scenes  # noqa: E402
+from vcsph.analysis import group_count  # noqa: E402
 from benchlib import run_measured, write_table  # noqa: E402
 
 A, RHO, T_END = 0.05, 1000.0, 1.5
-HC = 4 * 200.0 / (RHO * 9.81) * math.tan(math.radians(45 + 15))
+HC = scenes.critical_height(200.0, 30.0, rho=RHO)
 H = 0.25 * HC
 
 # (label, cohesion Pa, dt cap s, extra fix keywords)
@@ -56,7 +56,7 @@ def main():
             t, front = th["Time"], (th["v_front"] - A) / A
             late = t >= T_END - 0.5
             rate = np.polyfit(t[late], front[late], 1)[0]
-            nfluid = int(re.search(r"(\d+) atoms in group fluid", out).group(1))
+            nfluid = group_count(out, "fluid")
             vrms = math.sqrt(2.0 * th["KinEng"][-1] / (nfluid * mass))
             lines.append(f"| {label} | {front[-1]:.3f} | {rate:.3f} | {1e3 * vrms:.1f} | "
                          f"{np.mean(th['f_sph[1]'][1:]):.2f} | {wall:.1f} |")

@@ -50,7 +50,7 @@ def main():
                 if height < 1.0:
                     late = t >= t[-1] - 0.5
                     rate = f"{np.polyfit(t[late], front[late], 1)[0]:.3f}"
-                nfl = int(out.split(" atoms in group fluid")[0].split()[-1])
+                nfl = analysis.group_count(out, "fluid")
                 lines.append(f"| {height:g} | {label} | {nfl} | {steps} | {np.mean(th['f_sph[1]'][1:]):.2f} "
                              f"| {at03:.3f} | {front[-1]:.3f} (t = {t[-1]:.2f} s) | {rate} | {wall:.1f} |")
                 axes[k].plot(t, np.maximum(front, 1e-3), label=f"{height:g} H_c")

@@ -7,7 +7,6 @@ Prints a table, writes bench/column_collapse_runout.md and .png.
   .venv/bin/python bench/column_collapse_runout.py [--aspects 0.5,1,2,4,8]
 """
 import argparse
-import re
 import sys
 import tempfile
 from pathlib import Path
@@ -17,6 +16,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
 from vcsph import scenes  # noqa: E402
+from vcsph.analysis import group_count  # noqa: E402
 from benchlib import run_measured, write_table  # noqa: E402
 
 
@@ -31,9 +31,8 @@ def main():
         for a in [float(x) for x in args.aspects.split(",")]:
             d = Path(tmp) / f"a{a}"
             out, th, (wall, _, steps, _) = run_measured(scenes.column_collapse(a=a0, aspect=a, phi=args.phi, t_end=1.5), d)
-            nf = re.search(r"(\d+) atoms in group fluid", out)
             run = (th["v_front"][-1] - a0) / a0
-            rows.append(dict(a=a, runout=run, n=int(nf.group(1)), steps=steps, wall=wall,
+            rows.append(dict(a=a, runout=run, n=group_count(out, "fluid"), steps=steps, wall=wall,
                              iters=th["f_sph[6]"][-1], ke=th["KinEng"][-1] / max(th["KinEng"].max(), 1e-300)))
             print(rows[-1], flush=True)
     lines = ["| aspect a | particles | runout (L_f-L_0)/L_0 | 1.2 a | 1.9 a^(2/3) | steps | wall s | iterations | KE end / peak |",

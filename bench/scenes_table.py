@@ -4,13 +4,12 @@ to refresh its log; this script only reads them.
 
   .venv/bin/python bench/scenes_table.py   -> prints a Markdown table, writes bench/scenes_table.md
 """
-import re
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "python"))
-from vcsph.analysis import loop_time, read_thermo  # noqa: E402
+from vcsph.analysis import group_count, loop_time, read_thermo  # noqa: E402
 from benchlib import write_table  # noqa: E402
 
 PAPER = {"bucket-3d": "39k, 0.091 s, 3.9", "rayleigh-taylor": "48k, 0.093 s, 3.1 (3D)"}
@@ -22,11 +21,9 @@ def main():
     for log in sorted(ROOT.glob("examples/*/log.*.g++.1")):
         name = log.name.split(".")[2]
         text = log.read_text()
-        nf = re.search(r"(\d+) atoms in group fluid", text)
-        nw = re.search(r"(\d+) atoms in group wall", text)
         th = read_thermo(text)[-1]
         loop, _, steps, _ = loop_time(text)
-        rows.append(f"| {name} | {nf.group(1)} + {nw.group(1)} | {steps} | {loop / steps:.2e} | "
+        rows.append(f"| {name} | {group_count(text, 'fluid')} + {group_count(text, 'wall')} | {steps} | {loop / steps:.2e} | "
                     f"{th['f_sph[6]'][-1]:.2f} | {th['f_sph[2]'][1:].mean():.2e} / {th['f_sph[2]'][1:].max():.2e} | "
                     f"{th['f_sph[3]'][1:].max():.2e} | {PAPER.get(name, '')} |")
     write_table(rows, "scenes_table.md",

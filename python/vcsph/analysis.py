@@ -46,6 +46,11 @@ def loop_time(text):
     return float(w), int(n), int(st), int(na)
 
 
+def group_count(text, group):
+    """Atoms in `group` from the "N atoms in group G" line of a LAMMPS log or screen output."""
+    return int(re.search(rf"(\d+) atoms in group {re.escape(group)}\b", text).group(1))
+
+
 def reference_front(source="martin-moyce-1952", series="2.25in", data=None):
     """(T, Z) of the dam-break reference data in shared/data."""
     data = data or find_shared("data/dam-break-front.csv")
