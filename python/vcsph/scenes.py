@@ -318,10 +318,10 @@ def cohesive_cut(height=0.5, a=0.05, phi=30.0, cohesion=200.0, memory=True, t_en
     Mohr-Coulomb critical height high, a wide, at the back wall, released at t = 0 (2D).
     memory: `pressurememory yes`, with which a cut below H_c stands (doc/fix_vcsph.md).
     No cohesion loss (rate 0), so the cut keeps its strength while it deforms."""
-    aspect = height * critical_height(cohesion, phi) / a
-    return column_collapse(a=a, aspect=aspect, phi=phi, cohesion=cohesion, rate=0.0, t_end=t_end,
+    Hc = critical_height(cohesion, phi)
+    return column_collapse(a=a, aspect=height * Hc / a, phi=phi, cohesion=cohesion, rate=0.0, t_end=t_end,
                            dump=dump, name=name, extra_fix=" pressurememory yes" if memory else "",
-                           comment=f"cohesive cut {_fmt(height)} H_c (H_c = {critical_height(cohesion, phi):.4f} m) "
+                           comment=f"cohesive cut {_fmt(height)} H_c (H_c = {Hc:.4f} m) "
                                    f"a={a} phi={phi} C={cohesion}", **kw)
 
 
