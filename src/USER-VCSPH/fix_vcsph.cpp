@@ -782,37 +782,34 @@ void FixVCSPH::boundary_volumes()
 // per pair at x^n
 void FixVCSPH::density(NeighList *list, double **pos, double *out, double *gout, int cand)
 {
-  if (gout) grow_gradient_cache(list);
-  const double cand_rsq = (1.0 + CAND_MARGIN) * (1.0 + CAND_MARGIN) * pair->kernel.support_sq;
-  int n = 0, nc = 0;
+  const int *mask = atom->mask;
+  const double w0 = pair->kernel.W(0.0);
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++)    // boundary: 1 keeps p_b/varphi_b^2 = 0/1 finite
+    out[i] = (mask[i] & groupbit) ? vol[i] * w0 : 1.0;
+  if (gout)
+    density_gradients(list, pos, out, gout);
+  else
+    density_half(list, pos, out, cand);
+}
+
+// V_j of the density sum at i: the neighbour's own (weighted form, and boundary particles) or V_i
+#define VOL_OF(i, j) ((weighted || !(mask[j] & groupbit)) ? vol[j] : vol[i])
+
+// density at x^n with the gradient cache and G: every pair of i's row, both directions
+void FixVCSPH::density_gradients(NeighList *list, double **pos, double *out, double *gout)
+{
+  grow_gradient_cache(list);
+  int n = 0;
   const int *mask = atom->mask;
   const int sphbit = groupbit | bgroupbit;
   const Kernel &k = pair->kernel;
-  const double w0 = k.W(0.0);
-  const int nlocal = atom->nlocal;
-  // V_j of the density sum: the neighbour's own (weighted form, and boundary particles) or V_i
-  auto vol_of = [&](int i, int j) { return (weighted || !(mask[j] & groupbit)) ? vol[j] : vol[i]; };
-  for (int i = 0; i < nlocal; i++)
-    if (!(mask[i] & groupbit)) out[i] = 1.0;    // keeps p_b/varphi_b^2 = 0/1 finite
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     if (!(mask[i] & groupbit)) continue;
     const double xi = pos[i][0], yi = pos[i][1], zi = pos[i][2];
-    double s = vol[i] * w0, g = 0.0;
-    if (gout) cache_first[i] = n;
-    if (cand == CAND_USE) {    // the pairs recorded at x*_0, in the neighbour list's order
-      const int last = cand_first[i] + cand_num[i];
-      for (int c = cand_first[i]; c < last; c++) {
-        const int j = cand_j[c];
-        const double dx = xi - pos[j][0], dy = yi - pos[j][1];
-        const double dz = (dim == 3) ? zi - pos[j][2] : 0.0;
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        if (rsq < k.support_sq) s += vol_of(i, j) * k.W(sqrt(rsq));
-      }
-      out[i] = s;
-      continue;
-    }
-    if (cand == CAND_RECORD) cand_first[i] = nc;
+    double s = out[i], g = 0.0;
+    cache_first[i] = n;
     const int *jlist = list->firstneigh[i];
     const int jnum = list->numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
@@ -821,35 +818,78 @@ void FixVCSPH::density(NeighList *list, double **pos, double *out, double *gout,
       const double dx = xi - pos[j][0], dy = yi - pos[j][1];
       const double dz = (dim == 3) ? zi - pos[j][2] : 0.0;
       const double rsq = dx * dx + dy * dy + dz * dz;
-      if (cand == CAND_RECORD && rsq < cand_rsq) cand_j[nc++] = j;
-      if (rsq < k.support_sq) {
-        const double vj = vol_of(i, j);
-        if (gout) {
-          const double r = sqrt(rsq);
-          double w, dw;
-          k.eval(r, w, dw);
-          s += vj * w;
-          g -= vol[j] * r * dw;
-          if (rsq > 0.0) {
-            const double sg = dw / r;
-            cache_j[n] = j;
-            cache_g[3 * n] = sg * dx;
-            cache_g[3 * n + 1] = sg * dy;
-            cache_g[3 * n + 2] = sg * dz;
-            n++;
-          }
-        } else
-          s += vj * k.W(sqrt(rsq));
+      if (rsq >= k.support_sq) continue;
+      const double r = sqrt(rsq);
+      double w, dw;
+      k.eval(r, w, dw);
+      s += VOL_OF(i, j) * w;
+      g -= vol[j] * r * dw;
+      if (rsq > 0.0) {
+        const double sg = dw / r;
+        cache_j[n] = j;
+        cache_g[3 * n] = sg * dx;
+        cache_g[3 * n + 1] = sg * dy;
+        cache_g[3 * n + 2] = sg * dz;
+        n++;
       }
     }
     out[i] = s;
-    if (cand == CAND_RECORD) cand_num[i] = nc - cand_first[i];
-    if (gout) {
-      gout[i] = g / dim;
-      cache_num[i] = n - cache_first[i];
-    }
+    gout[i] = g / dim;
+    cache_num[i] = n - cache_first[i];
   }
 }
+
+// density at x*: one kernel evaluation per pair. A pair of owned fluid atoms is taken in the
+// row of its lower index and adds to both ends; boundary and ghost neighbours add to i only
+// (the ghost's owner takes the pair again). CAND_RECORD scans the neighbour list and records
+// the pairs within (1 + CAND_MARGIN) 2h, CAND_USE sums over those.
+void FixVCSPH::density_half(NeighList *list, double **pos, double *out, int cand)
+{
+  const double cand_rsq = (1.0 + CAND_MARGIN) * (1.0 + CAND_MARGIN) * pair->kernel.support_sq;
+  int nc = 0;
+  const int *mask = atom->mask;
+  const int sphbit = groupbit | bgroupbit;
+  const Kernel &k = pair->kernel;
+  const int nlocal = atom->nlocal;
+  auto add = [&](int i, int j, double rsq, double &s) {
+    const double w = k.W(sqrt(rsq));
+    s += VOL_OF(i, j) * w;
+    if (j < nlocal && (mask[j] & groupbit)) out[j] += VOL_OF(j, i) * w;
+  };
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!(mask[i] & groupbit)) continue;
+    const double xi = pos[i][0], yi = pos[i][1], zi = pos[i][2];
+    double s = 0.0;
+    if (cand == CAND_USE) {
+      const int last = cand_first[i] + cand_num[i];
+      for (int c = cand_first[i]; c < last; c++) {
+        const int j = cand_j[c];
+        const double dx = xi - pos[j][0], dy = yi - pos[j][1];
+        const double dz = (dim == 3) ? zi - pos[j][2] : 0.0;
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq < k.support_sq) add(i, j, rsq, s);
+      }
+    } else {
+      if (cand == CAND_RECORD) cand_first[i] = nc;
+      const int *jlist = list->firstneigh[i];
+      const int jnum = list->numneigh[i];
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & NEIGHMASK;
+        if (!(mask[j] & sphbit) || (j < i && (mask[j] & groupbit))) continue;    // j's row has it
+        const double dx = xi - pos[j][0], dy = yi - pos[j][1];
+        const double dz = (dim == 3) ? zi - pos[j][2] : 0.0;
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (cand == CAND_RECORD && rsq < cand_rsq) cand_j[nc++] = j;
+        if (rsq < k.support_sq) add(i, j, rsq, s);
+      }
+      if (cand == CAND_RECORD) cand_num[i] = nc - cand_first[i];
+    }
+    out[i] += s;
+  }
+}
+
+#undef VOL_OF
 
 void FixVCSPH::comm_varphi()
 {
@@ -1233,7 +1273,8 @@ void FixVCSPH::final_integrate()
     // whole neighbour list (2h + skin) and records the pairs within (1 + CAND_MARGIN) 2h;
     // later predictions move x* by dt^2 |a_p - a_p,0| only, so while no atom (owned or
     // ghost) has moved more than a quarter of that margin since, every pair within 2h is a
-    // recorded one and the candidates give the same sum, in the same order (bitwise)
+    // recorded one and the candidates give the same sum (to round-off: a pair of owned
+    // fluid atoms is evaluated once, in the lower index's row)
     int cand = kmax > 1 ? CAND_RECORD : CAND_NONE;
     if (iter > 0) {
       double dmax2 = 0.0;

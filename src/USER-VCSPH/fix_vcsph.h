@@ -64,6 +64,8 @@ class FixVCSPH : public Fix {
   enum { CAND_NONE, CAND_RECORD, CAND_USE };
   static constexpr double CAND_MARGIN = 0.05;
   void density(class NeighList *, double **pos, double *out, double *gout, int cand = CAND_NONE);
+  void density_gradients(class NeighList *, double **pos, double *out, double *gout);
+  void density_half(class NeighList *, double **pos, double *out, int cand);
   void comm_varphi();
   void comm_velocity();
   double mass_of(int i) const;
