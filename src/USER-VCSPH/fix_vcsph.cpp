@@ -778,8 +778,8 @@ void FixVCSPH::boundary_volumes()
 // the SPH gradient of a linear field on this neighbourhood; p G / varphi^2 is the pressure
 // that the pressure force actually applies (ALGORITHM.md 5), for output. The same pass
 // caches gradW_ij at x^n for every fluid i and neighbour j inside 2h: the viscosity and the
-// forces of every PCISPH iteration reuse them (ALGORITHM.md 5, 7): one kernel evaluation
-// per pair at x^n
+// forces of every PCISPH iteration reuse them (ALGORITHM.md 5, 7): the kernel is evaluated
+// once per step per row entry at x^n, and once per pair in each prediction (density_half)
 void FixVCSPH::density(NeighList *list, double **pos, double *out, double *gout, int cand)
 {
   const int *mask = atom->mask;
