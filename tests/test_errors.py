@@ -4,6 +4,7 @@ import re
 import pytest
 
 from conftest import run_deck
+from vcsph.analysis import read_thermo
 
 BASE = """
 units si
@@ -107,6 +108,33 @@ CASES = {
     "wallfriction value": (deck(fix="granular fluid 30 0 1 wallfriction -1"), "wallfriction must be >= 0"),
     "bad pair_coeff": (BASE.format(style="atomic") + "pair_style vcsph 0.012\npair_coeff * * 1.0\n",
                        "pair_coeff takes only the two type ranges"),
+    # found by fuzzing: each of these hung (delta table sums without bounds), ran on silently,
+    # or stopped with a message naming another problem
+    "h too large": (deck(h=10), "h too large for the spacing at step 0: h/l = 1000 > 4"),
+    "volume schedule far below h": (deck(fix="volume fluid v_r", extra="variable r equal 1e-6\n"),
+                                    "h too large for the spacing at step 0"),
+    "vrange too wide": (deck(fix="vrange 1e-10 1"), "vrange 1e-10 1 asks for the delta table down to"),
+    "kgrid too large": (deck(fix="kgrid 100000"), "kgrid must be in [5, 101]"),
+    "samples too many": (deck(fix="samples 100000000"), "samples (per doubling of V) must be in [2, 256]"),
+    "spacing underflows": (deck(fix="spacing 1e-200"), "spacing 1e-200 gives the volume l^2 = 0"),
+    "respa": (deck(extra="run_style respa 2 2 pair 2\n"), "does not support run_style respa"),
+    "zero timestep": (deck().replace("timestep 1e-4", "timestep 0"), "the time step must be > 0"),
+    "negative timestep": (deck().replace("timestep 1e-4", "timestep -1e-4"), "the time step must be > 0"),
+    "dtmax underflows": (deck(fix="adapt 1e-300 0.25"), "adapt dtmax must be > 0, finite, and its square"),
+    "dt/reset with adapt": (deck(fix="adapt 1e-4 0.25", extra="fix dtr all dt/reset 1 NULL 1e-3 0.001 units box\n"),
+                            "keyword adapt sets the time step, and so does fix dtr (dt/reset)"),
+    "zero mass": (deck(style="sphere", extra="variable z atom 0.0\nset atom 5 mass v_z\n")
+                  .replace("mass * 0.1", "set group all mass 0.1"),
+                  "fluid atom 5 has a mass that is not positive and finite"),
+    "z velocity in 2D": (deck(extra="set group fluid vz 1.0\n"), "2D run, but fluid atom 1 has a z velocity"),
+    "zero skin": (deck(extra="neighbor 0.0 bin\n"), "needs a neighbor skin > 0"),
+    "fluid pairs excluded": (deck(extra="neigh_modify exclude type 1 1\n"),
+                             "neigh_modify exclude type 1 1 removes pairs of fluid"),
+    "fluid-wall pairs excluded": (deck(extra="neigh_modify exclude group fluid wall\n"),
+                                  "a neigh_modify exclude group or molecule setting removes pairs"),
+    "h as a variable": (BASE.format(style="atomic") + "variable h equal 0.012\npair_style vcsph v_h\n",
+                        "expected the smoothing length h (a number) or a keyword, got v_h"),
+    "tiny h": (deck(h=1e-308), "h too small for the spacing at step 0"),
 }
 
 
@@ -117,6 +145,23 @@ def test_bad_input_gives_error(workdir, name):
     assert rc != 0, f"{name}: run did not fail"
     assert "ERROR" in out and msg in out, f"{name}: expected '{msg}' in\n{out[-1500:]}"
     assert "Segmentation" not in out and "signal" not in out.lower()
+
+
+def test_wall_pairs_may_be_excluded_and_late_fluid_atoms_get_the_spacing_volume(workdir):
+    # wall-wall pairs are no SPH pair: excluding them is allowed; an atom created after the fix
+    # and added to the fluid group then gets V = spacing^2 like any new fluid atom (it used to
+    # stop with "the particle spacing is unknown")
+    text = deck(extra="neigh_modify exclude type 2 2\ncompute c fluid vcsph/atom\n"
+                      "compute vmin fluid reduce min c_c[1]\ncompute vmax fluid reduce max c_c[1]\n"
+                      "thermo_style custom step c_vmin c_vmax\n")
+    text += ("create_atoms 1 single 0.05 0.12 0 units box\ngroup fluid type 1\n"
+             "thermo_modify format float %.10g\nrun 1\n")
+    rc, log, out = run_deck(text, workdir, check=False)
+    assert rc == 0 and "ERROR" not in out, out[-1500:]
+    th = read_thermo(log)[-1]
+    assert "101 atoms in group fluid" in out
+    # 10 digits printed: V = 1e-4 exactly for all 101 fluid atoms
+    assert th["c_vmin"][-1] == pytest.approx(1e-4, rel=1e-9) and th["c_vmax"][-1] == pytest.approx(1e-4, rel=1e-9)
 
 
 def test_instability_reports_step_and_atom(workdir):

@@ -173,12 +173,15 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "samples") == 0) {
       need(1);
       samples = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
-      if (samples < 2) error->all(FLERR, "Fix vcsph: samples (per doubling of V) must be >= 2, got {}", arg[iarg + 1]);
+      if (samples < 2 || samples > 256)
+        error->all(FLERR, "Fix vcsph: samples (per doubling of V) must be in [2, 256] (16 is the default), got {}",
+                   arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "kgrid") == 0) {
       need(1);
       kgrid = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
-      if (kgrid < 5) error->all(FLERR, "Fix vcsph: kgrid must be >= 5, got {}", arg[iarg + 1]);
+      // the table costs kgrid^d lattice sums per sample
+      if (kgrid < 5 || kgrid > 101) error->all(FLERR, "Fix vcsph: kgrid must be in [5, 101], got {}", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "surface") == 0) {
       static const int mode[] = {1, 2, 0};    // surface_floor of floor, relative, bilateral
@@ -189,7 +192,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       adaptive = 1;
       dtmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       cfl = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
-      if (!(dtmax > 0.0)) error->all(FLERR, "Fix vcsph: adapt dtmax must be > 0, got {}", arg[iarg + 1]);
+      if (!(dtmax * dtmax > 0.0) || !std::isfinite(dtmax))    // the pressure update divides by dt^2
+        error->all(FLERR, "Fix vcsph: adapt dtmax must be > 0, finite, and its square representable, got {}",
+                   arg[iarg + 1]);
       if (!(cfl > 0.0 && cfl <= 1.0)) error->all(FLERR, "Fix vcsph: adapt cfl must be in (0,1], got {}", arg[iarg + 2]);
       iarg += 3;
     } else if (strcmp(arg[iarg], "volume") == 0) {
@@ -269,6 +274,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   // V_ref of new fluid atoms = spacing^d; after read_restart the volumes come from the file
   if (spacing == 0.0 && domain->lattice && domain->lattice->style != Lattice::NONE)
     spacing = domain->lattice->xlattice;
+  if (spacing > 0.0 && !(pow(spacing, dim) > 0.0 && std::isfinite(pow(spacing, dim))))
+    error->all(FLERR, "Fix vcsph: spacing {} gives the volume l^{} = {}, which is not a positive finite "
+               "number; use other length units", spacing, dim, pow(spacing, dim));
 
   time_integrate = 1;
   create_attribute = 1;
@@ -372,6 +380,55 @@ bool FixVCSPH::moved_wall(int i) const
   return (atom->mask[i] & bgroupbit) && (atom->mask[i] & wall_movers);
 }
 
+// neigh_modify exclude must not remove the pairs the SPH sums need: fluid-fluid, fluid-boundary
+void FixVCSPH::check_exclusions()
+{
+  // the counts, not neighbor->exclude: Neighbor::init sets that after the fixes' init
+  if (neighbor->nex_type + neighbor->nex_group + neighbor->nex_mol == 0) return;
+  const int ntypes = atom->ntypes;
+  const int *mask = atom->mask, *type = atom->type;
+  std::vector<int> has(2 * (ntypes + 1), 0), all(2 * (ntypes + 1));    // [fluid | boundary] per type
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (mask[i] & groupbit) has[type[i]] = 1;
+    if (mask[i] & bgroupbit) has[ntypes + 1 + type[i]] = 1;
+  }
+  MPI_Allreduce(has.data(), all.data(), 2 * (ntypes + 1), MPI_INT, MPI_MAX, world);
+  auto sph = [&](int t) { return all[t] || all[ntypes + 1 + t]; };
+  for (int k = 0; k < neighbor->nex_type; k++) {
+    const int a = neighbor->ex1_type[k], b = neighbor->ex2_type[k];
+    if ((all[a] && sph(b)) || (all[b] && sph(a)))
+      error->all(FLERR, "Fix vcsph: neigh_modify exclude type {} {} removes pairs of fluid and fluid or "
+                 "boundary atoms that the SPH sums need; exclude only pairs without fluid atoms", a, b);
+  }
+  const int sphbit = groupbit | bgroupbit;
+  int bad = 0;
+  for (int k = 0; k < neighbor->nex_group; k++) {
+    // group bits from the group indices (Neighbor::init sets ex1_bit, ex2_bit later)
+    const int b1 = group->bitmask[neighbor->ex1_group[k]], b2 = group->bitmask[neighbor->ex2_group[k]];
+    int f1 = 0, f2 = 0, s1 = 0, s2 = 0;
+    for (int i = 0; i < atom->nlocal; i++) {
+      if ((mask[i] & b1) && (mask[i] & groupbit)) f1 = 1;
+      if ((mask[i] & b2) && (mask[i] & groupbit)) f2 = 1;
+      if ((mask[i] & b1) && (mask[i] & sphbit)) s1 = 1;
+      if ((mask[i] & b2) && (mask[i] & sphbit)) s2 = 1;
+    }
+    int mine[4] = {f1, f2, s1, s2}, g[4];
+    MPI_Allreduce(mine, g, 4, MPI_INT, MPI_MAX, world);
+    if ((g[0] && g[3]) || (g[1] && g[2])) bad = 1;
+  }
+  for (int k = 0; k < neighbor->nex_mol; k++) {
+    int f = 0, g = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((mask[i] & group->bitmask[neighbor->ex_mol_group[k]]) && (mask[i] & groupbit)) f = 1;
+    MPI_Allreduce(&f, &g, 1, MPI_INT, MPI_MAX, world);
+    if (g) bad = 1;
+  }
+  if (bad)
+    error->all(FLERR, "Fix vcsph: a neigh_modify exclude group or molecule setting removes pairs of "
+               "fluid and fluid or boundary atoms that the SPH sums need; exclude only pairs without "
+               "fluid atoms");
+}
+
 double FixVCSPH::mass_of(int i) const
 {
   return atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]];
@@ -391,24 +448,52 @@ void FixVCSPH::init()
                "body) that SPH particles do not have and fix vcsph would not integrate; use atom_style "
                "atomic, sph or sphere", atom->atom_style);
   if (dim != domain->dimension) error->all(FLERR, "Fix vcsph: the dimension changed since the fix was defined");
+  warned_rate = warned_band_lo = warned_band_hi = 0;
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "Fix vcsph does not support run_style respa (one force evaluation per step "
+               "feeds its PCISPH loop); use run_style verlet");
+  if (!adaptive && !(update->dt > 0.0 && update->dt * update->dt > 0.0 && std::isfinite(update->dt)))
+    error->all(FLERR, "Fix vcsph: the time step must be > 0 with a representable square (the pressure "
+               "update divides by dt^2), got timestep {}", update->dt);
+  if (!(neighbor->skin > 0.0))
+    error->all(FLERR, "Fix vcsph needs a neighbor skin > 0: its predictions x* = x + dt v* move atoms "
+               "within a step (neighbor {} bin is a good choice)", spacing > 0.0 ? spacing : pair->h);
   bgroupbit = 0;
   if (bgroup_id) {
     const int ig = group->find(bgroup_id);
     if (ig < 0) error->all(FLERR, "Fix vcsph: boundary group {} does not exist", bgroup_id);
     bgroupbit = group->bitmask[ig];
     if (bgroupbit == groupbit) error->all(FLERR, "Fix vcsph: the boundary group must differ from the fluid group");
+    if (group->count(ig) == 0 && comm->me == 0)
+      error->warning(FLERR, "Fix vcsph: boundary group {} has no atoms: the fluid has no walls", bgroup_id);
   }
+  check_exclusions();
 
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   bigint nover = 0, nfluid = 0;
-  double vmin = std::numeric_limits<double>::max();
+  double vmin = std::numeric_limits<double>::max(), vmax = 0.0;
+  tagint badmass = std::numeric_limits<tagint>::max(), badvz = badmass;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     nfluid++;
     if (mask[i] & bgroupbit) nover++;
+    // joined the fluid group after it was created: V_ref = spacing^d like a new atom
+    if (vref[i] == 0.0 && vref_var.empty() && spacing > 0.0) vref[i] = vol[i] = pow(spacing, dim);
     vmin = MIN(vmin, vol[i]);
+    vmax = MAX(vmax, vol[i]);
+    const double m = mass_of(i);
+    if (!(m > 0.0) || !std::isfinite(m) || !std::isfinite(1.0 / m)) badmass = MIN(badmass, atom->tag[i]);
+    if (dim == 2 && atom->v[i][2] != 0.0) badvz = MIN(badvz, atom->tag[i]);
   }
+  badmass = lowest_tag(badmass);
+  if (badmass != std::numeric_limits<tagint>::max())
+    error->all(FLERR, "Fix vcsph: fluid atom {} has a mass that is not positive and finite; SPH "
+               "particles need one (mass or set ... mass)", badmass);
+  badvz = lowest_tag(badvz);
+  if (badvz != std::numeric_limits<tagint>::max())
+    error->all(FLERR, "Fix vcsph: 2D run, but fluid atom {} has a z velocity; a 2D fluid moves in x and "
+               "y only: set vz 0 (set group ... vz 0.0)", badvz);
   bigint all;
   MPI_Allreduce(&nover, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   if (all)
@@ -431,6 +516,9 @@ void FixVCSPH::init()
       error->all(FLERR, "Fix vcsph: keyword adapt changes the time step, which fix {} ({}) does not "
                  "allow; drop adapt, or for walls at constant velocity use velocity + fix nve + "
                  "fix setforce 0 0 0 instead of fix move", other->id, other->style);
+    if (adaptive && utils::strmatch(other->style, "^dt/reset"))
+      error->all(FLERR, "Fix vcsph: keyword adapt sets the time step, and so does fix {} ({}); use one "
+                 "of them", other->id, other->style);
     if (!other->time_integrate) continue;
     bigint mine[2] = {0, 0}, both[2];
     for (int i = 0; i < atom->nlocal; i++) {
@@ -457,6 +545,8 @@ void FixVCSPH::init()
     if (ball)
       error->all(FLERR, "Fix vcsph: {} atoms of granular group {} are not in the fix group {}", ball,
                  ggroup_id, group->names[igroup]);
+    if (group->count(ig) == 0 && comm->me == 0)
+      error->warning(FLERR, "Fix vcsph: granular group {} has no atoms: the whole fluid is a liquid", ggroup_id);
   }
 
   // schedules: groups inside the fluid group, equal- or atom-style variables
@@ -480,14 +570,20 @@ void FixVCSPH::init()
   if (vref_var.empty()) {
     double gmin;
     MPI_Allreduce(&vmin, &gmin, 1, MPI_DOUBLE, MPI_MIN, world);
+    if (gmin > 0.0 && schedules.empty()) {
+      // before the boundary search, whose cells are 2h wide: the h/l limits with these volumes
+      double gmax;
+      MPI_Allreduce(&vmax, &gmax, 1, MPI_DOUBLE, MPI_MAX, world);
+      check_resolution(gmin, gmax);
+    }
     if (!(gmin > 0.0))
       error->all(FLERR, "Fix vcsph: fluid particles without a volume: the particle spacing is unknown; "
-                 "define a lattice or use keyword spacing (or vref)");
+                 "define a lattice or use keyword spacing (or vref). After read_restart, define fix "
+                 "vcsph with the ID it had when the restart file was written: that fix restores the volumes");
   }
 
   // the delta table is (re)built at setup, once the volumes of this run are known
   table_ready = 0;
-  warned_rate = warned_band_lo = warned_band_hi = 0;
   boundary_stale = 1;
   nsteps_run = niter_run = nfail_run = 0;
   nfail_consec = warned_fail = 0;
@@ -658,6 +754,13 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
                "leaves too few neighbours in the support (2h); use h >= 0.85 l = {:.4g} "
                "(1.2 l is a good default)",
                update->ntimestep, hl_min, vmax, 0.85 * lmax);
+  if (hl_max > HL_MAX)
+    error->all(FLERR,
+               "Fix vcsph: h too large for the spacing at step {}: h/l = {:.4g} > {} (V = {:.4g}) puts "
+               "about {:.3g} particles in the support (2h) of each; use h <= {} l = {:.4g} (1.2 l is a "
+               "good default)", update->ntimestep, hl_max, HL_MAX, vmin,
+               (dim == 3 ? 4.0 / 3.0 * VCSPH_PI * 8.0 : VCSPH_PI * 4.0) * pow(hl_max, dim), HL_MAX,
+               HL_MAX * lmin);
   if (comm->me != 0) return;
   if (hl_min < 0.85 && !warned_band_lo) {
     warned_band_lo = 1;
@@ -686,6 +789,9 @@ void FixVCSPH::ensure_table(double vmin, double vmax, int setup)
     MPI_Allreduce(&vr[1], &g[1], 1, MPI_DOUBLE, MPI_MAX, world);
     lo = MIN(lo, vrange_lo * g[0]);
     hi = MAX(hi, vrange_hi * g[1]);
+    if (pair->h / pow(lo, 1.0 / dim) > HL_MAX || !(lo > 0.0))
+      error->all(FLERR, "Fix vcsph: vrange {} {} asks for the delta table down to V = {:.4g}, where h/l "
+                 "= {:.4g} > {}; raise rmin", vrange_lo, vrange_hi, lo, pair->h / pow(lo, 1.0 / dim), HL_MAX);
   }
   if (table_ready) {
     // extend by a quarter doubling beyond the new volume so that a ramp rebuilds rarely

@@ -63,6 +63,8 @@ class FixVCSPH : public Fix {
   // (1 + CAND_MARGIN) 2h, CAND_USE sums over the recorded pairs only (see final_integrate)
   enum { CAND_NONE, CAND_RECORD, CAND_USE };
   static constexpr double CAND_MARGIN = 0.05;
+  // largest h/l accepted: beyond it the sums and the delta table cost (2h/l)^d per particle
+  static constexpr double HL_MAX = 4.0;
   void density(class NeighList *, double **pos, double *out, double *gout, int cand = CAND_NONE);
   void density_gradients(class NeighList *, double **pos, double *out, double *gout);
   void density_half(class NeighList *, double **pos, double *out, int cand);
@@ -160,6 +162,7 @@ class FixVCSPH : public Fix {
   void check_list_reach(double dt, double half, int xlist_ok);
   // a boundary atom that another fix moves (predicted at x + dt v)
   bool moved_wall(int i) const;
+  void check_exclusions();
   void box_shape(double *b) const;
   double box_moved() const;
   bool outside_fixed_face(const double *xi) const;

@@ -65,6 +65,9 @@ void PairVCSPH::settings(int narg, char **arg)
     if (!(h > 0.0)) error->all(FLERR, "Pair style vcsph: smoothing length h must be > 0, got {}", arg[0]);
     iarg = 1;
   } else {
+    if (narg > 0 && strcmp(arg[0], "kernel") != 0 && strcmp(arg[0], "viscosity") != 0)
+      error->all(FLERR, "Pair style vcsph: expected the smoothing length h (a number) or a keyword, got "
+                 "{}; pass a variable's value as ${{name}} or $(v_name)", arg[0]);
     // default h/l = 1.2, inside both kernels' safe band (ALGORITHM.md 1)
     if (!domain->lattice || domain->lattice->style == Lattice::NONE)
       error->all(FLERR, "Pair style vcsph: no smoothing length h given and no lattice defined to take "
