@@ -135,6 +135,18 @@ CASES = {
     "h as a variable": (BASE.format(style="atomic") + "variable h equal 0.012\npair_style vcsph v_h\n",
                         "expected the smoothing length h (a number) or a keyword, got v_h"),
     "tiny h": (deck(h=1e-308), "h too small for the spacing at step 0"),
+    # second fuzzing pass: a dynamic boundary group left the walls without V_b (silently), a
+    # dynamic fluid group gave "has no atoms", and the compute kept a pointer to a deleted fix
+    "dynamic boundary group": (deck(fix="").replace("boundary wall", "boundary bdyn")
+                               .replace("group wall type 2\n", "group wall type 2\nvariable bv atom type==2\n"
+                                        "group bdyn dynamic all var bv every 1\n"),
+                               "boundary group bdyn is dynamic"),
+    "dynamic fluid group": (deck().replace("fix sph fluid", "fix sph dyn")
+                            .replace("group wall type 2\n", "group wall type 2\n"
+                                     "group dyn dynamic fluid region fl every 1\n"),
+                            "fluid group dyn is dynamic"),
+    "compute after unfix": (deck(extra="compute c fluid vcsph/atom\ncompute s fluid reduce sum c_c[1]\n")
+                            + "unfix sph\nprint \"V = $(c_s)\"\n", "Compute vcsph/atom requires fix vcsph"),
 }
 
 
@@ -162,6 +174,64 @@ def test_wall_pairs_may_be_excluded_and_late_fluid_atoms_get_the_spacing_volume(
     assert "101 atoms in group fluid" in out
     # 10 digits printed: V = 1e-4 exactly for all 101 fluid atoms
     assert th["c_vmin"][-1] == pytest.approx(1e-4, rel=1e-9) and th["c_vmax"][-1] == pytest.approx(1e-4, rel=1e-9)
+
+
+def test_walls_that_join_the_fluid_get_the_spacing_volume_and_a_new_fix_feeds_the_compute(workdir):
+    # wall atoms moved into the fluid group kept V_b as their volume (kinetic energy x10 in
+    # one step); they now get l^2 like any atom that joins late. Then the fix is redefined and
+    # the compute read before the new fix's first step (it segfaulted): V of the 110 fluid atoms
+    text = deck(extra="compute c fluid vcsph/atom\ncompute vmin fluid reduce min c_c[1]\n"
+                      "compute vmax fluid reduce max c_c[1]\ncompute vs fluid reduce sum c_c[1]\n"
+                      "thermo_style custom step c_vmin c_vmax\nthermo_modify format float %.10g\n")
+    text += ("region gr block -0.03 0 0.05 0.1 INF INF units box\ngroup gate region gr\n"
+             "group gate intersect gate wall\ngroup wall subtract wall gate\n"
+             "group fluid union fluid gate\nrun 1\n"
+             "unfix sph\nfix sph fluid vcsph boundary wall tol 0.005\nprint \"VSUM $(c_vs:%.10g)\"\n")
+    rc, log, out = run_deck(text, workdir, check=False)
+    assert rc == 0 and "ERROR" not in out, out[-1500:]
+    assert "15 atoms in group gate" in out
+    th = read_thermo(log)[-1]
+    # 10 digits printed: every fluid volume 1e-4 (V_b of these wall atoms: 9.85e-5 to 1.5e-4)
+    assert th["c_vmin"][-1] == pytest.approx(1e-4, rel=1e-9) and th["c_vmax"][-1] == pytest.approx(1e-4, rel=1e-9)
+    vsum = float(out.split("VSUM ")[-1].split()[0])
+    assert vsum == pytest.approx(115 * 1e-4, rel=1e-9)
+
+
+def test_vref_on_a_restart_with_an_empty_rank_does_not_hang(workdir):
+    # the rank that owns no atoms read no restart flag and alone evaluated the vref variable,
+    # whose count() is collective: the run hung in mismatched MPI calls
+    text = ("processors 2 1 1\n" + deck(extra="thermo 1\n").replace(
+        "-0.05 0.15 -0.05 0.15", "-0.05 0.5 -0.05 0.15").replace("run 2", "run 2\nwrite_restart r.restart\n")
+        + "clear\nprocessors 2 1 1\nread_restart r.restart\nneighbor 0.01 bin\n"
+        "variable vr equal 1e-4*count(fluid)/100\nfix sph fluid vcsph boundary wall vref v_vr\n"
+        "compute c fluid vcsph/atom\ncompute vs fluid reduce sum c_c[1]\n"
+        "thermo_style custom step c_vs\nthermo_modify format float %.10g\nrun 1\n")
+    rc, log, out = run_deck(text, workdir, np=2, check=False)
+    assert rc == 0 and "ERROR" not in out, out[-1500:]
+    # the restart's volumes are kept (vref is applied at the first run only): sum 100 x 1e-4
+    assert read_thermo(log)[-1]["c_vs"][-1] == pytest.approx(1e-2, rel=1e-9)
+
+
+@pytest.mark.parametrize("call,msg", [
+    ("scenes.hydrostatic(mu=-1)", "viscosity mu must be >= 0"),
+    ("scenes.hydrostatic(hfac=300)", "is outside [0.7, 4]"),
+    ("scenes.hydrostatic(l=0)", "particle spacing l must be > 0"),
+    ("scenes.hydrostatic(kernel='gauss')", "unknown kernel 'gauss'"),
+    ("scenes.dam_break(L=0.5)", "tank longer than the column"),
+    ("scenes.schedule_expr([(0.0, 1.5), (0.0, 1.0)])", "the times must increase"),
+    ("lattice.kernel('gauss', 2, 1.0)", "unknown kernel 'gauss'"),
+    ("lattice.lattice_sums('wendland', 2, 2.0, 1e-4)", "h/l = 200 > 8"),
+])
+def test_scene_builders_reject_bad_arguments(call, msg):
+    # they used to write decks that LAMMPS refused obscurely, divide by zero, or allocate GiB
+    from vcsph import lattice, scenes  # noqa: F401
+    with pytest.raises(ValueError, match=re.escape(msg)):
+        eval(call)
+
+
+def test_read_thermo_of_a_missing_file_raises(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        read_thermo(tmp_path / "no.log")
 
 
 def test_instability_reports_step_and_atom(workdir):

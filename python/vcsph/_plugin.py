@@ -6,7 +6,7 @@ def plugin_dir():
     """Folder that holds vcsphplugin.so (an empty string if it is missing)."""
     try:
         here = os.path.dirname(os.path.abspath(__file__))
-        if os.environ.get("VCSPH_NO_AUTOLOAD"):
+        if os.environ.get("VCSPH_NO_AUTOLOAD", "").strip().lower() not in ("", "0", "no", "false", "off"):
             return ""
         return here if os.path.exists(os.path.join(here, "vcsphplugin.so")) else ""
     except Exception:  # the loader must never break `import lammps`

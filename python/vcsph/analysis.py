@@ -11,6 +11,8 @@ import numpy as np
 def read_thermo(path_or_text):
     """All thermo blocks of a LAMMPS log as a list of dicts column -> np.array."""
     text = Path(path_or_text).read_text() if os.path.exists(str(path_or_text)) else str(path_or_text)
+    if "\n" not in text and not os.path.exists(str(path_or_text)):
+        raise FileNotFoundError(f"read_thermo: no log file {path_or_text!r} (and not a log's text)")
     blocks, cur, cols = [], None, None
     for line in text.splitlines():
         parts = line.split()

@@ -36,7 +36,7 @@ def kernel(kind, dim, h):
             t = np.clip(1 - 0.5 * q, 0, None)
             return -5.0 * s / h * q * t**3
     else:
-        raise ValueError(kind)
+        raise ValueError(f"unknown kernel {kind!r}; use 'wendland' or 'cubic'")
     return W, dW
 
 
@@ -52,7 +52,11 @@ def lattice_points(dim, l, reach):
 def lattice_sums(kind, dim, h, V, kgrid=None, omega=1.0):
     """S, sigma_lat, lambda_max and deltahat at volume V (ALGORITHM.md 4)."""
     W, dW = kernel(kind, dim, h)
+    if not (h > 0 and V > 0):
+        raise ValueError(f"lattice_sums: h and V must be > 0, got h={h}, V={V}")
     l = V ** (1.0 / dim)
+    if h / l > 8:    # (4h/l)^d lattice points: beyond any usable resolution (fix vcsph stops at 4)
+        raise ValueError(f"lattice_sums: h/l = {h / l:.4g} > 8")
     pts = lattice_points(dim, l, 2 * h)
     r = np.linalg.norm(pts, axis=1)
     g = (-dW(r) / r)[:, None] * pts          # gradW_0j = dW/dr (x_0 - x_j)/r

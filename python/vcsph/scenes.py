@@ -32,7 +32,21 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
     inner_walls: extra wall blocks (same lattice); h: smoothing length (default hfac*l);
     mass: per-particle mass expression (default rho l^d); post_gap: deck lines after the
     fluid has moved to its wall standoff."""
+    if not l > 0:
+        raise ValueError(f"{name}: particle spacing l must be > 0, got {l}")
+    if any(not x > 0 for x in tank):
+        raise ValueError(f"{name}: tank sizes must be > 0, got {tank}")
     h = h if h is not None else hfac * l
+    # fix vcsph's band (ALGORITHM.md 1): h/l < 0.7 and h/l > 4 are errors there
+    if not 0.7 <= h / l <= 4.0:
+        raise ValueError(f"{name}: h/l = {h / l:.4g} is outside [0.7, 4] (fix vcsph stops outside it); "
+                         "1.2 is a good default")
+    if kernel not in ("wendland", "cubic"):
+        raise ValueError(f"{name}: unknown kernel {kernel!r}; use 'wendland' or 'cubic'")
+    if mu < 0:
+        raise ValueError(f"{name}: viscosity mu must be >= 0 (0: none), got {mu}")
+    if not 0 < tol < 1:
+        raise ValueError(f"{name}: tol must be in (0, 1), got {tol}")
     nl = math.ceil(2.0 * h / l - 1e-9)
     gap = wall_standoff(kernel, dim, h, l, nl)
     lines = [f"# VCSPH scene '{name}' ({dim}D): written by vcsph.scenes; {comment}".rstrip("; "),
@@ -156,6 +170,8 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
     the adaptive dt); the step is capped so that the plate moves at most l/4 per step, and
     thermo's ke is the fluid's alone."""
     l = l if l is not None else a / 20.0
+    if not a > 0 or not L > 1:
+        raise ValueError(f"dam_break: needs a > 0 and a tank longer than the column (L > 1), got a={a}, L={L}")
     walls, post, comment = (), "", f"a={a} l={l}: front x/a against t sqrt(2g/a)"
     if gate is not None:
         if dim != 2 or gate <= 0:
@@ -198,6 +214,12 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
 def schedule_expr(points):
     """LAMMPS equal-style expression of a piecewise-linear ratio r(time) through
     points [(t0, r0), (t1, r1), ...], constant before t0 and after the last point."""
+    if not points:
+        raise ValueError("schedule_expr: no points")
+    if any(tb <= ta for (ta, _), (tb, _) in zip(points, points[1:])):
+        raise ValueError(f"schedule_expr: the times must increase, got {[t for t, _ in points]}")
+    if any(not r > 0 for _, r in points):
+        raise ValueError(f"schedule_expr: the ratios must be > 0, got {[r for _, r in points]}")
     (t0, r0), terms = points[0], []
     for (ta, ra), (tb, rb) in zip(points, points[1:]):
         if rb != ra:

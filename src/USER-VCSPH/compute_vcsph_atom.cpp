@@ -38,6 +38,9 @@ void ComputeVCSPHAtom::init()
 
 void ComputeVCSPHAtom::compute_peratom()
 {
+  // looked up again: the fix may have been deleted (unfix) or redefined since init
+  fix = dynamic_cast<FixVCSPH *>(VCSPH::find_fix_by_style(modify, "vcsph"));
+  if (!fix) error->all(FLERR, "Compute vcsph/atom requires fix vcsph");
   invoked_peratom = update->ntimestep;
   if (atom->nmax > nmax) {
     memory->destroy(values);
@@ -59,7 +62,9 @@ void ComputeVCSPHAtom::compute_peratom()
     values[i][4] = fix->err[i];
     // the pressure the pressure force acts with: raw p times the neighbourhood's
     // gradient-consistency factor (1 on an exact SPH gradient)
-    values[i][5] = fix->press[i] * fix->gfac[i] / (fix->vphi[i] * fix->vphi[i]);
+    // G is scratch of the fix's steps: 0 before a new fix's first step or for atoms made since
+    if (fix->gfac && i < fix->nmax_scratch)
+      values[i][5] = fix->press[i] * fix->gfac[i] / (fix->vphi[i] * fix->vphi[i]);
     if (fix->granular && (mask[i] & fix->ggroupbit)) {
       values[i][6] = fix->beta[i];
       values[i][7] = fix->yld[i];

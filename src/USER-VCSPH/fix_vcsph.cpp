@@ -449,6 +449,9 @@ void FixVCSPH::init()
                "atomic, sph or sphere", atom->atom_style);
   if (dim != domain->dimension) error->all(FLERR, "Fix vcsph: the dimension changed since the fix was defined");
   warned_rate = warned_band_lo = warned_band_hi = 0;
+  if (group->dynamic[igroup])
+    error->all(FLERR, "Fix vcsph: fluid group {} is dynamic; fix vcsph needs a static fluid group (its "
+               "per-atom volumes follow a fixed set of atoms)", group->names[igroup]);
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Fix vcsph does not support run_style respa (one force evaluation per step "
                "feeds its PCISPH loop); use run_style verlet");
@@ -463,6 +466,9 @@ void FixVCSPH::init()
     const int ig = group->find(bgroup_id);
     if (ig < 0) error->all(FLERR, "Fix vcsph: boundary group {} does not exist", bgroup_id);
     bgroupbit = group->bitmask[ig];
+    if (group->dynamic[ig])
+      error->all(FLERR, "Fix vcsph: boundary group {} is dynamic; the boundary volumes are computed "
+                 "once per run for a fixed set of atoms: use a static group", bgroup_id);
     if (bgroupbit == groupbit) error->all(FLERR, "Fix vcsph: the boundary group must differ from the fluid group");
     if (group->count(ig) == 0 && comm->me == 0)
       error->warning(FLERR, "Fix vcsph: boundary group {} has no atoms: the fluid has no walls", bgroup_id);
@@ -538,6 +544,8 @@ void FixVCSPH::init()
     const int ig = group->find(ggroup_id);
     if (ig < 0) error->all(FLERR, "Fix vcsph: granular group {} does not exist", ggroup_id);
     ggroupbit = group->bitmask[ig];
+    if (group->dynamic[ig])
+      error->all(FLERR, "Fix vcsph: granular group {} is dynamic; use a static group", ggroup_id);
     bigint nout = 0, ball;
     for (int i = 0; i < nlocal; i++)
       if ((mask[i] & ggroupbit) && !(mask[i] & groupbit)) nout++;
@@ -687,6 +695,11 @@ void FixVCSPH::update_volumes(int setup)
     nmax_ratio = atom->nmax;
     memory->grow(ratio_atom, nmax_ratio, "vcsph:ratio_atom");
   }
+  if (setup && vref_ivar >= 0) {    // one decision for all ranks (a rank without atoms read no flag)
+    int any;
+    MPI_Allreduce(&vref_done, &any, 1, MPI_INT, MPI_MAX, world);
+    vref_done = any;
+  }
   if (setup && vref_ivar >= 0 && !vref_done) {
     // V_ref from the deck, once: later runs and restarts keep it
     double r = 0.0;
@@ -835,7 +848,8 @@ void FixVCSPH::boundary_volumes()
   for (int d = 0; d < dim; d++) ncells *= (hi[d] - lo[d]) / cell + 1.0;
   if (!(ncells <= 1e18))    // cell keys are 64-bit integers (and no NaN position)
     error->one(FLERR, "Fix vcsph: the boundary particles span {:.3g} cells of 2h, too many for the "
-               "boundary-volume search; use fewer, closer boundary particles per rank", ncells);
+               "boundary-volume search; use fewer, closer boundary particles per rank (or is h = {:.4g} far too "
+               "small for the particle spacing?)", ncells, pair->h);
   for (int d = 0; d < dim; d++) n[d] = (bigint) ((hi[d] - lo[d]) / cell) + 1;
   auto cell_of = [&](const double *xi, bigint *c) {
     for (int d = 0; d < 3; d++) c[d] = d < dim ? MIN(n[d] - 1, (bigint) ((xi[d] - lo[d]) / cell)) : 0;
@@ -874,7 +888,7 @@ void FixVCSPH::boundary_volumes()
           }
         }
     vol[i] = 1.0 / s;
-    vref[i] = vol[i];
+    vref[i] = 0.0;    // no reference volume: an atom that later joins the fluid gets l^d
   }
 }
 
