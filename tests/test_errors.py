@@ -121,6 +121,7 @@ CASES = {
     "zero timestep": (deck().replace("timestep 1e-4", "timestep 0"), "the time step must be > 0"),
     "negative timestep": (deck().replace("timestep 1e-4", "timestep -1e-4"), "the time step must be > 0"),
     "dtmax underflows": (deck(fix="adapt 1e-300 0.25"), "adapt dtmax must be > 0, finite, and its square"),
+    "negative dtmax": (deck(fix="adapt -1e-4 0.25"), "adapt dtmax must be > 0"),
     "dt/reset with adapt": (deck(fix="adapt 1e-4 0.25", extra="fix dtr all dt/reset 1 NULL 1e-3 0.001 units box\n"),
                             "keyword adapt sets the time step, and so does fix dtr (dt/reset)"),
     "zero mass": (deck(style="sphere", extra="variable z atom 0.0\nset atom 5 mass v_z\n")
@@ -203,12 +204,13 @@ def test_vref_on_a_restart_with_an_empty_rank_does_not_hang(workdir):
     text = ("processors 2 1 1\n" + deck(extra="thermo 1\n").replace(
         "-0.05 0.15 -0.05 0.15", "-0.05 0.5 -0.05 0.15").replace("run 2", "run 2\nwrite_restart r.restart\n")
         + "clear\nprocessors 2 1 1\nread_restart r.restart\nneighbor 0.01 bin\n"
-        "variable vr equal 1e-4*count(fluid)/100\nfix sph fluid vcsph boundary wall vref v_vr\n"
+        "variable vr equal 2e-4*count(fluid)/100\nfix sph fluid vcsph boundary wall vref v_vr\n"
         "compute c fluid vcsph/atom\ncompute vs fluid reduce sum c_c[1]\n"
         "thermo_style custom step c_vs\nthermo_modify format float %.10g\nrun 1\n")
     rc, log, out = run_deck(text, workdir, np=2, check=False)
     assert rc == 0 and "ERROR" not in out, out[-1500:]
-    # the restart's volumes are kept (vref is applied at the first run only): sum 100 x 1e-4
+    # the restart's volumes are kept on every rank (vref, here 2e-4, applies at the first run
+    # only): sum 100 x 1e-4
     assert read_thermo(log)[-1]["c_vs"][-1] == pytest.approx(1e-2, rel=1e-9)
 
 

@@ -192,7 +192,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       adaptive = 1;
       dtmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       cfl = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
-      if (!(dtmax * dtmax > 0.0) || !std::isfinite(dtmax))    // the pressure update divides by dt^2
+      if (!(dtmax > 0.0 && dtmax * dtmax > 0.0 && std::isfinite(dtmax)))    // p update divides by dt^2
         error->all(FLERR, "Fix vcsph: adapt dtmax must be > 0, finite, and its square representable, got {}",
                    arg[iarg + 1]);
       if (!(cfl > 0.0 && cfl <= 1.0)) error->all(FLERR, "Fix vcsph: adapt cfl must be in (0,1], got {}", arg[iarg + 2]);
