@@ -146,6 +146,11 @@ CASES = {
                             .replace("group wall type 2\n", "group wall type 2\n"
                                      "group dyn dynamic fluid region fl every 1\n"),
                             "fluid group dyn is dynamic"),
+    # a free surface under "surface bilateral" blows up at step 1 whatever the step; with adapt
+    # on, the message no longer says "use keyword adapt"
+    "instability with adapt": (deck(fix="surface bilateral adapt 1e-4 0.25",
+                                    extra="fix g fluid gravity 9.81 vector 0 -1 0\nneighbor 0.01 bin\n"),
+                               "the adaptive step did not hold it: lower the adapt cfl or dtmax"),
     "compute after unfix": (deck(extra="compute c fluid vcsph/atom\ncompute s fluid reduce sum c_c[1]\n")
                             + "unfix sph\nprint \"V = $(c_s)\"\n", "Compute vcsph/atom requires fix vcsph"),
 }

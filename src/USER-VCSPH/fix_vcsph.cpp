@@ -1651,8 +1651,10 @@ void FixVCSPH::check_stability()
   const tagint gbad = lowest_tag(bad);
   if (gbad != NO_ATOM)
     error->all(FLERR, "Fix vcsph: instability at step {}: atom {} has a non-finite state or moved more "
-               "than h in one step; reduce the time step (or use keyword adapt)",
-               update->ntimestep, gbad);
+               "than h in one step; {}", update->ntimestep, gbad,
+               adaptive ? "the adaptive step did not hold it: lower the adapt cfl or dtmax, and check "
+                          "the scene (masses, volumes, viscosity, surface mode) for the cause"
+                        : "reduce the time step (or use keyword adapt)");
 }
 
 // right before LAMMPS exchanges atoms (reneighbouring steps, after the post_integrate fixes such
