@@ -30,17 +30,20 @@ ComputeVCSPHAtom::~ComputeVCSPHAtom()
   memory->destroy(values);
 }
 
-void ComputeVCSPHAtom::init()
+void ComputeVCSPHAtom::find_fix()
 {
   fix = dynamic_cast<FixVCSPH *>(VCSPH::find_fix_by_style(modify, "vcsph"));
   if (!fix) error->all(FLERR, "Compute vcsph/atom requires fix vcsph");
 }
 
+void ComputeVCSPHAtom::init()
+{
+  find_fix();
+}
+
 void ComputeVCSPHAtom::compute_peratom()
 {
-  // looked up again: the fix may have been deleted (unfix) or redefined since init
-  fix = dynamic_cast<FixVCSPH *>(VCSPH::find_fix_by_style(modify, "vcsph"));
-  if (!fix) error->all(FLERR, "Compute vcsph/atom requires fix vcsph");
+  find_fix();    // again: the fix may have been deleted (unfix) or redefined since init
   invoked_peratom = update->ntimestep;
   if (atom->nmax > nmax) {
     memory->destroy(values);

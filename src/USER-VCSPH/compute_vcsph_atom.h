@@ -28,6 +28,7 @@ class ComputeVCSPHAtom : public Compute {
   int nmax;
   double **values;
   class FixVCSPH *fix;
+  void find_fix();
 };
 
 }    // namespace LAMMPS_NS

@@ -39,6 +39,9 @@ using namespace VCSPH;
 
 enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS, COMM_VEL, COMM_STRESS };
 
+// no atom flagged (see lowest_tag)
+static constexpr tagint NO_ATOM = std::numeric_limits<tagint>::max();
+
 /* ---------------------------------------------------------------------- */
 
 // Radius R of the smallest sphere around the bounding box's centre c that holds the balls
@@ -274,9 +277,10 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   // V_ref of new fluid atoms = spacing^d; after read_restart the volumes come from the file
   if (spacing == 0.0 && domain->lattice && domain->lattice->style != Lattice::NONE)
     spacing = domain->lattice->xlattice;
-  if (spacing > 0.0 && !(pow(spacing, dim) > 0.0 && std::isfinite(pow(spacing, dim))))
+  const double vspacing = pow(spacing, dim);
+  if (spacing > 0.0 && !(vspacing > 0.0 && std::isfinite(vspacing)))
     error->all(FLERR, "Fix vcsph: spacing {} gives the volume l^{} = {}, which is not a positive finite "
-               "number; use other length units", spacing, dim, pow(spacing, dim));
+               "number; use other length units", spacing, dim, vspacing);
 
   time_integrate = 1;
   create_attribute = 1;
@@ -479,7 +483,7 @@ void FixVCSPH::init()
   const int *mask = atom->mask;
   bigint nover = 0, nfluid = 0;
   double vmin = std::numeric_limits<double>::max(), vmax = 0.0;
-  tagint badmass = std::numeric_limits<tagint>::max(), badvz = badmass;
+  tagint badmass = NO_ATOM, badvz = NO_ATOM;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     nfluid++;
@@ -493,11 +497,11 @@ void FixVCSPH::init()
     if (dim == 2 && atom->v[i][2] != 0.0) badvz = MIN(badvz, atom->tag[i]);
   }
   badmass = lowest_tag(badmass);
-  if (badmass != std::numeric_limits<tagint>::max())
+  if (badmass != NO_ATOM)
     error->all(FLERR, "Fix vcsph: fluid atom {} has a mass that is not positive and finite; SPH "
                "particles need one (mass or set ... mass)", badmass);
   badvz = lowest_tag(badvz);
-  if (badvz != std::numeric_limits<tagint>::max())
+  if (badvz != NO_ATOM)
     error->all(FLERR, "Fix vcsph: 2D run, but fluid atom {} has a z velocity; a 2D fluid moves in x and "
                "y only: set vz 0 (set group ... vz 0.0)", badvz);
   bigint all;
@@ -645,8 +649,6 @@ void FixVCSPH::setup(int)
 
 // lowest ID over the ranks of the atoms each rank flags (NO_ATOM where a rank flags none):
 // the atom an error message names, the same whatever the rank count
-static constexpr tagint NO_ATOM = std::numeric_limits<tagint>::max();
-
 tagint FixVCSPH::lowest_tag(tagint mine) const
 {
   tagint all;
@@ -802,9 +804,10 @@ void FixVCSPH::ensure_table(double vmin, double vmax, int setup)
     MPI_Allreduce(&vr[1], &g[1], 1, MPI_DOUBLE, MPI_MAX, world);
     lo = MIN(lo, vrange_lo * g[0]);
     hi = MAX(hi, vrange_hi * g[1]);
-    if (pair->h / pow(lo, 1.0 / dim) > HL_MAX || !(lo > 0.0))
+    const double hl = pair->h / pow(lo, 1.0 / dim);
+    if (hl > HL_MAX || !(lo > 0.0))
       error->all(FLERR, "Fix vcsph: vrange {} {} asks for the delta table down to V = {:.4g}, where h/l "
-                 "= {:.4g} > {}; raise rmin", vrange_lo, vrange_hi, lo, pair->h / pow(lo, 1.0 / dim), HL_MAX);
+                 "= {:.4g} > {}; raise rmin", vrange_lo, vrange_hi, lo, hl, HL_MAX);
   }
   if (table_ready) {
     // extend by a quarter doubling beyond the new volume so that a ramp rebuilds rarely
