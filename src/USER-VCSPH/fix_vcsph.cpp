@@ -13,7 +13,6 @@
 #include "lattice.h"
 #include "memory.h"
 #include "modify.h"
-#include "neigh_list.h"
 #include "neighbor.h"
 #include "pair_vcsph.h"
 #include "input.h"
@@ -401,8 +400,9 @@ void FixVCSPH::check_exclusions()
   for (int k = 0; k < neighbor->nex_type; k++) {
     const int a = neighbor->ex1_type[k], b = neighbor->ex2_type[k];
     if ((all[a] && sph(b)) || (all[b] && sph(a)))
-      error->all(FLERR, "Fix vcsph: neigh_modify exclude type {} {} removes pairs of fluid and fluid or "
-                 "boundary atoms that the SPH sums need; exclude only pairs without fluid atoms", a, b);
+      error->all(FLERR, "Fix vcsph: neigh_modify exclude type {} {} would remove pairs of fluid and "
+                 "fluid or boundary atoms, which the SPH sums need; exclude only pairs without fluid atoms",
+                 a, b);
   }
   const int sphbit = groupbit | bgroupbit;
   int bad = 0;
@@ -428,7 +428,7 @@ void FixVCSPH::check_exclusions()
     if (g) bad = 1;
   }
   if (bad)
-    error->all(FLERR, "Fix vcsph: a neigh_modify exclude group or molecule setting removes pairs of "
+    error->all(FLERR, "Fix vcsph: a neigh_modify exclude group or molecule setting would remove pairs of "
                "fluid and fluid or boundary atoms that the SPH sums need; exclude only pairs without "
                "fluid atoms");
 }
@@ -660,7 +660,7 @@ tagint FixVCSPH::lowest_tag(tagint mine) const
    called by pair vcsph before the density pass
 ------------------------------------------------------------------------- */
 
-void FixVCSPH::begin_step(NeighList *list)
+void FixVCSPH::begin_step()
 {
   grow_scratch();
   if (boundary_stale) boundary_volumes();
@@ -903,7 +903,7 @@ void FixVCSPH::boundary_volumes()
 // caches gradW_ij at x^n for every fluid i and neighbour j inside 2h: the viscosity and the
 // forces of every PCISPH iteration reuse them (ALGORITHM.md 5, 7): the kernel is evaluated
 // once per step per row entry at x^n, and once per pair in each prediction (density_half)
-void FixVCSPH::density(NeighList *list, double **pos, double *out, double *gout, int cand)
+void FixVCSPH::density(const VCSPH::FluidRows &list, double **pos, double *out, double *gout, int cand)
 {
   const int *mask = atom->mask;
   const double w0 = pair->kernel.W(0.0);
@@ -920,23 +920,23 @@ void FixVCSPH::density(NeighList *list, double **pos, double *out, double *gout,
 #define VOL_OF(i, j) ((weighted || !(mask[j] & groupbit)) ? vol[j] : vol[i])
 
 // density at x^n with the gradient cache and G: every pair of i's row, both directions
-void FixVCSPH::density_gradients(NeighList *list, double **pos, double *out, double *gout)
+void FixVCSPH::density_gradients(const VCSPH::FluidRows &list, double **pos, double *out, double *gout)
 {
   grow_gradient_cache(list);
   int n = 0;
   const int *mask = atom->mask;
   const int sphbit = groupbit | bgroupbit;
   const Kernel &k = pair->kernel;
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
+  for (int ii = 0; ii < list.inum; ii++) {
+    const int i = list.ilist[ii];
     if (!(mask[i] & groupbit)) continue;
     const double xi = pos[i][0], yi = pos[i][1], zi = pos[i][2];
     double s = out[i], g = 0.0;
     cache_first[i] = n;
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
+    const int *jlist = list.firstneigh[i];
+    const int jnum = list.numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
+      const int j = jlist[jj];
       if (!(mask[j] & sphbit)) continue;
       const double dx = xi - pos[j][0], dy = yi - pos[j][1];
       const double dz = (dim == 3) ? zi - pos[j][2] : 0.0;
@@ -966,7 +966,7 @@ void FixVCSPH::density_gradients(NeighList *list, double **pos, double *out, dou
 // row of its lower index and adds to both ends; boundary and ghost neighbours add to i only
 // (the ghost's owner takes the pair again). CAND_RECORD scans the neighbour list and records
 // the pairs within (1 + CAND_MARGIN) 2h, CAND_USE sums over those.
-void FixVCSPH::density_half(NeighList *list, double **pos, double *out, int cand)
+void FixVCSPH::density_half(const VCSPH::FluidRows &list, double **pos, double *out, int cand)
 {
   const double cand_rsq = (1.0 + CAND_MARGIN) * (1.0 + CAND_MARGIN) * pair->kernel.support_sq;
   int nc = 0;
@@ -979,8 +979,8 @@ void FixVCSPH::density_half(NeighList *list, double **pos, double *out, int cand
     s += VOL_OF(i, j) * w;
     if (j < nlocal && (mask[j] & groupbit)) out[j] += VOL_OF(j, i) * w;
   };
-  for (int ii = 0; ii < list->inum; ii++) {
-    const int i = list->ilist[ii];
+  for (int ii = 0; ii < list.inum; ii++) {
+    const int i = list.ilist[ii];
     if (!(mask[i] & groupbit)) continue;
     const double xi = pos[i][0], yi = pos[i][1], zi = pos[i][2];
     double s = 0.0;
@@ -995,10 +995,10 @@ void FixVCSPH::density_half(NeighList *list, double **pos, double *out, int cand
       }
     } else {
       if (cand == CAND_RECORD) cand_first[i] = nc;
-      const int *jlist = list->firstneigh[i];
-      const int jnum = list->numneigh[i];
+      const int *jlist = list.firstneigh[i];
+      const int jnum = list.numneigh[i];
       for (int jj = 0; jj < jnum; jj++) {
-        const int j = jlist[jj] & NEIGHMASK;
+        const int j = jlist[jj];
         if (!(mask[j] & sphbit) || (j < i && (mask[j] & groupbit))) continue;    // j's row has it
         const double dx = xi - pos[j][0], dy = yi - pos[j][1];
         const double dz = (dim == 3) ? zi - pos[j][2] : 0.0;
@@ -1034,7 +1034,7 @@ void FixVCSPH::comm_ghosts(int mode)
 // room for the gradient cache that the x^n density pass fills, and for the candidate pairs
 // that the same step's first prediction records (at most one per neighbour-list entry, on the
 // same list: the x^n pass runs in every force computation before final_integrate)
-void FixVCSPH::grow_gradient_cache(NeighList *list)
+void FixVCSPH::grow_gradient_cache(const VCSPH::FluidRows &list)
 {
   const int nlocal = atom->nlocal;
   const int cand = kmax > 1;
@@ -1046,7 +1046,7 @@ void FixVCSPH::grow_gradient_cache(NeighList *list)
     if (cand) memory->grow(cand_num, maxlocal_cache, "vcsph:cand_num");
   }
   bigint total = 0;
-  for (int ii = 0; ii < list->inum; ii++) total += list->numneigh[list->ilist[ii]];
+  for (int ii = 0; ii < list.inum; ii++) total += list.numneigh[list.ilist[ii]];
   if (total > ncache_max) {
     ncache_max = (int) (1.2 * total) + 16;
     memory->grow(cache_j, ncache_max, "vcsph:cache_j");
@@ -1290,7 +1290,7 @@ void FixVCSPH::store_accel_stats(double amx, const double *asum)
 void FixVCSPH::final_integrate()
 {
   grow_scratch();
-  NeighList *list = pair->list;
+  const VCSPH::FluidRows &list = rows;
   const double dt = update->dt;
   const double dtinv2 = 1.0 / (dt * dt);
 
@@ -1553,6 +1553,12 @@ void FixVCSPH::post_neighbor()
   for (int i = 0; i < nxlist; i++)
     for (int d = 0; d < 3; d++) xlist[i][d] = x[i][d];
   box_shape(boxlist);
+  const int bad = rows.build(x, atom->mask, nxlist, nxlist + atom->nghost, groupbit,
+                             groupbit | bgroupbit, pair->kernel.support + neighbor->skin, dim);
+  if (bad >= 0)
+    error->one(FLERR, "Fix vcsph: atom {} is at ({:.6g}, {:.6g}, {:.6g}) at the neighbour build of "
+               "step {}: the run went unstable; use a smaller time step or keyword adapt",
+               atom->tag[bad], x[bad][0], x[bad][1], x[bad][2], update->ntimestep);
 }
 
 // the box's edge lengths and tilts, which set the ghosts' periodic image shifts
@@ -1955,5 +1961,6 @@ double FixVCSPH::memory_usage()
   bytes += (double) nmax_scratch * (22 + (granular && gmemory ? 6 : 0) + (surface_floor == 2 ? 1 : 0)) * sizeof(double) + (double) nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   if (kmax > 1) bytes += (double) ncache_max * sizeof(int) + 2.0 * maxlocal_cache * sizeof(int);    // candidates
+  bytes += rows.memory_usage();
   return bytes;
 }

@@ -15,6 +15,7 @@ FixStyle(vcsph,FixVCSPH);
 
 #include "fix.h"
 #include "vcsph_delta_table.h"
+#include "vcsph_fluid_rows.h"
 #include "vcsph_granular.h"
 
 #include <string>
@@ -58,16 +59,17 @@ class FixVCSPH : public Fix {
   double memory_usage() override;
 
   // called by pair vcsph at the start of its compute()
-  void begin_step(class NeighList *);
+  void begin_step();
+  const VCSPH::FluidRows &fluid_rows() const { return rows; }
   // cand: CAND_NONE scans the neighbour list, CAND_RECORD also records the pairs within
   // (1 + CAND_MARGIN) 2h, CAND_USE sums over the recorded pairs only (see final_integrate)
   enum { CAND_NONE, CAND_RECORD, CAND_USE };
   static constexpr double CAND_MARGIN = 0.05;
   // largest h/l accepted: beyond it the sums and the delta table cost (2h/l)^d per particle
   static constexpr double HL_MAX = 4.0;
-  void density(class NeighList *, double **pos, double *out, double *gout, int cand = CAND_NONE);
-  void density_gradients(class NeighList *, double **pos, double *out, double *gout);
-  void density_half(class NeighList *, double **pos, double *out, int cand);
+  void density(const VCSPH::FluidRows &, double **pos, double *out, double *gout, int cand = CAND_NONE);
+  void density_gradients(const VCSPH::FluidRows &, double **pos, double *out, double *gout);
+  void density_half(const VCSPH::FluidRows &, double **pos, double *out, int cand);
   void comm_varphi();
   void comm_velocity();
   double mass_of(int i) const;
@@ -143,6 +145,7 @@ class FixVCSPH : public Fix {
   double **xlist;      // owned positions at the last neighbour build (the list's reach)
   int maxxlist, nxlist, warned_reach, warned_missed;
   double boxlist[6];   // box at that build (ghost image shifts change with it)
+  VCSPH::FluidRows rows;    // neighbour rows of the owned fluid (2h + skin), built with the lists
 
   void grow_scratch();
   void update_volumes(int setup);
@@ -152,7 +155,7 @@ class FixVCSPH : public Fix {
   void store_accel_stats(double amx, const double *asum);
   void boundary_volumes();
   void choose_dt();
-  void grow_gradient_cache(class NeighList *);
+  void grow_gradient_cache(const VCSPH::FluidRows &);
   void pressure_accel();
   void stress_update(double dt, int first_iter);
   void friction_accel();

@@ -12,7 +12,6 @@
 #include "force.h"
 #include "lattice.h"
 #include "memory.h"
-#include "neigh_list.h"
 #include "neighbor.h"
 #include "utils.h"
 
@@ -135,7 +134,7 @@ void PairVCSPH::init_style()
     error->all(FLERR, "Pair style vcsph requires fix vcsph (it owns the particle volumes and integrates)");
   fix = dynamic_cast<FixVCSPH *>(find_fix_by_style(modify, "vcsph"));
   kernel.setup(kernel_type, domain->dimension, h);
-  request_full_list(neighbor, this, instance_me);
+  // no LAMMPS neighbour list: fix vcsph builds the rows of the fluid atoms (vcsph_fluid_rows.h)
 }
 
 double PairVCSPH::init_one(int, int)
@@ -151,8 +150,8 @@ double PairVCSPH::init_one(int, int)
 void PairVCSPH::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
-  fix->begin_step(list);
-  fix->density(list, atom->x, fix->vphi, fix->gfac);
+  fix->begin_step();
+  fix->density(fix->fluid_rows(), atom->x, fix->vphi, fix->gfac);
   fix->comm_varphi();
 
   double **x = atom->x;
@@ -183,9 +182,10 @@ void PairVCSPH::viscosity_standard(double **x, double **f)
   const int dim = domain->dimension;
   const double pref = 2.0 * (dim + 2) * mu;
   const double hsq = h * h;
-  const int inum = list->inum;
+  const VCSPH::FluidRows &list = fix->fluid_rows();
+  const int inum = list.inum;
   for (int ii = 0; ii < inum; ii++) {
-    const int i = list->ilist[ii];
+    const int i = list.ilist[ii];
     if (!(mask[i] & fbit)) continue;
     double fx = 0.0, fy = 0.0, fz = 0.0;
     const int first = fix->cache_first[i], last = first + fix->cache_num[i];
@@ -216,16 +216,17 @@ void PairVCSPH::viscosity_laplacian(double **x, double **f)
   const double *vol = fix->vol;
   const double *vphi = fix->vphi;
   const int dim = domain->dimension;
-  const int inum = list->inum;
+  const VCSPH::FluidRows &list = fix->fluid_rows();
+  const int inum = list.inum;
   for (int ii = 0; ii < inum; ii++) {
-    const int i = list->ilist[ii];
+    const int i = list.ilist[ii];
     if (!(mask[i] & fbit)) continue;
-    const int *jlist = list->firstneigh[i];
-    const int jnum = list->numneigh[i];
+    const int *jlist = list.firstneigh[i];
+    const int jnum = list.numneigh[i];
     const double phi_i = vphi[i] / vol[i];
     double fx = 0.0, fy = 0.0, fz = 0.0;
     for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & NEIGHMASK;
+      const int j = jlist[jj];
       if (!(mask[j] & fbit)) continue;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
       const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;

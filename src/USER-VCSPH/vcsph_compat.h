@@ -15,26 +15,9 @@
 
 #include <string>
 
-// LAMMPS 2Jun2022 and later have NeighConst::REQ_FULL and overloaded comm calls;
-// 29Sep2021 needs neigh_request.h and the _fix/_pair names.
-#if defined(VCSPH_LAMMPS_2021)
-#include "neigh_request.h"
-#endif
+// LAMMPS 2Jun2022 and later have overloaded comm calls; 29Sep2021 needs the _fix/_pair names.
 
 namespace VCSPH {
-
-// instance: the style's instance_me (protected in 2021, so the caller passes it)
-template <class Style> inline void request_full_list(LAMMPS_NS::Neighbor *neighbor, Style *style, int instance)
-{
-#if defined(VCSPH_LAMMPS_2021)
-  int irequest = neighbor->request(style, instance);
-  neighbor->requests[irequest]->half = 0;
-  neighbor->requests[irequest]->full = 1;
-#else
-  (void) instance;
-  neighbor->add_request(style, LAMMPS_NS::NeighConst::REQ_FULL);
-#endif
-}
 
 inline void forward_comm(LAMMPS_NS::Comm *comm, LAMMPS_NS::Fix *fix, int size)
 {

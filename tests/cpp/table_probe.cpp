@@ -5,15 +5,21 @@
 //   table_probe sums TYPE DIM H V KGRID     -> S sigma_lat lambda_max deltahat neighbors
 //   table_probe table TYPE DIM H VMIN VMAX SAMPLES KGRID
 //        -> node lines "N V deltahat sigma_lat S" and midpoint lines "M V deltahat sigma_lat S"
+//   table_probe rows DIM N SEED FAR          -> FluidRows against all pairs by brute force: "pairs
+//        missing extra asymmetric unsorted" (FAR > 0 puts one boundary atom FAR cutoffs away, which
+//        coarsens the bins)
 //   table_probe rotate WDT NSTEPS           -> jaumann_rotate under a rigid spin about z (w dt =
 //        WDT per step) and about (1,1,1)/sqrt3 in turn: max |s - R s0 R^T|, |J2 / J2_0 - 1|, |tr s|
 #include "vcsph_delta_table.h"
+#include "vcsph_fluid_rows.h"
 #include "vcsph_granular.h"
 
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <random>
+#include <vector>
 
 using namespace VCSPH;
 
@@ -72,8 +78,70 @@ static int rotate_probe(double wdt, int nsteps)
   return 0;
 }
 
+// random atoms in a box of 6 cutoffs: masks 1 (fluid), 2 (boundary) and 4 (neither); the first
+// N/2 are "owned"; rows of owned fluid over fluid and boundary atoms within the cutoff
+static int rows_probe(int dim, int n, unsigned seed, double far)
+{
+  const double cut = 1.0;
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(0.0, 6.0 * cut);
+  std::vector<double> buf(3 * n);
+  std::vector<double *> x(n);
+  std::vector<int> mask(n);
+  for (int i = 0; i < n; i++) {
+    x[i] = &buf[3 * i];
+    for (int d = 0; d < 3; d++) x[i][d] = d < dim ? u(gen) : 0.0;
+    mask[i] = (i % 5 == 3) ? 2 : (i % 7 == 4) ? 4 : 1;
+  }
+  // pairs at exactly the cutoff and duplicate positions: r <= cut is kept, r = 0 too (j != i)
+  x[1][0] = x[0][0] + cut;
+  x[1][1] = x[0][1];
+  x[1][2] = x[0][2];
+  mask[0] = mask[1] = 1;
+  for (int d = 0; d < 3; d++) x[2][d] = x[0][d];
+  mask[2] = 1;
+  if (far > 0.0) {
+    x[n - 1][0] = far * cut;
+    mask[n - 1] = 2;
+  }
+  const int nlocal = n / 2;
+  FluidRows rows;
+  rows.build(x.data(), mask.data(), nlocal, n, 1, 3, cut, dim);
+  long long pairs = 0, missing = 0, extra = 0, asym = 0, unsorted = 0;
+  std::vector<std::vector<int>> got(nlocal);
+  for (int ii = 0; ii < rows.inum; ii++) {
+    const int i = rows.ilist[ii];
+    got[i].assign(rows.firstneigh[i], rows.firstneigh[i] + rows.numneigh[i]);
+    std::sort(got[i].begin(), got[i].end());
+  }
+  for (int i = 0; i < nlocal; i++) {
+    std::vector<int> want;
+    if (mask[i] & 1)
+      for (int j = 0; j < n; j++) {
+        if (j == i || !(mask[j] & 3)) continue;
+        double rsq = 0.0;
+        for (int d = 0; d < 3; d++) rsq += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
+        if (rsq <= cut * cut) want.push_back(j);
+      }
+    pairs += (long long) want.size();
+    std::vector<int> d1, d2;
+    std::set_difference(want.begin(), want.end(), got[i].begin(), got[i].end(), std::back_inserter(d1));
+    std::set_difference(got[i].begin(), got[i].end(), want.begin(), want.end(), std::back_inserter(d2));
+    missing += (long long) d1.size();
+    extra += (long long) d2.size();
+    for (int j : got[i])    // owned fluid j must list i (density_half takes a pair in one row)
+      if (j < nlocal && (mask[j] & 1) && !std::binary_search(got[j].begin(), got[j].end(), i)) asym++;
+  }
+  for (int ii = 1; ii < rows.inum; ii++)
+    if (rows.ilist[ii] <= rows.ilist[ii - 1]) unsorted++;
+  printf("%lld %lld %lld %lld %lld\n", pairs, missing, extra, asym, unsorted);
+  return 0;
+}
+
 int main(int argc, char **argv)
 {
+  if (argc == 6 && strcmp(argv[1], "rows") == 0)
+    return rows_probe(atoi(argv[2]), atoi(argv[3]), (unsigned) atoi(argv[4]), atof(argv[5]));
   if (argc == 4 && strcmp(argv[1], "rotate") == 0) return rotate_probe(atof(argv[2]), atoi(argv[3]));
   if (argc < 5) return 2;
   const Kernel k(ktype(argv[2]), atoi(argv[3]), atof(argv[4]));

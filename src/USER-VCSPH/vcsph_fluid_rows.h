@@ -1,0 +1,167 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   VCSPH: volume-controllable SPH for LAMMPS.
+   Neighbour rows of the owned fluid atoms only (CPU styles).
+
+   Every SPH sum runs over the rows of fluid atoms (ALGORITHM.md 3, 5, 6); a LAMMPS full list
+   also builds one row per boundary atom, and walls three layers thick are most of a tank's
+   atoms (91 % of the 3D dam break), so the rows are built here: bins of half the cutoff, the
+   stencil of bins within the cutoff, j over the owned and ghost fluid and boundary atoms in
+   ascending index. The layout mirrors NeighList (inum, ilist, numneigh, firstneigh) so the
+   loops read the same. Built by fix vcsph whenever LAMMPS rebuilds its lists (post_neighbor).
+------------------------------------------------------------------------- */
+
+#ifndef VCSPH_FLUID_ROWS_H
+#define VCSPH_FLUID_ROWS_H
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+namespace VCSPH {
+
+class FluidRows {
+ public:
+  int inum = 0;
+  const int *ilist = nullptr;
+  const int *numneigh = nullptr;
+  const int *const *firstneigh = nullptr;
+  long long npairs() const { return (long long) jall.size(); }
+
+  // rows of owned atoms with (mask & ibit) over atoms with (mask & jbit), r <= cut; returns -1,
+  // or the index of an atom with a non-finite position (nothing built: the caller stops the run)
+  int build(double **x, const int *mask, int nlocal, int nall, int ibit, int jbit, double cut,
+            int dim)
+  {
+    rows.clear();
+    jall.clear();
+    num.assign(nlocal, 0);
+    first.assign(nlocal, nullptr);
+    inum = 0;
+    const int bad = bin_atoms(x, mask, nall, jbit, cut, dim);
+    if (bad >= 0) return bad;
+    const double cutsq = cut * cut;
+    std::vector<long long> offset(nlocal, 0);
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & ibit)) continue;
+      rows.push_back(i);
+      offset[i] = (long long) jall.size();
+      if (!(mask[i] & jbit)) continue;    // not binned (cannot happen for the fluid: jbit holds it)
+      int c[3];
+      cell_of(x[i], c);
+      for (const auto &o : stencil) {
+        const int cc[3] = {c[0] + o[0], c[1] + o[1], c[2] + o[2]};
+        if (cc[0] < 0 || cc[1] < 0 || cc[2] < 0 || cc[0] >= nb[0] || cc[1] >= nb[1] ||
+            cc[2] >= nb[2])
+          continue;
+        const long long key = ((long long) cc[2] * nb[1] + cc[1]) * nb[0] + cc[0];
+        for (long long k = start[key]; k < start[key + 1]; k++) {
+          const int j = sorted[k];
+          if (j == i) continue;
+          const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
+          const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;
+          if (dx * dx + dy * dy + dz * dz <= cutsq) jall.push_back(j);
+        }
+      }
+      num[i] = (int) ((long long) jall.size() - offset[i]);
+    }
+    for (int i : rows) first[i] = jall.data() + offset[i];
+    inum = (int) rows.size();
+    ilist = rows.data();
+    numneigh = num.data();
+    firstneigh = first.data();
+    return -1;
+  }
+
+  double memory_usage() const
+  {
+    return (double) (jall.capacity() + rows.capacity() + num.capacity() + sorted.capacity()) *
+        sizeof(int) +
+        (double) first.capacity() * sizeof(int *) + (double) start.capacity() * sizeof(long long);
+  }
+
+ private:
+  std::vector<int> rows, num, jall, sorted;
+  std::vector<const int *> first;
+  std::vector<long long> start;    // bin k holds sorted[start[k] .. start[k+1])
+  std::vector<std::array<int, 3>> stencil;
+  double lo[3] = {0.0, 0.0, 0.0}, binsize = 1.0;
+  int nb[3] = {1, 1, 1};
+
+  void cell_of(const double *xi, int *c) const
+  {
+    for (int d = 0; d < 3; d++) {
+      const long long k = (long long) std::floor((xi[d] - lo[d]) / binsize);
+      c[d] = (int) std::min<long long>(std::max<long long>(k, 0), nb[d] - 1);
+    }
+  }
+
+  // bins of cut/2 over the atoms' bounding box (coarser where that would give more bins than
+  // a few per atom: atoms far apart), filled in ascending atom index; the stencil keeps the
+  // bins that come within cut of the centre bin
+  int bin_atoms(double **x, const int *mask, int nall, int jbit, double cut, int dim)
+  {
+    long long nj = 0;
+    double hi[3] = {0.0, 0.0, 0.0};
+    for (int i = 0; i < nall; i++) {
+      if (!(mask[i] & jbit)) continue;
+      for (int d = 0; d < 3; d++) {
+        const double xd = d < dim ? x[i][d] : 0.0;
+        if (!std::isfinite(xd)) return i;
+        lo[d] = nj ? std::min(lo[d], xd) : xd;
+        hi[d] = nj ? std::max(hi[d], xd) : xd;
+      }
+      nj++;
+    }
+    int far = -1;    // an extent that overflows (atoms near +-1e308): report the first atom
+    for (int d = 0; d < dim; d++)
+      if (!std::isfinite(hi[d] - lo[d]))
+        for (int i = 0; i < nall && far < 0; i++)
+          if (mask[i] & jbit) far = i;
+    if (far >= 0) return far;
+    binsize = 0.5 * cut;
+    const double cap = 4.0 * (double) nj + 64.0;
+    for (;;) {
+      double total = 1.0;
+      for (int d = 0; d < dim; d++) total *= std::floor((hi[d] - lo[d]) / binsize) + 1.0;
+      if (total <= cap) break;
+      binsize *= std::max(1.01, std::pow(total / cap, 1.0 / dim));
+    }
+    for (int d = 0; d < 3; d++)
+      nb[d] = d < dim ? (int) std::floor((hi[d] - lo[d]) / binsize) + 1 : 1;
+    const long long nbins = (long long) nb[0] * nb[1] * nb[2];
+    start.assign(nbins + 1, 0);
+    std::vector<long long> key(nall, -1);
+    for (int i = 0; i < nall; i++) {
+      if (!(mask[i] & jbit)) continue;
+      int c[3];
+      cell_of(x[i], c);
+      key[i] = ((long long) c[2] * nb[1] + c[1]) * nb[0] + c[0];
+      start[key[i] + 1]++;
+    }
+    for (long long k = 0; k < nbins; k++) start[k + 1] += start[k];
+    sorted.assign(nj, 0);
+    std::vector<long long> fill(start.begin(), start.end() - 1);
+    for (int i = 0; i < nall; i++)
+      if (key[i] >= 0) sorted[fill[key[i]]++] = i;
+
+    stencil.clear();
+    const int s = (int) std::ceil(cut / binsize - 1e-12);
+    const int sz = dim == 3 ? s : 0;
+    for (int oz = -sz; oz <= sz; oz++)
+      for (int oy = -s; oy <= s; oy++)
+        for (int ox = -s; ox <= s; ox++) {
+          double dsq = 0.0;
+          for (int o : {ox, oy, oz}) {
+            const double gap = std::max(0, std::abs(o) - 1) * binsize;
+            dsq += gap * gap;
+          }
+          if (dsq < cut * cut) stencil.push_back({{ox, oy, oz}});
+        }
+    return -1;
+  }
+};
+
+}    // namespace VCSPH
+
+#endif
