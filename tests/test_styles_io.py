@@ -163,3 +163,38 @@ def test_loader_never_raises(monkeypatch):
     monkeypatch.setattr(os.path, "exists", broken)
     assert _plugin.plugin_dir() == ""
     assert _plugin.plugin_path() is None
+
+
+def test_volumes_survive_write_data_through_property_atom_and_vref(tmp_path):
+    # the recipe of doc/fix_vcsph.md "Data files": the volumes after a schedule (half the
+    # column at V = 1.01 l^2) copied into a fix property/atom vector before write_data, read
+    # back with read_data ... fix, and given to a new fix vcsph by `vref`: every fluid atom's V
+    # equals the written one (the data file prints 17 digits: rel. 1e-15), and the read-back
+    # volumes differ from the l^d a fix without vref would give (so the recipe is what works)
+    deck = scenes.hydrostatic(dim=2, nsteps=20)
+    deck = deck.replace("fix             sph fluid vcsph boundary wall tol 0.01",
+                        "variable        vr atom 1.0+0.01*(x>0.1)\n"
+                        "fix             sph fluid vcsph boundary wall tol 0.01 volume fluid v_vr")
+    deck += ("fix             vols all property/atom d_vol\n"
+             "variable        V atom c_sph[1]\n"
+             "set             group all d_vol v_V\n"
+             "write_dump      fluid custom dump.before id c_sph[1] modify sort id format float %.17g\n"
+             "write_data      data.vcsph\n")
+    run_deck(deck, tmp_path, name="in.write")
+    head = deck[:deck.index("lattice ")]
+    setup = deck[deck.index("pair_style "):deck.index("fix             sph ")]
+    for vref, name in (("vref v_vv", "after"), ("", "plain")):
+        read = (head + "fix             vols all property/atom d_vol\n"
+                "read_data       data.vcsph fix vols NULL vols\n"
+                "group           fluid type 1 3\ngroup           wall type 2\n" + setup +
+                "variable        vv atom d_vol\n"
+                f"fix             sph fluid vcsph boundary wall tol 0.01 spacing 0.01 {vref}\n"
+                "compute         sph fluid vcsph/atom\ntimestep        0.001\nrun             0\n"
+                f"write_dump      fluid custom dump.{name} id c_sph[1] modify sort id format float %.17g\n")
+        run_deck(read, tmp_path, name=f"in.read-{name}")
+    before = read_dump(tmp_path / "dump.before", 0)
+    after, plain = read_dump(tmp_path / "dump.after", 0), read_dump(tmp_path / "dump.plain", 0)
+    assert len(before["id"]) == 800 and np.array_equal(before["id"], after["id"])
+    assert np.allclose(after["c_sph[1]"], before["c_sph[1]"], rtol=1e-15, atol=0)
+    assert np.sum(np.abs(before["c_sph[1]"] / 1e-4 - 1.01) < 1e-9) == 400
+    assert np.allclose(plain["c_sph[1]"], 1e-4, rtol=1e-12) and not np.allclose(plain["c_sph[1]"], before["c_sph[1]"])
