@@ -1,6 +1,7 @@
 """Bad input stops with a LAMMPS ERROR that names the problem (never a crash or a hang)."""
 import re
 
+import numpy as np
 import pytest
 
 from conftest import run_deck
@@ -129,10 +130,6 @@ CASES = {
                   "fluid atom 5 has a mass that is not positive and finite"),
     "z velocity in 2D": (deck(extra="set group fluid vz 1.0\n"), "2D run, but fluid atom 1 has a z velocity"),
     "zero skin": (deck(extra="neighbor 0.0 bin\n"), "needs a neighbor skin > 0"),
-    "fluid pairs excluded": (deck(extra="neigh_modify exclude type 1 1\n"),
-                             "neigh_modify exclude type 1 1 would remove pairs of fluid"),
-    "fluid-wall pairs excluded": (deck(extra="neigh_modify exclude group fluid wall\n"),
-                                  "a neigh_modify exclude group or molecule setting would remove pairs"),
     "h as a variable": (BASE.format(style="atomic") + "variable h equal 0.012\npair_style vcsph v_h\n",
                         "expected the smoothing length h (a number) or a keyword, got v_h"),
     "tiny h": (deck(h=1e-308), "h too small for the spacing at step 0"),
@@ -180,6 +177,23 @@ def test_wall_pairs_may_be_excluded_and_late_fluid_atoms_get_the_spacing_volume(
     assert "101 atoms in group fluid" in out
     # 10 digits printed: V = 1e-4 exactly for all 101 fluid atoms
     assert th["c_vmin"][-1] == pytest.approx(1e-4, rel=1e-9) and th["c_vmax"][-1] == pytest.approx(1e-4, rel=1e-9)
+
+
+@pytest.mark.parametrize("exclude", ["type 1 1", "group fluid wall"])
+def test_excluding_fluid_pairs_warns_and_leaves_the_sph_sums_whole(workdir, exclude):
+    # fix vcsph builds the fluid's neighbour rows itself, so neigh_modify exclude cannot take
+    # fluid-fluid or fluid-wall pairs out of the SPH sums (an earlier version, on a LAMMPS list,
+    # stopped with an ERROR because it did); now it says so in a WARNING and the run is the
+    # same as without the exclusion: 10-digit thermo equal (the same arithmetic, measured bitwise)
+    extra = "thermo_style custom step ke f_sph[2] f_sph[3]\nthermo_modify format float %.10g\n"
+    logs = []
+    for k, ex in enumerate(["", f"neigh_modify exclude {exclude}\n"]):
+        rc, log, out = run_deck(deck(extra=ex + extra), workdir / str(k), check=False)
+        assert rc == 0 and "ERROR" not in out, out[-1500:]
+        assert ("does not apply to the SPH sums" in out) == bool(ex)
+        logs.append(read_thermo(log)[-1])
+    for col in ("KinEng", "f_sph[2]", "f_sph[3]"):
+        assert np.array_equal(logs[0][col], logs[1][col]) and logs[0][col][-1] != 0.0
 
 
 def test_walls_that_join_the_fluid_get_the_spacing_volume_and_a_new_fix_feeds_the_compute(workdir):

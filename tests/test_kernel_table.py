@@ -99,7 +99,7 @@ def test_table_nodes_and_interpolation_error(probe, kind, dim, samples, bound):
 
 
 @pytest.mark.parametrize("dim,n,seed,far", [(2, 3000, 1, 0), (3, 4000, 2, 0), (3, 3000, 3, 1e6),
-                                            (2, 2000, 4, 1e9), (3, 50, 5, 0)])
+                                            (2, 2000, 4, 1e9), (3, 50, 5, 0), (3, 3000, 6, 1e300)])
 def test_fluid_rows_hold_exactly_the_pairs_within_the_cutoff(probe, dim, n, seed, far):
     # vcsph_fluid_rows.h (the neighbour rows every SPH sum reads) against all pairs by brute
     # force on random atoms: fluid rows over fluid and boundary atoms, r <= cut kept (a pair at
@@ -107,6 +107,9 @@ def test_fluid_rows_hold_exactly_the_pairs_within_the_cutoff(probe, dim, n, seed
     # integer counts: no tolerance. far > 0 puts one atom 1e6 or 1e9 cutoffs away, which makes
     # the builder coarsen its bins; the rows must stay the same set. Owned fluid pairs must be in
     # both rows (density_half adds each such pair once, from the lower index's row).
-    pairs, missing, extra, asym, unsorted = map(int, probe("rows", dim, n, seed, far).split())
+    # The same object is then rebuilt with no fluid or boundary atom (an MPI rank the fluid has
+    # left: an earlier version kept the last bounding box and threw std::length_error), with
+    # no atoms, and with the first set again: empty rows, then the same pair count.
+    pairs, missing, extra, asym, unsorted, reuse = map(int, probe("rows", dim, n, seed, far).split())
     assert pairs > 10 * n // 2 if n > 100 else pairs > 0
-    assert (missing, extra, asym, unsorted) == (0, 0, 0, 0)
+    assert (missing, extra, asym, unsorted, reuse) == (0, 0, 0, 0, 0)

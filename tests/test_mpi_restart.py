@@ -109,3 +109,46 @@ def test_second_run_starts_with_the_last_steps_output(tmp_path, np_):
     assert at_setup["_step"] == 100
     # the dump's 6 significant digits
     assert at_setup["c_sph[4]"].max() == pytest.approx(end["c_pmax"], rel=1e-5)
+
+
+def test_a_rank_the_fluid_leaves_keeps_running(tmp_path):
+    # a free 4x4x4 blob falls through the z cut of 2 ranks (box z 0..40, cut at 20, blob from
+    # z = 25 at 5 sigma/tau): the upper rank first holds it, then holds no fluid atom at all,
+    # owned or ghost. An earlier neighbour-row build kept the last bounding box for that empty
+    # rank and aborted (std::length_error). The run must finish, the blob must have crossed
+    # (measured z_max 8.5 at step 400), and 1 and 2 ranks agree to round-off (iterations equal,
+    # z_max to 1e-9 of the spacing: the blob is 64 atoms, 400 steps).
+    deck = """units           lj
+dimension       3
+boundary        f f f
+atom_style      atomic
+atom_modify     map array
+lattice         sc 1.0 origin 0.5 0.5 0.5
+region          box block 0 14 0 14 0 40 units box
+create_box      1 box
+region          fluid block 5 9 5 9 25 29 units box
+create_atoms    1 region fluid
+mass            * 1.0
+group           fluid type 1
+pair_style      vcsph 1.2 kernel wendland viscosity none
+pair_coeff      * *
+neighbor        1.0 bin
+neigh_modify    every 1 delay 0 check yes
+velocity        fluid set 0 0 -5
+fix             sph fluid vcsph tol 0.01
+timestep        0.01
+compute         zmax fluid reduce max z
+thermo_style    custom step c_zmax f_sph[1] f_sph[2]
+thermo_modify   format float %.12g
+thermo          20
+run             400
+"""
+    deck = deck.replace("create_box", "processors      1 1 *\ncreate_box")
+    th = {}
+    for np_ in (1, 2):
+        _, log, out = run_deck(deck, tmp_path / f"np{np_}", np=np_)
+        th[np_] = read_thermo(log)[-1]
+    z = th[2]["c_zmax"]
+    assert z[0] > 28 and z[-1] < 20 - 3.4, z    # below the cut by more than 2h + skin
+    assert np.array_equal(th[1]["f_sph[1]"], th[2]["f_sph[1]"])
+    assert np.abs(th[1]["c_zmax"] - z).max() < 1e-9

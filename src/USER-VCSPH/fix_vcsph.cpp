@@ -83,7 +83,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
     rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0)
+    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   dim = domain->dimension;
   tol = 0.01;
@@ -384,6 +384,8 @@ bool FixVCSPH::moved_wall(int i) const
 }
 
 // neigh_modify exclude must not remove the pairs the SPH sums need: fluid-fluid, fluid-boundary
+// neigh_modify exclude (like special_bonds) acts on LAMMPS lists only: say so when it names
+// pairs that the SPH sums hold (fluid-fluid, fluid-boundary)
 void FixVCSPH::check_exclusions()
 {
   // the counts, not neighbor->exclude: Neighbor::init sets that after the fixes' init
@@ -397,15 +399,13 @@ void FixVCSPH::check_exclusions()
   }
   MPI_Allreduce(has.data(), all.data(), 2 * (ntypes + 1), MPI_INT, MPI_MAX, world);
   auto sph = [&](int t) { return all[t] || all[ntypes + 1 + t]; };
+  int bad = 0;
   for (int k = 0; k < neighbor->nex_type; k++) {
     const int a = neighbor->ex1_type[k], b = neighbor->ex2_type[k];
     if ((all[a] && sph(b)) || (all[b] && sph(a)))
-      error->all(FLERR, "Fix vcsph: neigh_modify exclude type {} {} would remove pairs of fluid and "
-                 "fluid or boundary atoms, which the SPH sums need; exclude only pairs without fluid atoms",
-                 a, b);
+      bad = 1;
   }
   const int sphbit = groupbit | bgroupbit;
-  int bad = 0;
   for (int k = 0; k < neighbor->nex_group; k++) {
     // group bits from the group indices (Neighbor::init sets ex1_bit, ex2_bit later)
     const int b1 = group->bitmask[neighbor->ex1_group[k]], b2 = group->bitmask[neighbor->ex2_group[k]];
@@ -427,10 +427,10 @@ void FixVCSPH::check_exclusions()
     MPI_Allreduce(&f, &g, 1, MPI_INT, MPI_MAX, world);
     if (g) bad = 1;
   }
-  if (bad)
-    error->all(FLERR, "Fix vcsph: a neigh_modify exclude group or molecule setting would remove pairs of "
-               "fluid and fluid or boundary atoms that the SPH sums need; exclude only pairs without "
-               "fluid atoms");
+  if (bad && comm->me == 0)
+    error->warning(FLERR, "Fix vcsph: neigh_modify exclude names pairs of fluid and fluid or boundary "
+                   "atoms; it does not apply to the SPH sums, whose neighbour rows fix vcsph builds "
+                   "itself, only to the lists of other styles");
 }
 
 double FixVCSPH::mass_of(int i) const
@@ -456,6 +456,9 @@ void FixVCSPH::init()
   if (group->dynamic[igroup])
     error->all(FLERR, "Fix vcsph: fluid group {} is dynamic; fix vcsph needs a static fluid group (its "
                "per-atom volumes follow a fixed set of atoms)", group->names[igroup]);
+  if (utils::strmatch(update->integrate_style, "^verlet/split"))
+    error->all(FLERR, "Fix vcsph does not support run_style verlet/split (it never calls the "
+               "post-neighbor step where fix vcsph builds its neighbour rows); use run_style verlet");
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Fix vcsph does not support run_style respa (one force evaluation per step "
                "feeds its PCISPH loop); use run_style verlet");
@@ -662,6 +665,11 @@ tagint FixVCSPH::lowest_tag(tagint mine) const
 
 void FixVCSPH::begin_step()
 {
+  // a neighbour build without the post-neighbor step (fixes that rebuild inside a step, such
+  // as fix nh/uef, or the MC fixes): the rows would hold stale indices
+  if (atom->nlocal != rows_nlocal || atom->nlocal + atom->nghost != rows_nall ||
+      neighbor->lastcall != rows_lastcall)
+    build_rows();
   grow_scratch();
   if (boundary_stale) boundary_volumes();
   // ALGORITHM.md 7 steps 3 and 2: choose dt, then V = V(t^(n+1)) for the whole step
@@ -1553,12 +1561,22 @@ void FixVCSPH::post_neighbor()
   for (int i = 0; i < nxlist; i++)
     for (int d = 0; d < 3; d++) xlist[i][d] = x[i][d];
   box_shape(boxlist);
-  const int bad = rows.build(x, atom->mask, nxlist, nxlist + atom->nghost, groupbit,
-                             groupbit | bgroupbit, pair->kernel.support + neighbor->skin, dim);
+  build_rows();
+}
+
+// the fluid's neighbour rows (2h + skin) at the positions of LAMMPS's last build
+void FixVCSPH::build_rows()
+{
+  double **x = atom->x;
+  rows_nlocal = atom->nlocal;
+  rows_nall = atom->nlocal + atom->nghost;
+  rows_lastcall = neighbor->lastcall;
+  const int bad = rows.build(x, atom->mask, rows_nlocal, rows_nall, groupbit, groupbit | bgroupbit,
+                             pair->kernel.support + neighbor->skin, dim);
   if (bad >= 0)
     error->one(FLERR, "Fix vcsph: atom {} is at ({:.6g}, {:.6g}, {:.6g}) at the neighbour build of "
-               "step {}: the run went unstable; use a smaller time step or keyword adapt",
-               atom->tag[bad], x[bad][0], x[bad][1], x[bad][2], update->ntimestep);
+               "step {}: the run went unstable; {}", atom->tag[bad], x[bad][0], x[bad][1], x[bad][2],
+               update->ntimestep, adaptive ? "lower the adapt cfl or dtmax" : "use a smaller time step or keyword adapt");
 }
 
 // the box's edge lengths and tilts, which set the ghosts' periodic image shifts

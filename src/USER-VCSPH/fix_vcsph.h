@@ -146,6 +146,9 @@ class FixVCSPH : public Fix {
   int maxxlist, nxlist, warned_reach, warned_missed;
   double boxlist[6];   // box at that build (ghost image shifts change with it)
   VCSPH::FluidRows rows;    // neighbour rows of the owned fluid (2h + skin), built with the lists
+  int rows_nlocal, rows_nall;    // atom counts and LAMMPS build step the rows were built for
+  bigint rows_lastcall;
+  void build_rows();
 
   void grow_scratch();
   void update_volumes(int setup);

@@ -5,8 +5,8 @@
    Every SPH sum runs over the rows of fluid atoms (ALGORITHM.md 3, 5, 6); a LAMMPS full list
    also builds one row per boundary atom, and walls three layers thick are most of a tank's
    atoms (91 % of the 3D dam break), so the rows are built here: bins of half the cutoff, the
-   stencil of bins within the cutoff, j over the owned and ghost fluid and boundary atoms in
-   ascending index. The layout mirrors NeighList (inum, ilist, numneigh, firstneigh) so the
+   stencil of bins within the cutoff, j over the owned and ghost fluid and boundary atoms (in
+   ascending index within each bin). The layout mirrors NeighList (inum, ilist, numneigh, firstneigh) so the
    loops read the same. Built by fix vcsph whenever LAMMPS rebuilds its lists (post_neighbor).
 ------------------------------------------------------------------------- */
 
@@ -22,6 +22,10 @@ namespace VCSPH {
 
 class FluidRows {
  public:
+  FluidRows() = default;
+  FluidRows(const FluidRows &) = delete;    // firstneigh points into this object's own storage
+  FluidRows &operator=(const FluidRows &) = delete;
+
   int inum = 0;
   const int *ilist = nullptr;
   const int *numneigh = nullptr;
@@ -85,50 +89,54 @@ class FluidRows {
   std::vector<const int *> first;
   std::vector<long long> start;    // bin k holds sorted[start[k] .. start[k+1])
   std::vector<std::array<int, 3>> stencil;
-  double lo[3] = {0.0, 0.0, 0.0}, binsize = 1.0;
+  double lo[3] = {0.0, 0.0, 0.0}, binsize[3] = {1.0, 1.0, 1.0};
   int nb[3] = {1, 1, 1};
 
   void cell_of(const double *xi, int *c) const
   {
     for (int d = 0; d < 3; d++) {
-      const long long k = (long long) std::floor((xi[d] - lo[d]) / binsize);
+      const long long k = (long long) std::floor((xi[d] - lo[d]) / binsize[d]);
       c[d] = (int) std::min<long long>(std::max<long long>(k, 0), nb[d] - 1);
     }
   }
 
-  // bins of cut/2 over the atoms' bounding box (coarser where that would give more bins than
-  // a few per atom: atoms far apart), filled in ascending atom index; the stencil keeps the
-  // bins that come within cut of the centre bin
+  // bins of cut/2 over the atoms' bounding box, filled in ascending atom index; where that would
+  // give more bins than a few per atom (atoms far apart), the axis with the most bins is
+  // coarsened first. The stencil keeps the bins that come within cut of the centre bin.
   int bin_atoms(double **x, const int *mask, int nall, int jbit, double cut, int dim)
   {
     long long nj = 0;
     double hi[3] = {0.0, 0.0, 0.0};
+    for (int d = 0; d < 3; d++) lo[d] = 0.0;
+    int ifar[3] = {-1, -1, -1};    // the atom at the upper end of each extent
     for (int i = 0; i < nall; i++) {
       if (!(mask[i] & jbit)) continue;
       for (int d = 0; d < 3; d++) {
         const double xd = d < dim ? x[i][d] : 0.0;
         if (!std::isfinite(xd)) return i;
-        lo[d] = nj ? std::min(lo[d], xd) : xd;
-        hi[d] = nj ? std::max(hi[d], xd) : xd;
+        if (!nj || xd < lo[d]) lo[d] = xd;
+        if (!nj || xd > hi[d]) hi[d] = xd, ifar[d] = i;
       }
       nj++;
     }
-    int far = -1;    // an extent that overflows (atoms near +-1e308): report the first atom
-    for (int d = 0; d < dim; d++)
-      if (!std::isfinite(hi[d] - lo[d]))
-        for (int i = 0; i < nall && far < 0; i++)
-          if (mask[i] & jbit) far = i;
-    if (far >= 0) return far;
-    binsize = 0.5 * cut;
+    for (int d = 0; d < dim; d++)    // an extent that overflows (atoms near +-1e308)
+      if (!std::isfinite(hi[d] - lo[d])) return ifar[d];
     const double cap = 4.0 * (double) nj + 64.0;
-    for (;;) {
-      double total = 1.0;
-      for (int d = 0; d < dim; d++) total *= std::floor((hi[d] - lo[d]) / binsize) + 1.0;
-      if (total <= cap) break;
-      binsize *= std::max(1.01, std::pow(total / cap, 1.0 / dim));
+    double total = 1.0;
+    for (int d = 0; d < 3; d++) {
+      binsize[d] = 0.5 * cut;
+      nb[d] = d < dim ? nbins_along(hi[d] - lo[d], binsize[d]) : 1;
+      total *= nb[d];
     }
-    for (int d = 0; d < 3; d++)
-      nb[d] = d < dim ? (int) std::floor((hi[d] - lo[d]) / binsize) + 1 : 1;
+    while (total > cap) {
+      int dmax = 0;
+      for (int d = 1; d < dim; d++)
+        if (nb[d] > nb[dmax]) dmax = d;
+      total /= nb[dmax];
+      binsize[dmax] *= std::max(2.0, std::pow(total * nb[dmax] / cap, 1.0 / dim));
+      nb[dmax] = nbins_along(hi[dmax] - lo[dmax], binsize[dmax]);
+      total *= nb[dmax];
+    }
     const long long nbins = (long long) nb[0] * nb[1] * nb[2];
     start.assign(nbins + 1, 0);
     std::vector<long long> key(nall, -1);
@@ -146,19 +154,27 @@ class FluidRows {
       if (key[i] >= 0) sorted[fill[key[i]]++] = i;
 
     stencil.clear();
-    const int s = (int) std::ceil(cut / binsize - 1e-12);
-    const int sz = dim == 3 ? s : 0;
-    for (int oz = -sz; oz <= sz; oz++)
-      for (int oy = -s; oy <= s; oy++)
-        for (int ox = -s; ox <= s; ox++) {
+    int reach[3] = {0, 0, 0};
+    for (int d = 0; d < dim; d++) reach[d] = (int) std::ceil(cut / binsize[d]);
+    for (int oz = -reach[2]; oz <= reach[2]; oz++)
+      for (int oy = -reach[1]; oy <= reach[1]; oy++)
+        for (int ox = -reach[0]; ox <= reach[0]; ox++) {
+          const int o[3] = {ox, oy, oz};
           double dsq = 0.0;
-          for (int o : {ox, oy, oz}) {
-            const double gap = std::max(0, std::abs(o) - 1) * binsize;
+          for (int d = 0; d < 3; d++) {
+            const double gap = std::max(0, std::abs(o[d]) - 1) * binsize[d];
             dsq += gap * gap;
           }
           if (dsq < cut * cut) stencil.push_back({{ox, oy, oz}});
         }
     return -1;
+  }
+
+  // bins of size b over an extent e >= 0 (at least 1; huge counts saturate, the caller coarsens)
+  static int nbins_along(double e, double b)
+  {
+    const double n = std::floor(e / b) + 1.0;
+    return n < 1.0e9 ? (int) n : 1000000000;
   }
 };
 

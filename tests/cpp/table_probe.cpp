@@ -6,8 +6,8 @@
 //   table_probe table TYPE DIM H VMIN VMAX SAMPLES KGRID
 //        -> node lines "N V deltahat sigma_lat S" and midpoint lines "M V deltahat sigma_lat S"
 //   table_probe rows DIM N SEED FAR          -> FluidRows against all pairs by brute force: "pairs
-//        missing extra asymmetric unsorted" (FAR > 0 puts one boundary atom FAR cutoffs away, which
-//        coarsens the bins)
+//        missing extra asymmetric unsorted reuse-failures" (FAR > 0 puts one boundary atom FAR
+//        cutoffs away, which coarsens the bins)
 //   table_probe rotate WDT NSTEPS           -> jaumann_rotate under a rigid spin about z (w dt =
 //        WDT per step) and about (1,1,1)/sqrt3 in turn: max |s - R s0 R^T|, |J2 / J2_0 - 1|, |tr s|
 #include "vcsph_delta_table.h"
@@ -90,7 +90,8 @@ static int rows_probe(int dim, int n, unsigned seed, double far)
   std::vector<int> mask(n);
   for (int i = 0; i < n; i++) {
     x[i] = &buf[3 * i];
-    for (int d = 0; d < 3; d++) x[i][d] = d < dim ? u(gen) : 0.0;
+    // a box from (5, -5, -5) cutoffs: a later empty build must not reuse its bounds
+    for (int d = 0; d < 3; d++) x[i][d] = d < dim ? u(gen) + (d == 0 ? 5.0 : -5.0) * cut : 0.0;
     mask[i] = (i % 5 == 3) ? 2 : (i % 7 == 4) ? 4 : 1;
   }
   // pairs at exactly the cutoff and duplicate positions: r <= cut is kept, r = 0 too (j != i)
@@ -134,7 +135,17 @@ static int rows_probe(int dim, int n, unsigned seed, double far)
   }
   for (int ii = 1; ii < rows.inum; ii++)
     if (rows.ilist[ii] <= rows.ilist[ii - 1]) unsorted++;
-  printf("%lld %lld %lld %lld %lld\n", pairs, missing, extra, asym, unsorted);
+  // the same object built again: with no fluid or boundary atom left (a rank the fluid has
+  // left), with no atoms at all, and once more with the first set (the rows must come back)
+  long long reuse = 0;
+  std::vector<int> none(n, 4);
+  if (rows.build(x.data(), none.data(), nlocal, n, 1, 3, cut, dim) != -1 || rows.inum != 0) reuse++;
+  if (rows.build(x.data(), none.data(), 0, 0, 1, 3, cut, dim) != -1 || rows.inum != 0) reuse++;
+  rows.build(x.data(), mask.data(), nlocal, n, 1, 3, cut, dim);
+  long long again = 0;
+  for (int ii = 0; ii < rows.inum; ii++) again += rows.numneigh[rows.ilist[ii]];
+  if (again != pairs) reuse++;
+  printf("%lld %lld %lld %lld %lld %lld\n", pairs, missing, extra, asym, unsorted, reuse);
   return 0;
 }
 
