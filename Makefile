@@ -44,6 +44,7 @@ test: setup
 
 bench: setup
 	$(VPY) bench/dam_break_speed_error.py
+	$(VPY) bench/dam_break_speed_error.py --dim 3
 	$(VPY) bench/dam_break_front.py
 
 # rewrite the example decks from the Python scene builders

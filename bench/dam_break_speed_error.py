@@ -1,8 +1,8 @@
 #!/usr/bin/env python
-"""Speed against error on the 2D dam break: PCISPH (fix vcsph) against LAMMPS's WCSPH.
+"""Speed against error on the dam break: PCISPH (fix vcsph) against LAMMPS's WCSPH.
 
 One run of this script simulates the Martin & Moyce dam break of vcsph.scenes.dam_break
-(column a wide, 2a high, spacing l = a/20, 2D) to t_end with
+(column a wide, 2a high, spacing l = a/20, 2D; with --dim 3 l = a/10 and depth a/2) to t_end with
 
   * PCISPH, fix vcsph, at several tolerances (adaptive dt, the scene's default), and
   * LAMMPS's weakly compressible SPH (atom_style sph, pair_style sph/taitwater with
@@ -21,10 +21,11 @@ largest e_i (f_sph[3]). For PCISPH these are the solver's own numbers (e_i = var
 at the converged predicted positions); for WCSPH they come from the particle densities
 (compute sph/rho/atom). Both are averaged (mean) or maximised (max) over the thermo rows.
 
-Writes bench/dam_break_speed_error.{md,png} and prints the Markdown table. Runs go in a
-temporary folder (--keep keeps it). Run from the repository root:
+Writes bench/dam_break_speed_error.{md,png} (3D: dam_break_speed_error_3d.{md,png}) and
+prints the Markdown table. Runs go in a temporary folder (--keep keeps it). Run from the
+repository root:
 
-  .venv/bin/python bench/dam_break_speed_error.py [--t-end 0.2] [--l 0.005]
+  .venv/bin/python bench/dam_break_speed_error.py [--dim 3] [--t-end 0.2] [--l 0.005]
 """
 import argparse
 import datetime
@@ -71,10 +72,10 @@ def _fmt(x):
     return repr(float(x))
 
 
-def pcisph_deck(a, l, t_end, tol, thermo, kmin=None):
+def pcisph_deck(a, l, t_end, tol, thermo, kmin=None, dim=2):
     """scenes.dam_break at tolerance tol (and minimum iterations kmin, default the fix's 3),
     plus the fluid volume sum(m/rho) in thermo."""
-    deck = scenes.dam_break(dim=2, a=a, l=l, tol=tol, t_end=t_end, thermo=thermo,
+    deck = scenes.dam_break(dim=dim, a=a, l=l, tol=tol, t_end=t_end, thermo=thermo,
                             fix_extra=f"iter {kmin} 50" if kmin is not None else "")
     lines = deck.split("\n")
     # rho of compute vcsph/atom is column 3 (0 on the walls: masked out and guarded)
@@ -88,14 +89,14 @@ def pcisph_deck(a, l, t_end, tol, thermo, kmin=None):
     return "\n".join(lines)
 
 
-def wcsph_deck(a, l, t_end, c, alpha, dt, thermo, hfac=1.2):
+def wcsph_deck(a, l, t_end, c, alpha, dt, thermo, hfac=1.2, dim=2):
     """The same scene with LAMMPS's SPH package: atom_style sph, pair sph/taitwater.
 
     Built from the scenes.dam_break text (so the geometry is the same) by swapping the
     style lines. sph/taitwater's last coefficient is the kernel support (Lucy kernel),
     i.e. 2h in our notation: 2*hfac*l.
     """
-    deck = scenes.dam_break(dim=2, a=a, l=l, hfac=hfac, t_end=t_end, dt=dt, thermo=thermo, adapt=None)
+    deck = scenes.dam_break(dim=dim, a=a, l=l, hfac=hfac, t_end=t_end, dt=dt, thermo=thermo, adapt=None)
     lines = deck.split("\n")
     cut = 2.0 * hfac * l
     _replace_line(lines, "atom_style", ["atom_style      sph"])
@@ -110,8 +111,7 @@ def wcsph_deck(a, l, t_end, c, alpha, dt, thermo, hfac=1.2):
     _replace_line(lines, "fix             sph fluid vcsph", [
         "fix             sph fluid sph",
         "fix             sphwall wall sph/stationary",
-        "fix             e2d all enforce2d",
-    ])
+    ] + (["fix             e2d all enforce2d"] if dim == 2 else []))
     _replace_line(lines, "compute         sph fluid vcsph/atom", [
         "compute         rhoa all sph/rho/atom",
         f"variable        es atom c_rhoa/{_fmt(RHO0)}-1.0",
@@ -168,8 +168,9 @@ def parse_common(text, a, Tref, Zref):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--t-end", type=float, default=0.2, help="simulated time (s), default 0.2")
+    ap.add_argument("--dim", type=int, default=2, choices=(2, 3), help="dimension, default 2")
     ap.add_argument("--a", type=float, default=0.1, help="column width (m), default 0.1")
-    ap.add_argument("--l", type=float, default=None, help="particle spacing (m), default a/20")
+    ap.add_argument("--l", type=float, default=None, help="particle spacing (m), default a/20 (3D: a/10)")
     ap.add_argument("--tols", type=float, nargs="*", default=[0.001, 0.003, 0.01, 0.03],
                     help="PCISPH tolerances")
     ap.add_argument("--kmins", type=int, nargs="*", default=[2, 1],
@@ -186,7 +187,8 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     a = args.a
-    l = args.l if args.l is not None else a / 20.0
+    dim = args.dim
+    l = args.l if args.l is not None else a / (20.0 if dim == 2 else 10.0)
     h = 1.2 * l
     t_end = args.t_end
     Tref, Zref = analysis.reference_front()
@@ -198,7 +200,7 @@ def main(argv=None):
     th_p = max(1, int(round(t_end / 2.0e-4 / 200)))
     for tol, kmin in [(tol, None) for tol in args.tols] + [(0.01, k) for k in args.kmins]:
         name = f"pcisph-tol{tol:g}" + (f"-kmin{kmin}" if kmin is not None else "")
-        r = run_lammps(args.lmp, pcisph_deck(a, l, t_end, tol, th_p, kmin), name, wd, args.timeout)
+        r = run_lammps(args.lmp, pcisph_deck(a, l, t_end, tol, th_p, kmin, dim), name, wd, args.timeout)
         param = f"tol {tol:g}" + (f", iter {kmin} 50" if kmin is not None else "")
         row = dict(method="PCISPH (fix vcsph)", param=param, name=name, ok=r["ok"], log=r["log"])
         if r["ok"]:
@@ -218,7 +220,7 @@ def main(argv=None):
         nsteps = int(math.ceil(t_end / dt))
         th_w = max(1, nsteps // 200)
         name = f"wcsph-c{c_s:g}"
-        r = run_lammps(args.lmp, wcsph_deck(a, l, t_end, c_s, args.alpha, dt, th_w), name, wd, args.timeout)
+        r = run_lammps(args.lmp, wcsph_deck(a, l, t_end, c_s, args.alpha, dt, th_w, dim=dim), name, wd, args.timeout)
         row = dict(method="WCSPH (sph/taitwater)", param=f"c {c_s:g} m/s", name=name, ok=r["ok"], log=r["log"])
         if r["ok"]:
             c = parse_common(r["log"], a, Tref, Zref)
@@ -236,9 +238,10 @@ def main(argv=None):
     print(table)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    plot(rows, out / "dam_break_speed_error.png", t_end, l)
-    write_md(out / "dam_break_speed_error.md", table, rows, args, l, t_end, wd)
-    print(f"\nwrote {out / 'dam_break_speed_error.md'} and {out / 'dam_break_speed_error.png'}")
+    stem = "dam_break_speed_error" + ("_3d" if dim == 3 else "")
+    plot(rows, out / f"{stem}.png", t_end, l, dim)
+    write_md(out / f"{stem}.md", table, rows, args, l, t_end, wd, stem)
+    print(f"\nwrote {out / (stem + '.md')} and {out / (stem + '.png')}")
     if args.keep:
         print(f"runs kept in {wd}")
     else:
@@ -276,7 +279,7 @@ def markdown_table(rows):
     return "\n".join(lines)
 
 
-def plot(rows, path, t_end, l):
+def plot(rows, path, t_end, l, dim=2):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -297,7 +300,7 @@ def plot(rows, path, t_end, l):
     ax.set_yscale("log")
     ax.set_xlabel("mean density error (mean over fluid of max(rho/rho0-1, 0), time averaged)")
     ax.set_ylabel("wall time per simulated second (s)")
-    ax.set_title(f"2D dam break, l = {l:g} m, t_end = {t_end:g} s, 1 MPI rank")
+    ax.set_title(f"{dim}D dam break, l = {l:g} m, t_end = {t_end:g} s, 1 MPI rank")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
     fig.tight_layout()
@@ -318,7 +321,7 @@ def _machine():
     return nproc, model
 
 
-def write_md(path, table, rows, args, l, t_end, wd):
+def write_md(path, table, rows, args, l, t_end, wd, stem="dam_break_speed_error"):
     nproc, model = _machine()
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=HERE, capture_output=True,
@@ -326,18 +329,19 @@ def write_md(path, table, rows, args, l, t_end, wd):
     except OSError:
         commit = "?"
     ok = [r for r in rows if r["ok"]]
-    text = f"""# 2D dam break: speed against error, PCISPH (fix vcsph) vs LAMMPS WCSPH (sph/taitwater)
+    scene = "2D" if args.dim == 2 else "3D, depth a/2 (the column a x a/2 x 2a)"
+    text = f"""# {args.dim}D dam break: speed against error, PCISPH (fix vcsph) vs LAMMPS WCSPH (sph/taitwater)
 
 Written by `bench/dam_break_speed_error.py` (`{' '.join(['python', 'bench/dam_break_speed_error.py'] + (sys.argv[1:] if sys.argv[1:] else []))}`).
 
-- Scene: `vcsph.scenes.dam_break`, 2D, a = {args.a:g} m, l = {l:g} m, h = 1.2 l, walls 3 layers,
+- Scene: `vcsph.scenes.dam_break`, {scene}, a = {args.a:g} m, l = {l:g} m, h = 1.2 l, walls 3 layers,
   simulated to t_end = {t_end:g} s, 1 MPI rank, 1 thread.
 - PCISPH: Wendland C2, viscosity 1e-3, `fix vcsph ... tol TOL adapt 5e-4 0.25` (the scene's defaults:
   at least 3 iterations per step, ALGORITHM.md 7); rows with `iter K 50` lower that minimum.
 - WCSPH: `pair_style sph/taitwater` (Lucy kernel, support 2h = {2.4 * l:g} m, Tait EOS with gamma 7,
   artificial viscosity alpha = {args.alpha:g}), density by continuity (`fix sph` on the fluid,
   `fix sph/stationary` on the walls), rho0 = 1000 at the start (no hydrostatic pre-compression),
-  fixed dt = {args.cfl:g} h / c (h = 1.2 l). Measured on this scene at c = 20 m/s, alpha = 0.1:
+  fixed dt = {args.cfl:g} h / c (h = 1.2 l). Measured on the 2D scene at c = 20 m/s, alpha = 0.1:
   dt = 0.25 h/c and 0.2 h/c go unstable (the density noise grows after about 1000 to 3000 steps, the mean
   error jumps to ~1e-2 and the max to 0.1 to 0.2); 0.15 and 0.1 stay smooth; alpha = 0.02 went unstable
   even at 0.125 h/c.
@@ -374,7 +378,7 @@ Extra numbers:
 Machine: `nproc` = {nproc}, CPU: {model}, {platform.platform()}, Python {platform.python_version()},
 LAMMPS {lv.group(1) if lv else '?'}, commit {commit}, date {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}.
 
-![wall time per simulated second against mean density error](dam_break_speed_error.png)
+![wall time per simulated second against mean density error]({stem}.png)
 """
     path.write_text(text)
 
