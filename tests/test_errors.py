@@ -173,6 +173,7 @@ def test_wall_pairs_may_be_excluded_and_late_fluid_atoms_get_the_spacing_volume(
              "thermo_modify format float %.10g\nrun 1\n")
     rc, log, out = run_deck(text, workdir, check=False)
     assert rc == 0 and "ERROR" not in out, out[-1500:]
+    assert "does not apply to the SPH sums" not in out    # wall-wall pairs are in no row
     th = read_thermo(log)[-1]
     assert "101 atoms in group fluid" in out
     # 10 digits printed: V = 1e-4 exactly for all 101 fluid atoms
@@ -184,7 +185,8 @@ def test_excluding_fluid_pairs_warns_and_leaves_the_sph_sums_whole(workdir, excl
     # fix vcsph builds the fluid's neighbour rows itself, so neigh_modify exclude cannot take
     # fluid-fluid or fluid-wall pairs out of the SPH sums (an earlier version, on a LAMMPS list,
     # stopped with an ERROR because it did); now it says so in a WARNING and the run is the
-    # same as without the exclusion: 10-digit thermo equal (the same arithmetic, measured bitwise)
+    # same as without the exclusion: thermo equal to the 10 printed digits (the arithmetic is
+    # the same: the rows never see the exclusions)
     extra = "thermo_style custom step ke f_sph[2] f_sph[3]\nthermo_modify format float %.10g\n"
     logs = []
     for k, ex in enumerate(["", f"neigh_modify exclude {exclude}\n"]):

@@ -104,9 +104,10 @@ def test_fluid_rows_hold_exactly_the_pairs_within_the_cutoff(probe, dim, n, seed
     # vcsph_fluid_rows.h (the neighbour rows every SPH sum reads) against all pairs by brute
     # force on random atoms: fluid rows over fluid and boundary atoms, r <= cut kept (a pair at
     # exactly the cutoff and a duplicate position are planted), other atoms never listed. Exact
-    # integer counts: no tolerance. far > 0 puts one atom 1e6 or 1e9 cutoffs away, which makes
-    # the builder coarsen its bins; the rows must stay the same set. Owned fluid pairs must be in
-    # both rows (density_half adds each such pair once, from the lower index's row).
+    # integer counts: no tolerance. far > 0 puts one atom 1e6, 1e9 or 1e300 cutoffs away, which
+    # makes the builder coarsen its bins; the rows must stay the same set. Owned fluid pairs must
+    # be in both rows (density_half adds each such pair once, from the lower index's row), and
+    # ilist must be ascending.
     # The same object is then rebuilt with no fluid or boundary atom (an MPI rank the fluid has
     # left: an earlier version kept the last bounding box and threw std::length_error), with
     # no atoms, and with the first set again: empty rows, then the same pair count.

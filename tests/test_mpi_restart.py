@@ -116,8 +116,11 @@ def test_a_rank_the_fluid_leaves_keeps_running(tmp_path):
     # z = 25 at 5 sigma/tau): the upper rank first holds it, then holds no fluid atom at all,
     # owned or ghost. An earlier neighbour-row build kept the last bounding box for that empty
     # rank and aborted (std::length_error). The run must finish, the blob must have crossed
-    # (measured z_max 8.5 at step 400), and 1 and 2 ranks agree to round-off (iterations equal,
-    # z_max to 1e-9 of the spacing: the blob is 64 atoms, 400 steps).
+    # (measured z_max 8.5 at step 400), and 1 and 2 ranks agree to round-off: iterations equal,
+    # z_max to 1e-9 of the spacing, and the sum of the densities m varphi/V over the blob to
+    # 1e-12 relative (the blob moves ballistically, so only this sum sees a pair lost at the
+    # rank cut while the blob straddles z = 20, steps ~170-300: a pair at r = l adds
+    # 2 m W(l) = 0.15 to the sum of 0.755).
     deck = """units           lj
 dimension       3
 boundary        f f f
@@ -138,9 +141,11 @@ velocity        fluid set 0 0 -5
 fix             sph fluid vcsph tol 0.01
 timestep        0.01
 compute         zmax fluid reduce max z
-thermo_style    custom step c_zmax f_sph[1] f_sph[2]
+compute         sph fluid vcsph/atom
+compute         rs fluid reduce sum c_sph[3]
+thermo_style    custom step c_zmax f_sph[1] f_sph[2] c_rs
 thermo_modify   format float %.12g
-thermo          20
+thermo          10
 run             400
 """
     deck = deck.replace("create_box", "processors      1 1 *\ncreate_box")
@@ -152,3 +157,5 @@ run             400
     assert z[0] > 28 and z[-1] < 20 - 3.4, z    # below the cut by more than 2h + skin
     assert np.array_equal(th[1]["f_sph[1]"], th[2]["f_sph[1]"])
     assert np.abs(th[1]["c_zmax"] - z).max() < 1e-9
+    rs1, rs2 = th[1]["c_rs"], th[2]["c_rs"]
+    assert rs1.min() > 0 and np.abs(rs2 / rs1 - 1.0).max() < 1e-12

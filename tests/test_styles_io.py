@@ -63,13 +63,15 @@ def test_pair_style_without_h_takes_1_2_lattice_spacings(tmp_path, atomic_run):
 
 
 def test_wall_wall_pairs_excluded_from_the_neighbour_list(tmp_path, atomic_run):
-    # boundary volumes V_b = 1/sum_k W_bk come from the fix's own search over the walls, not
-    # from the neighbour list, so `neigh_modify exclude group wall wall` (which an earlier
-    # version turned into V_b = 1/W(0) and a blow-up at step 1) gives the same run
+    # boundary volumes V_b = 1/sum_k W_bk come from the fix's own search over the walls and the
+    # SPH sums from the fix's fluid rows, neither from a LAMMPS list, so `neigh_modify exclude
+    # group wall wall` (which an earlier version turned into V_b = 1/W(0) and a blow-up at
+    # step 1) gives the same run, and no warning (wall-wall pairs are in no row)
     deck = hydro_deck().replace("neigh_modify    every 1 delay 0 check yes",
                                 "neigh_modify    every 1 delay 0 check yes exclude group wall wall")
     assert "exclude group wall wall" in deck
-    _, log, _ = run_deck(deck, tmp_path)
+    _, log, out = run_deck(deck, tmp_path)
+    assert "does not apply to the SPH sums" not in out
     _same_thermo(atomic_run[0], read_thermo(log)[-1], 1e-9)
 
 
@@ -169,7 +171,8 @@ def test_volumes_survive_write_data_through_property_atom_and_vref(tmp_path):
     # the recipe of doc/fix_vcsph.md "Data files": the volumes after a schedule (half the
     # column at V = 1.01 l^2) copied into a fix property/atom vector before write_data, read
     # back with read_data ... fix, and given to a new fix vcsph by `vref`: every fluid atom's V
-    # equals the written one (the data file prints 17 digits: rel. 1e-15), and the read-back
+    # equals the written one bit for bit (write_data prints the shortest round-trip form; the
+    # dumps print %.17g), and the read-back
     # volumes differ from the l^d a fix without vref would give (so the recipe is what works)
     deck = scenes.hydrostatic(dim=2, nsteps=20)
     deck = deck.replace("fix             sph fluid vcsph boundary wall tol 0.01",
@@ -177,7 +180,7 @@ def test_volumes_survive_write_data_through_property_atom_and_vref(tmp_path):
                         "fix             sph fluid vcsph boundary wall tol 0.01 volume fluid v_vr")
     deck += ("fix             vols all property/atom d_vol\n"
              "variable        V atom c_sph[1]\n"
-             "set             group all d_vol v_V\n"
+             "set             group fluid d_vol v_V\n"
              "write_dump      fluid custom dump.before id c_sph[1] modify sort id format float %.17g\n"
              "write_data      data.vcsph\n")
     run_deck(deck, tmp_path, name="in.write")
@@ -195,6 +198,6 @@ def test_volumes_survive_write_data_through_property_atom_and_vref(tmp_path):
     before = read_dump(tmp_path / "dump.before", 0)
     after, plain = read_dump(tmp_path / "dump.after", 0), read_dump(tmp_path / "dump.plain", 0)
     assert len(before["id"]) == 800 and np.array_equal(before["id"], after["id"])
-    assert np.allclose(after["c_sph[1]"], before["c_sph[1]"], rtol=1e-15, atol=0)
+    assert np.array_equal(after["c_sph[1]"], before["c_sph[1]"])
     assert np.sum(np.abs(before["c_sph[1]"] / 1e-4 - 1.01) < 1e-9) == 400
     assert np.allclose(plain["c_sph[1]"], 1e-4, rtol=1e-12) and not np.allclose(plain["c_sph[1]"], before["c_sph[1]"])

@@ -383,7 +383,6 @@ bool FixVCSPH::moved_wall(int i) const
   return (atom->mask[i] & bgroupbit) && (atom->mask[i] & wall_movers);
 }
 
-// neigh_modify exclude must not remove the pairs the SPH sums need: fluid-fluid, fluid-boundary
 // neigh_modify exclude (like special_bonds) acts on LAMMPS lists only: say so when it names
 // pairs that the SPH sums hold (fluid-fluid, fluid-boundary)
 void FixVCSPH::check_exclusions()
@@ -457,8 +456,9 @@ void FixVCSPH::init()
     error->all(FLERR, "Fix vcsph: fluid group {} is dynamic; fix vcsph needs a static fluid group (its "
                "per-atom volumes follow a fixed set of atoms)", group->names[igroup]);
   if (utils::strmatch(update->integrate_style, "^verlet/split"))
-    error->all(FLERR, "Fix vcsph does not support run_style verlet/split (it never calls the "
-               "post-neighbor step where fix vcsph builds its neighbour rows); use run_style verlet");
+    error->all(FLERR, "Fix vcsph does not support run_style verlet/split (it skips the post-neighbor "
+               "step, where fix vcsph builds its neighbour rows and records the positions its reach "
+               "checks measure from); use run_style verlet");
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Fix vcsph does not support run_style respa (one force evaluation per step "
                "feeds its PCISPH loop); use run_style verlet");
@@ -842,7 +842,7 @@ void FixVCSPH::boundary_volumes()
   if (!bgroupbit) return;
 
   // boundary particles (owned and ghost) sorted by a cell of edge 2h: a search of its own,
-  // so that the neighbour list may leave wall-wall pairs out (neigh_modify exclude group)
+  // independent of the fluid rows, which hold no row of a wall atom
   std::vector<int> idx;
   double lo[3] = {0.0, 0.0, 0.0}, hi[3] = {0.0, 0.0, 0.0};
   for (int i = 0; i < nall; i++) {

@@ -12,7 +12,6 @@
 #include "force.h"
 #include "lattice.h"
 #include "memory.h"
-#include "neighbor.h"
 #include "utils.h"
 
 #include "vcsph_compat.h"

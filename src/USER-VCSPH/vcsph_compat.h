@@ -10,12 +10,12 @@
 #include "error.h"
 #include "lammps.h"
 #include "modify.h"
-#include "neighbor.h"
 #include "utils.h"
 
 #include <string>
 
-// LAMMPS 2Jun2022 and later have overloaded comm calls; 29Sep2021 needs the _fix/_pair names.
+// LAMMPS 2Jun2022 and later have an overloaded forward_comm and utils::logical; 29Sep2021 has
+// forward_comm_fix and no logical.
 
 namespace VCSPH {
 

@@ -42,6 +42,9 @@ class FluidRows {
     num.assign(nlocal, 0);
     first.assign(nlocal, nullptr);
     inum = 0;
+    ilist = rows.data();
+    numneigh = num.data();
+    firstneigh = first.data();
     const int bad = bin_atoms(x, mask, nall, jbit, cut, dim);
     if (bad >= 0) return bad;
     const double cutsq = cut * cut;
