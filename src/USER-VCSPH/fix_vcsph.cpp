@@ -933,11 +933,10 @@ void FixVCSPH::density_gradients(const VCSPH::FluidRows &list, double **pos, dou
   grow_gradient_cache(list);
   int n = 0;
   const int *mask = atom->mask;
-  const int sphbit = groupbit | bgroupbit;
   const Kernel &k = pair->kernel;
+  // the rows are those of fluid atoms and hold fluid and boundary atoms only (build_rows)
   for (int ii = 0; ii < list.inum; ii++) {
     const int i = list.ilist[ii];
-    if (!(mask[i] & groupbit)) continue;
     const double xi = pos[i][0], yi = pos[i][1], zi = pos[i][2];
     double s = out[i], g = 0.0;
     cache_first[i] = n;
@@ -945,7 +944,6 @@ void FixVCSPH::density_gradients(const VCSPH::FluidRows &list, double **pos, dou
     const int jnum = list.numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj];
-      if (!(mask[j] & sphbit)) continue;
       const double dx = xi - pos[j][0], dy = yi - pos[j][1];
       const double dz = (dim == 3) ? zi - pos[j][2] : 0.0;
       const double rsq = dx * dx + dy * dy + dz * dz;
@@ -979,7 +977,6 @@ void FixVCSPH::density_half(const VCSPH::FluidRows &list, double **pos, double *
   const double cand_rsq = (1.0 + CAND_MARGIN) * (1.0 + CAND_MARGIN) * pair->kernel.support_sq;
   int nc = 0;
   const int *mask = atom->mask;
-  const int sphbit = groupbit | bgroupbit;
   const Kernel &k = pair->kernel;
   const int nlocal = atom->nlocal;
   auto add = [&](int i, int j, double rsq, double &s) {
@@ -989,7 +986,6 @@ void FixVCSPH::density_half(const VCSPH::FluidRows &list, double **pos, double *
   };
   for (int ii = 0; ii < list.inum; ii++) {
     const int i = list.ilist[ii];
-    if (!(mask[i] & groupbit)) continue;
     const double xi = pos[i][0], yi = pos[i][1], zi = pos[i][2];
     double s = 0.0;
     if (cand == CAND_USE) {
@@ -1007,7 +1003,7 @@ void FixVCSPH::density_half(const VCSPH::FluidRows &list, double **pos, double *
       const int jnum = list.numneigh[i];
       for (int jj = 0; jj < jnum; jj++) {
         const int j = jlist[jj];
-        if (!(mask[j] & sphbit) || (j < i && (mask[j] & groupbit))) continue;    // j's row has it
+        if (j < i && (mask[j] & groupbit)) continue;    // j's row has it
         const double dx = xi - pos[j][0], dy = yi - pos[j][1];
         const double dz = (dim == 3) ? zi - pos[j][2] : 0.0;
         const double rsq = dx * dx + dy * dy + dz * dz;
@@ -1053,8 +1049,7 @@ void FixVCSPH::grow_gradient_cache(const VCSPH::FluidRows &list)
     if (cand) memory->grow(cand_first, maxlocal_cache, "vcsph:cand_first");
     if (cand) memory->grow(cand_num, maxlocal_cache, "vcsph:cand_num");
   }
-  bigint total = 0;
-  for (int ii = 0; ii < list.inum; ii++) total += list.numneigh[list.ilist[ii]];
+  const bigint total = list.npairs();
   if (total > ncache_max) {
     ncache_max = (int) (1.2 * total) + 16;
     memory->grow(cache_j, ncache_max, "vcsph:cache_j");

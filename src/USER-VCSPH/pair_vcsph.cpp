@@ -184,8 +184,7 @@ void PairVCSPH::viscosity_standard(double **x, double **f)
   const VCSPH::FluidRows &list = fix->fluid_rows();
   const int inum = list.inum;
   for (int ii = 0; ii < inum; ii++) {
-    const int i = list.ilist[ii];
-    if (!(mask[i] & fbit)) continue;
+    const int i = list.ilist[ii];    // a fluid atom (the rows are the fluid's)
     double fx = 0.0, fy = 0.0, fz = 0.0;
     const int first = fix->cache_first[i], last = first + fix->cache_num[i];
     for (int c = first; c < last; c++) {
@@ -218,8 +217,7 @@ void PairVCSPH::viscosity_laplacian(double **x, double **f)
   const VCSPH::FluidRows &list = fix->fluid_rows();
   const int inum = list.inum;
   for (int ii = 0; ii < inum; ii++) {
-    const int i = list.ilist[ii];
-    if (!(mask[i] & fbit)) continue;
+    const int i = list.ilist[ii];    // a fluid atom (the rows are the fluid's)
     const int *jlist = list.firstneigh[i];
     const int jnum = list.numneigh[i];
     const double phi_i = vphi[i] / vol[i];
