@@ -378,9 +378,10 @@ int FixVCSPH::setmask()
   return FINAL_INTEGRATE | PRE_EXCHANGE | POST_NEIGHBOR | MIN_POST_NEIGHBOR;
 }
 
-bool FixVCSPH::moved_wall(int i) const
+// inline: it is asked of every atom in each prediction of the PCISPH loop
+inline bool FixVCSPH::moved_wall(int i) const
 {
-  return (atom->mask[i] & bgroupbit) && (atom->mask[i] & wall_movers);
+  return wall_movers && (atom->mask[i] & bgroupbit) && (atom->mask[i] & wall_movers);
 }
 
 // neigh_modify exclude (like special_bonds) acts on LAMMPS lists only: say so when it names
