@@ -72,3 +72,18 @@ def test_table_extends_when_volume_leaves_it(workdir):
     assert "delta table extended" in out and RATE in out
     rc, log, out = run_deck(sched_deck("1+0.05*step", extra_fix="vrange 1 2"), workdir / "b", check=False)
     assert rc == 0 and "delta table extended" not in out  # vrange built it wide enough up front
+
+
+@pytest.mark.parametrize("between,warns", [("", False), ("reset_timestep 0\n", True)])
+def test_schedule_jump_between_runs_warns(workdir, between, warns):
+    # V = V_ref (1 + 0.3 step/100): 0.26 % per step, below tol = 1 %, so the runs themselves
+    # never warn; a second run that continues the step count starts where the first ended
+    # (|ln(V'/V)| = 0 at its setup), one after reset_timestep 0 starts at r = 1 against the
+    # 1.3 reached, a 30 % jump (ln 1.3 = 0.26 > tol) that the first step must absorb
+    d = sched_deck("1+0.3*step/100", steps=100) + between + "run 5\n"
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc == 0, out[-2000:]
+    assert RATE not in out    # no step of either run is too fast
+    assert ("away from where the last run ended" in out) == warns, out[-2000:]
+    if warns:
+        assert "at the start of this run (step 0)" in out and "V 30 % away" in out

@@ -746,7 +746,9 @@ void FixVCSPH::update_volumes(int setup)
     }
     mn = MIN(mn, vol[i]);
     mx[0] = MAX(mx[0], vol[i]);
-    if (!setup && vol_old[i] > 0.0) mx[1] = MAX(mx[1], fabs(log(vol[i] / vol_old[i])));
+    // at the setup of a later run: the jump from the last run's end (reset_timestep, a changed
+    // variable), which the first step must absorb like a schedule step
+    if ((!setup || stepped) && vol_old[i] > 0.0) mx[1] = MAX(mx[1], fabs(log(vol[i] / vol_old[i])));
   }
   const tagint gbad = lowest_tag(bad);
   if (gbad != NO_ATOM)
@@ -757,7 +759,13 @@ void FixVCSPH::update_volumes(int setup)
   MPI_Allreduce(mx, gmx, 2, MPI_DOUBLE, MPI_MAX, world);
   if (gmx[1] > tol && !warned_rate) {
     warned_rate = 1;
-    if (comm->me == 0)
+    if (comm->me == 0 && setup)
+      error->warning(FLERR, "Fix vcsph: at the start of this run (step {}) the volume schedule puts V {:.3g} % "
+                     "away from where the last run ended (reset_timestep, or a changed variable?); the first "
+                     "step must absorb that jump (|ln(V'/V)| should stay below tol = {:.3g}): continue the "
+                     "schedule's time, or ramp the change over at least {} steps", update->ntimestep,
+                     100.0 * (exp(gmx[1]) - 1.0), tol, (int) ceil(gmx[1] / tol));
+    else if (comm->me == 0)
       error->warning(FLERR, "Fix vcsph: the volume schedule changes V by {:.3g} % in one step at step {}, "
                      "faster than the solver follows (|ln(V'/V)| should stay below tol = {:.3g}): "
                      "a doubling needs at least {} steps", 100.0 * (exp(gmx[1]) - 1.0),
