@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from conftest import run_deck
-from vcsph.analysis import read_thermo
+from vcsph.analysis import read_dump, read_thermo
 
 BASE = """
 units si
@@ -121,7 +121,7 @@ CASES = {
     "respa": (deck(extra="run_style respa 2 2 pair 2\n"), "does not support run_style respa"),
     "zero timestep": (deck().replace("timestep 1e-4", "timestep 0"), "the time step must be > 0"),
     "negative timestep": (deck().replace("timestep 1e-4", "timestep -1e-4"), "the time step must be > 0"),
-    "dtmax underflows": (deck(fix="adapt 1e-300 0.25"), "adapt dtmax must be > 0, finite, and its square"),
+    "dtmax underflows": (deck(fix="adapt 1e-300 0.25"), "adapt dtmax must be > 0, finite, and 1/dtmax^2 finite"),
     "negative dtmax": (deck(fix="adapt -1e-4 0.25"), "adapt dtmax must be > 0"),
     "dt/reset with adapt": (deck(fix="adapt 1e-4 0.25", extra="fix dtr all dt/reset 1 NULL 1e-3 0.001 units box\n"),
                             "keyword adapt sets the time step, and so does fix dtr (dt/reset)"),
@@ -150,6 +150,18 @@ CASES = {
                                "the adaptive step did not hold it: lower the adapt cfl or dtmax"),
     "compute after unfix": (deck(extra="compute c fluid vcsph/atom\ncompute s fluid reduce sum c_c[1]\n")
                             + "unfix sph\nprint \"V = $(c_s)\"\n", "Compute vcsph/atom requires fix vcsph"),
+    # third fuzzing pass: a subnormal dt^2 (1/dt^2 = inf) passed the check and blew up as an
+    # "instability"; minimize ran silently with no pressure; NaN forces of a core fix were
+    # reported as an unstable time step; run pre no after a new fix vcsph crashed
+    "dt squared subnormal": (deck().replace("timestep 1e-4", "timestep 1e-160"),
+                             "the time step must be > 0 with 1/dt^2 finite"),
+    "dtmax squared subnormal": (deck(fix="adapt 1e-160 0.25"), "1/dtmax^2 finite"),
+    "minimize": (deck().replace("run 2", "minimize 1e-4 1e-6 10 100"), "Fix vcsph does not support minimize"),
+    "gravity along z in 2D": (deck(extra="fix g fluid gravity 9.81 vector 0 0 -1\n"),
+                              "the non-pressure force on atom 1 (pair viscosity, fix gravity and other fixes) "
+                              "is not finite at step 1"),
+    "new fix with run pre no": (deck() + "unfix sph\nfix sph fluid vcsph boundary wall\nrun 2 pre no post no\n",
+                                "fix vcsph or the pair style was redefined since the last setup; run with `pre yes`"),
 }
 
 
@@ -368,3 +380,70 @@ def test_exhausted_iterations_report_step_and_atom(workdir):
     assert "did not converge for 5 consecutive steps (step 5," in err
     atom = int(err.split(" at atom ")[1].split(")")[0])
     assert 1 <= atom <= 100  # a fluid atom: create_atoms numbers the 10 x 10 fluid block first
+
+
+@pytest.mark.parametrize("ts", ["0", "-1e-4"])
+def test_adapt_after_an_unusable_timestep_takes_the_estimate_again(workdir, ts):
+    # adapt grows dt by at most 1.2x from the step before; a `timestep` of 0 or < 0 between
+    # runs gave that cap nothing to grow from (dt stayed 0 and the run blew up, or ran with
+    # dt < 0, time going backwards). Now the next step takes the estimate as a first step
+    # does: every step of the second run has dt > 0 and time increases
+    d = (BASE.format(style="atomic") + PAIR.format(h=0.012)
+         + "fix g fluid gravity 9.81 vector 0 -1 0\n" + FIX.format(fix="adapt 1e-4 0.25")
+         + "timestep 1e-4\nthermo_style custom step time f_sph[4]\nthermo 1\nrun 2\n"
+         + f"timestep {ts}\nrun 3\n")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc == 0, out[-2000:]
+    th = read_thermo(log)[-1]
+    assert np.all(th["f_sph[4]"][1:] > 0) and np.all(np.diff(th["Time"]) > 0), th
+
+
+def test_atoms_that_join_the_fluid_later_get_vref(workdir):
+    # keyword vref is applied once per atom: an atom created and put in the fluid group after
+    # the first run gets V_ref = V = v_vr at the next run (it had V = 0 and the run stopped
+    # with an error blaming the variables); the atoms that had V_ref keep theirs
+    d = (BASE.format(style="atomic") + PAIR.format(h=0.012) + "variable vr atom 1e-4*(1+0.02*(id==7))\n"
+         + FIX.format(fix="vref v_vr") + "compute c fluid vcsph/atom\n"
+         + "compute vmin fluid reduce min c_c[1]\ncompute vmax fluid reduce max c_c[1]\n"
+         + "variable n equal count(fluid)\nthermo_style custom step v_n c_vmin c_vmax\n"
+         + RUN + "create_atoms 1 single 0.05 0.12 0 units box\ngroup fluid type 1\nrun 2\n")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc == 0, out[-2000:]
+    th = read_thermo(log)[-1]
+    assert th["v_n"][-1] == 101
+    # min: the 100 old atoms' and the new atom's 1e-4 (exactly: the variable's value), max: atom 7's
+    assert th["c_vmin"][-1] == pytest.approx(1e-4, rel=1e-12)
+    assert th["c_vmax"][-1] == pytest.approx(1.02e-4, rel=1e-12)
+
+
+def test_boundary_atoms_deposited_during_a_run_get_their_volume_at_once(workdir):
+    # fix deposit into the boundary group: the new wall atoms had V_b = 0 (no pressure from
+    # them) until the next run. Now every V_b is computed again at the step they appear, so the
+    # V_b at the end of the run equal, bit for bit, those of a fresh setup (run 0 recomputes
+    # all of them from the same frozen wall positions)
+    d = (BASE.format(style="atomic") + PAIR.format(h=0.012) + FIX.format(fix="")
+         + "compute c all vcsph/atom\nvariable nw equal count(wall)\n"
+         + "region dep block 0.02 0.08 0.11 0.13 -0.001 0.001 units box\n"
+         + "fix dp wall deposit 4 2 4 1234 region dep near 0.008 attempt 50\n"
+         + "thermo_style custom step v_nw\nthermo 4\ntimestep 1e-4\nrun 20\nunfix dp\n"
+         + "write_dump wall custom dump.mid id c_c[1] modify sort id format float %.17g\n"
+         + "run 0\nwrite_dump wall custom dump.fresh id c_c[1] modify sort id format float %.17g\n")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc == 0, out[-2000:]
+    assert read_thermo(log)[0]["v_nw"][-1] >= 39 + 3    # deposits happened (39 wall atoms before)
+    mid, fresh = read_dump(workdir / "dump.mid", 0), read_dump(workdir / "dump.fresh", 0)
+    assert np.array_equal(mid["id"], fresh["id"])
+    assert np.all(mid["c_c[1]"] > 0) and np.array_equal(mid["c_c[1]"], fresh["c_c[1]"])
+
+
+def test_a_run_without_fluid_atoms_reports_zero_errors(workdir):
+    # all fluid atoms thrown out of the box (lost ignore): the max density error showed the
+    # reduction's sentinel -1e300; with no fluid atom both errors are 0
+    d = (BASE.format(style="atomic") + PAIR.format(h=0.012) + "fix sph fluid vcsph lost ignore\n"
+         + "velocity fluid set 0 2 0 units box\ntimestep 1e-3\n"
+         + "thermo_style custom step atoms f_sph[2] f_sph[3]\nthermo_modify lost ignore\nthermo 25\nrun 150\n")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc == 0, out[-2000:]
+    th = read_thermo(log)[0]
+    gone = th["Atoms"] == 39    # only the 39 wall atoms remain
+    assert gone.any() and np.all(th["f_sph[2]"][gone] == 0) and np.all(th["f_sph[3]"][gone] == 0)

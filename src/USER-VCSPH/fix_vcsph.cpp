@@ -41,6 +41,13 @@ enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS, COMM_VEL, COMM_STRESS };
 // no atom flagged (see lowest_tag)
 static constexpr tagint NO_ATOM = std::numeric_limits<tagint>::max();
 
+// the pressure update divides by dt^2 (ALGORITHM.md 7): dt > 0 with 1/dt^2 finite (not only dt^2
+// > 0: a subnormal dt^2 near 1e-320 has an infinite inverse)
+static bool usable_dt(double dt)
+{
+  return dt > 0.0 && std::isfinite(dt) && std::isfinite(1.0 / (dt * dt));
+}
+
 /* ---------------------------------------------------------------------- */
 
 // Radius R of the smallest sphere around the bounding box's centre c that holds the balls
@@ -83,7 +90,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
     rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), boundary_new(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   dim = domain->dimension;
   tol = 0.01;
@@ -194,8 +201,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       adaptive = 1;
       dtmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       cfl = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
-      if (!(dtmax > 0.0 && dtmax * dtmax > 0.0 && std::isfinite(dtmax)))    // p update divides by dt^2
-        error->all(FLERR, "Fix vcsph: adapt dtmax must be > 0, finite, and its square representable, got {}",
+      if (!usable_dt(dtmax))
+        error->all(FLERR, "Fix vcsph: adapt dtmax must be > 0, finite, and 1/dtmax^2 finite (the pressure "
+                   "update divides by dt^2), got {}",
                    arg[iarg + 1]);
       if (!(cfl > 0.0 && cfl <= 1.0)) error->all(FLERR, "Fix vcsph: adapt cfl must be in (0,1], got {}", arg[iarg + 2]);
       iarg += 3;
@@ -375,7 +383,7 @@ FixVCSPH::~FixVCSPH()
 
 int FixVCSPH::setmask()
 {
-  return FINAL_INTEGRATE | PRE_EXCHANGE | POST_NEIGHBOR | MIN_POST_NEIGHBOR;
+  return FINAL_INTEGRATE | PRE_EXCHANGE | POST_NEIGHBOR;
 }
 
 // inline: it is asked of every atom in each prediction of the PCISPH loop
@@ -463,9 +471,16 @@ void FixVCSPH::init()
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Fix vcsph does not support run_style respa (one force evaluation per step "
                "feeds its PCISPH loop); use run_style verlet");
-  if (!adaptive && !(update->dt > 0.0 && update->dt * update->dt > 0.0 && std::isfinite(update->dt)))
-    error->all(FLERR, "Fix vcsph: the time step must be > 0 with a representable square (the pressure "
-               "update divides by dt^2), got timestep {}", update->dt);
+  if (update->whichflag == 2)
+    error->all(FLERR, "Fix vcsph does not support minimize: incompressibility is a constraint that its "
+               "PCISPH time integration enforces, with no energy to minimize; to settle a scene, run it "
+               "(e.g. with fix viscous)");
+  if (!adaptive && !usable_dt(update->dt))
+    error->all(FLERR, "Fix vcsph: the time step must be > 0 with 1/dt^2 finite (the pressure update "
+               "divides by dt^2), got timestep {}", update->dt);
+  // adapt: a timestep command between runs sets the step the ramp grows from; one that is not
+  // usable (0, negative) cannot, so the next step takes the estimate as the fix's first did
+  if (adaptive && !usable_dt(update->dt)) dt_chosen = 0;
   if (!(neighbor->skin > 0.0))
     error->all(FLERR, "Fix vcsph needs a neighbor skin > 0: its predictions x* = x + dt v* move atoms "
                "within a step (neighbor {} bin is a good choice)", spacing > 0.0 ? spacing : pair->h);
@@ -647,6 +662,7 @@ void FixVCSPH::setup(int)
   MPI_Allreduce(sum, all, 3, MPI_DOUBLE, MPI_SUM, world);
   MPI_Allreduce(&emx, &err_max, 1, MPI_DOUBLE, MPI_MAX, world);
   err_avg = all[0] / MAX(all[1], 1.0);
+  if (all[1] == 0.0) err_max = 0.0;
   vol_total = all[2];
   if (!stepped) niter_last = 0;
 }
@@ -672,7 +688,16 @@ void FixVCSPH::begin_step()
       neighbor->lastcall != rows_lastcall)
     build_rows();
   grow_scratch();
+  // boundary atoms created during the run (fix deposit or pour into the boundary group): every
+  // V_b again, on every rank (those near the new atoms change too); atoms are created only in
+  // steps that reneighbour, so only those steps reduce the flag
+  if (!boundary_stale && neighbor->lastcall == update->ntimestep) {
+    int any;
+    MPI_Allreduce(&boundary_new, &any, 1, MPI_INT, MPI_MAX, world);
+    boundary_stale = any;
+  }
   if (boundary_stale) boundary_volumes();
+  boundary_new = 0;
   // ALGORITHM.md 7 steps 3 and 2: choose dt, then V = V(t^(n+1)) for the whole step
   const int setup = update->setupflag;
   if (adaptive && !setup) choose_dt();
@@ -706,20 +731,25 @@ void FixVCSPH::update_volumes(int setup)
     nmax_ratio = atom->nmax;
     memory->grow(ratio_atom, nmax_ratio, "vcsph:ratio_atom");
   }
+  int vref_new = 0;    // atoms without V_ref yet: those that joined the fluid group since
   if (setup && vref_ivar >= 0) {    // one decision for all ranks (a rank without atoms read no flag)
-    int any;
-    MPI_Allreduce(&vref_done, &any, 1, MPI_INT, MPI_MAX, world);
-    vref_done = any;
+    int mine[2] = {vref_done, 0}, any[2];
+    for (int i = 0; i < nlocal && !mine[1]; i++) mine[1] = (mask[i] & groupbit) && vref[i] == 0.0;
+    MPI_Allreduce(mine, any, 2, MPI_INT, MPI_MAX, world);
+    vref_done = any[0];
+    vref_new = any[1];
   }
-  if (setup && vref_ivar >= 0 && !vref_done) {
-    // V_ref from the deck, once: later runs and restarts keep it
+  if (setup && vref_ivar >= 0 && (!vref_done || vref_new)) {
+    // V_ref from the deck, once per atom: later runs and restarts keep it; atoms that joined
+    // the fluid group since get it at the next run (collective: every rank evaluates)
     double r = 0.0;
     if (vref_atomstyle)
       input->variable->compute_atom(vref_ivar, igroup, ratio_atom, 1, 0);
     else
       r = input->variable->compute_equal(vref_ivar);
     for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) vol[i] = vref[i] = vref_atomstyle ? ratio_atom[i] : r;
+      if ((mask[i] & groupbit) && (!vref_done || vref[i] == 0.0))
+        vol[i] = vref[i] = vref_atomstyle ? ratio_atom[i] : r;
     vref_done = 1;
   }
   if (!schedules.empty()) {
@@ -1312,6 +1342,7 @@ void FixVCSPH::final_integrate()
   const int nall = nlocal + atom->nghost;
 
   int outside = 0;
+  tagint badforce = NO_ATOM;    // non-pressure force not finite (pair, gravity and other fixes)
   const DeltaTableView tv = table.view();
   for (int i = 0; i < nlocal; i++) {
     ap[i][0] = ap[i][1] = ap[i][2] = 0.0;
@@ -1326,6 +1357,7 @@ void FixVCSPH::final_integrate()
     anp[i][0] = f[i][0] / m;
     anp[i][1] = f[i][1] / m;
     anp[i][2] = f[i][2] / m;
+    if (!std::isfinite(anp[i][0] + anp[i][1] + anp[i][2])) badforce = MIN(badforce, atom->tag[i]);
     // no warm start (ALGORITHM.md 7, step 4); pressurememory: the kept part of the granular p
     press[i] = (gpmemory && (mask[i] & ggroupbit)) ? pkeep[i] : 0.0;
     if (granular && (mask[i] & ggroupbit)) {
@@ -1344,8 +1376,15 @@ void FixVCSPH::final_integrate()
     // repel instead of pairing at zero pressure, and receding ones still feel no tension
     if (surface_floor == 2) edef[i] = MIN(0.0, vphi[i] / siglat[i] - 1.0 - efloor[i]);
   }
-  int anyout;
-  MPI_Allreduce(&outside, &anyout, 1, MPI_INT, MPI_SUM, world);
+  int flags[2] = {outside, badforce != NO_ATOM}, anyflags[2];
+  MPI_Allreduce(flags, anyflags, 2, MPI_INT, MPI_SUM, world);
+  if (anyflags[1]) {
+    const tagint who = lowest_tag(badforce);
+    error->all(FLERR, "Fix vcsph: the non-pressure force on atom {} (pair viscosity, fix gravity and other "
+               "fixes) is not finite at step {}, before the pressure solve: check the fixes that add forces "
+               "(e.g. fix gravity with a z component in 2D)", who, update->ntimestep);
+  }
+  const int anyout = anyflags[0];
   if (anyout)
     error->all(FLERR, "Fix vcsph: {} particle volumes left the delta table [{:.4g}, {:.4g}] at step {}",
                anyout, table.vmin(), table.vmax(), update->ntimestep);
@@ -1454,6 +1493,7 @@ void FixVCSPH::final_integrate()
     MPI_Allreduce(loc, glob, 2, MPI_DOUBLE, MPI_SUM, world);
     MPI_Allreduce(&lmax, &emax, 1, MPI_DOUBLE, MPI_MAX, world);
     eavg = glob[0] / MAX(glob[1], 1.0);
+    if (glob[1] == 0.0) emax = 0.0;    // no fluid atom left (thermo shows 0, not the sentinel)
 
     if (granular) stress_update(dt, iter == 0);
     comm_ghosts(COMM_PRESS);
@@ -1811,6 +1851,7 @@ void FixVCSPH::copy_arrays(int i, int j, int)
 
 void FixVCSPH::set_arrays(int i)
 {
+  if (atom->mask[i] & bgroupbit) boundary_new = 1;    // its V_b, and its neighbours', are due
   const double v0 = pow(spacing, dim);
   vref[i] = vol[i] = (atom->mask[i] & groupbit) ? v0 : 0.0;
   press[i] = err[i] = 0.0;

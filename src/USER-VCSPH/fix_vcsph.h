@@ -38,7 +38,6 @@ class FixVCSPH : public Fix {
   void final_integrate() override;
   void setup_post_neighbor() override;
   void post_neighbor() override;
-  void min_post_neighbor() override { post_neighbor(); }
   void pre_exchange() override;
   void reset_dt() override;
   double compute_vector(int) override;
@@ -142,6 +141,7 @@ class FixVCSPH : public Fix {
   int boundary_stale, table_ready;
   int wall_movers;     // group bits of other fixes that integrate boundary atoms (moving walls)
   int static_walls;    // some boundary atom (on any rank) that nothing moves
+  int boundary_new;    // a boundary atom was created on this rank since the last V_b
   double **xlist;      // owned positions at the last neighbour build (the list's reach)
   int maxxlist, nxlist, warned_reach, warned_missed;
   double boxlist[6];   // box at that build (ghost image shifts change with it)

@@ -149,6 +149,13 @@ double PairVCSPH::init_one(int, int)
 void PairVCSPH::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  // `run ... pre no` skips init: after unfix or a redefined fix vcsph the fix of init_style is
+  // gone, or the new one was never set up (a pointer compare only, once per force computation)
+  Fix *now = VCSPH::find_fix_by_style(modify, "vcsph");
+  if (!now || now != fix || fix->pair != this)
+    error->all(FLERR, "Pair style vcsph: {} since the last setup; run with `pre yes` (the default) "
+               "after unfix, a new fix vcsph or a new pair style", now ? "fix vcsph or the pair style was "
+               "redefined" : "fix vcsph was deleted");
   fix->begin_step();
   fix->density(fix->fluid_rows(), atom->x, fix->vphi, fix->gfac);
   fix->comm_varphi();
