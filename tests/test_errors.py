@@ -115,7 +115,7 @@ CASES = {
     "volume schedule far below h": (deck(fix="volume fluid v_r", extra="variable r equal 1e-6\n"),
                                     "h too large for the spacing at step 0"),
     "vrange too wide": (deck(fix="vrange 1e-10 1"), "vrange 1e-10 1 asks for the delta table down to"),
-    "kgrid too large": (deck(fix="kgrid 100000"), "kgrid must be in [5, 101]"),
+    "kgrid too large": (deck(fix="kgrid 100000"), "kgrid must be in [5, 101] in 2D"),
     "samples too many": (deck(fix="samples 100000000"), "samples (per doubling of V) must be in [2, 256]"),
     "spacing underflows": (deck(fix="spacing 1e-200"), "spacing 1e-200 gives the volume l^2 = 0"),
     "respa": (deck(extra="run_style respa 2 2 pair 2\n"), "does not support run_style respa"),
@@ -160,6 +160,8 @@ CASES = {
     "gravity along z in 2D": (deck(extra="fix g fluid gravity 9.81 vector 0 0 -1\n"),
                               "the non-pressure force on atom 1 (pair viscosity, fix gravity and other fixes) "
                               "is not finite at step 1"),
+    "omega far below 1": (deck(fix="omega 1e-6 tol 1e-4 maxfail 1", extra="velocity fluid set 0 -1 0\n"),
+                          "the solver is unstable: reduce the time step (or raise omega 1e-06 toward 1)"),
     "new fix with run pre no": (deck() + "unfix sph\nfix sph fluid vcsph boundary wall\nrun 2 pre no post no\n",
                                 "fix vcsph or the pair style was redefined since the last setup; run with `pre yes`"),
 }

@@ -189,8 +189,12 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "kgrid") == 0) {
       need(1);
       kgrid = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
-      // the table costs kgrid^d lattice sums per sample
-      if (kgrid < 5 || kgrid > 101) error->all(FLERR, "Fix vcsph: kgrid must be in [5, 101], got {}", arg[iarg + 1]);
+      // the table costs kgrid^d lattice sums per sample: 101^2 in 2D, 41^3 in 3D (about 16 times
+      // the 3D default's cost, some seconds per table build)
+      const int kgmax = (domain->dimension == 3) ? 41 : 101;
+      if (kgrid < 5 || kgrid > kgmax)
+        error->all(FLERR, "Fix vcsph: kgrid must be in [5, {}] in {}D (the delta table costs kgrid^{} lattice "
+                   "sums per sample), got {}", kgmax, domain->dimension, domain->dimension, arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "surface") == 0) {
       static const int mode[] = {1, 2, 0};    // surface_floor of floor, relative, bilateral
@@ -1580,14 +1584,16 @@ void FixVCSPH::final_integrate()
       for (int i = 0; i < nlocal; i++)
         if ((mask[i] & groupbit) && err[i] == err_max) mine = MIN(mine, atom->tag[i]);
       const tagint who = lowest_tag(mine);
+      // an under-relaxed update (omega < 1) removes only a fraction omega of the error per iteration
+      const std::string under = omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "";
       if (stop)
         error->all(FLERR, "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
-                   "error {:.3g}, max {:.3g} at atom {}); the solver is unstable: reduce the time step",
-                   nfail_consec, update->ntimestep, err_avg, err_max, who);
+                   "error {:.3g}, max {:.3g} at atom {}); the solver is unstable: reduce the time step{}",
+                   nfail_consec, update->ntimestep, err_avg, err_max, who, under);
       if (comm->me == 0)
         error->warning(FLERR, "Fix vcsph: PCISPH not converged in {} iterations at step {} (average error "
-                       "{:.3g}, max {:.3g} at atom {}, tol {:.3g}); reduce the time step or raise iter max",
-                       kmax, update->ntimestep, err_avg, err_max, who, tol);
+                       "{:.3g}, max {:.3g} at atom {}, tol {:.3g}); reduce the time step or raise iter max{}",
+                       kmax, update->ntimestep, err_avg, err_max, who, tol, under);
       warned_fail = 1;
     }
   }
