@@ -953,7 +953,8 @@ void FixVCSPH::boundary_volumes()
 // that the pressure force actually applies (ALGORITHM.md 5), for output. The same pass
 // caches gradW_ij at x^n for every fluid i and neighbour j inside 2h: the viscosity and the
 // forces of every PCISPH iteration reuse them (ALGORITHM.md 5, 7): the kernel is evaluated
-// once per step per row entry at x^n, and once per pair in each prediction (density_half)
+// once per step per row entry at x^n (a half-pair version measured slower, doc/architecture.md),
+// and once per pair in each prediction (density_half)
 void FixVCSPH::density(const VCSPH::FluidRows &list, double **pos, double *out, double *gout, int cand)
 {
   const int *mask = atom->mask;
