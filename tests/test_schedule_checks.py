@@ -87,3 +87,20 @@ def test_schedule_jump_between_runs_warns(workdir, between, warns):
     assert ("away from where the last run ended" in out) == warns, out[-2000:]
     if warns:
         assert "at the start of this run (step 0)" in out and "V 30 % away" in out
+
+
+@pytest.mark.parametrize("ratio2,warns", [("1+0.3*step/100", False), ("1.0", True)])
+def test_schedule_jump_after_read_restart_warns(workdir, ratio2, warns):
+    # the same check across write_restart / read_restart: the file records that its fix had
+    # stepped, so the reading fix compares the schedule's V at its setup with the file's V.
+    # The same schedule continues (no jump); r = 1 against the 1.3 reached is a 30 % jump
+    first = sched_deck("1+0.3*step/100", steps=100) + "write_restart vc.restart\n"
+    rc, _, out = run_deck(first, workdir, check=False, name="in.first")
+    assert rc == 0, out[-2000:]
+    second = ("read_restart vc.restart\npair_style vcsph 0.012 kernel wendland\npair_coeff * *\n"
+              f"variable r equal {ratio2}\nfix sph fluid vcsph boundary wall volume fluid v_r\n"
+              "timestep 1e-5\nrun 5\n")
+    rc, _, out = run_deck(second, workdir, check=False, name="in.second")
+    assert rc == 0, out[-2000:]
+    assert ("away from where the last run ended" in out) == warns, out[-2000:]
+    assert RATE not in out

@@ -201,3 +201,31 @@ def test_volumes_survive_write_data_through_property_atom_and_vref(tmp_path):
     assert np.array_equal(after["c_sph[1]"], before["c_sph[1]"])
     assert np.sum(np.abs(before["c_sph[1]"] / 1e-4 - 1.01) < 1e-9) == 400
     assert np.allclose(plain["c_sph[1]"], 1e-4, rtol=1e-12) and not np.allclose(plain["c_sph[1]"], before["c_sph[1]"])
+
+
+def test_vref_applies_to_a_restart_written_before_the_first_run(tmp_path):
+    # a restart file written before any run holds the placeholder V = l^d (vref is applied at
+    # the first setup): read back by a deck with the same vref, every fluid atom must get
+    # vref = 2e-4 = 2 l^2 as in the uninterrupted deck (it kept 1e-4: the file's volumes were
+    # taken as final). One written after a run keeps the file's V_ref: a vref of 3e-4 in the
+    # reading deck is then not applied (doc/fix_vcsph.md, order of precedence)
+    deck = scenes.hydrostatic(dim=2, nsteps=0)
+    deck = deck.replace("fix             sph fluid vcsph boundary wall tol 0.01",
+                        "variable        vr equal 2e-4\n"
+                        "fix             sph fluid vcsph boundary wall tol 0.01 vref v_vr")
+    pre, post = deck.split("run ", 1)
+    first = pre + "write_restart before.restart\nrun 0\nwrite_restart after.restart\n"
+    run_deck(first, tmp_path, name="in.first")
+    setup = deck[deck.index("pair_style "):deck.index("fix             sph ")]
+    for name, vr in (("before", "2e-4"), ("after", "3e-4")):
+        variables = "".join(line + "\n" for line in pre.splitlines() if line.startswith("variable ")
+                            and " vr " not in line)
+        read = (variables + f"read_restart {name}.restart\n" + setup + f"variable vr equal {vr}\n"
+                "fix             sph fluid vcsph boundary wall tol 0.01 vref v_vr\n"
+                "compute         sph fluid vcsph/atom\ncompute vmin fluid reduce min c_sph[1]\n"
+                "compute vmax fluid reduce max c_sph[1]\nthermo_style custom step c_vmin c_vmax\n"
+                "timestep        0.001\nrun             0\n")
+        _, log, _ = run_deck(read, tmp_path, name=f"in.read-{name}")
+        th = read_thermo(log)[-1]
+        assert th["c_vmin"][-1] == pytest.approx(2e-4, rel=1e-12), name
+        assert th["c_vmax"][-1] == pytest.approx(2e-4, rel=1e-12), name

@@ -90,7 +90,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
     rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), boundary_new(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), boundary_new(0), stepped_file(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   dim = domain->dimension;
   tol = 0.01;
@@ -754,8 +754,10 @@ void FixVCSPH::update_volumes(int setup)
     for (int i = 0; i < nlocal; i++)
       if ((mask[i] & groupbit) && (!vref_done || vref[i] == 0.0))
         vol[i] = vref[i] = vref_atomstyle ? ratio_atom[i] : r;
-    vref_done = 1;
   }
+  // V_ref is final from the first setup on (with or without keyword vref): a restart file
+  // written since carries it, and a vref keyword of the reading deck leaves it
+  if (setup) vref_done = 1;
   if (!schedules.empty()) {
     modify->clearstep_compute();
     for (int i = 0; i < nlocal; i++)
@@ -782,7 +784,7 @@ void FixVCSPH::update_volumes(int setup)
     mx[0] = MAX(mx[0], vol[i]);
     // at the setup of a later run: the jump from the last run's end (reset_timestep, a changed
     // variable), which the first step must absorb like a schedule step
-    if ((!setup || stepped) && vol_old[i] > 0.0) mx[1] = MAX(mx[1], fabs(log(vol[i] / vol_old[i])));
+    if ((!setup || stepped || stepped_file) && vol_old[i] > 0.0) mx[1] = MAX(mx[1], fabs(log(vol[i] / vol_old[i])));
   }
   const tagint gbad = lowest_tag(bad);
   if (gbad != NO_ATOM)
@@ -795,7 +797,8 @@ void FixVCSPH::update_volumes(int setup)
     warned_rate = 1;
     if (comm->me == 0 && setup)
       error->warning(FLERR, "Fix vcsph: at the start of this run (step {}) the volume schedule puts V {:.3g} % "
-                     "away from where the last run ended (reset_timestep, or a changed variable?); the first "
+                     "away from where the last run ended (reset_timestep, a changed variable, or a restart file whose time "
+                     "differs?); the first "
                      "step must absorb that jump (|ln(V'/V)| should stay below tol = {:.3g}): continue the "
                      "schedule's time, or ramp the change over at least {} steps", update->ntimestep,
                      100.0 * (exp(gmx[1]) - 1.0), tol, (int) ceil(gmx[1] / tol));
@@ -1943,7 +1946,8 @@ void FixVCSPH::unpack_restart(int nlocal, int nth)
     pkeep[nlocal] = (n >= 14 && gpmemory) ? extra[nlocal][m] : 0.0;
     if (n >= 14) m++;
   }
-  vref_done = 1;    // V_ref comes from the restart file, not from keyword vref
+  // whether V_ref is final (keyword vref then not applied) comes with the global state,
+  // restart(): a file written before the first run leaves vref to do its work
 }
 
 int FixVCSPH::size_restart(int)
@@ -1959,8 +1963,9 @@ int FixVCSPH::maxsize_restart()
 // global state: the last step's accelerations steer the adaptive dt; vref was applied
 void FixVCSPH::write_restart(FILE *fp)
 {
-  // slot 4: vref_done + 2 dt_chosen (files without the dt bit read as dt_chosen = 0)
-  double list[5] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) (vref_done + 2 * dt_chosen)};
+  // slot 4: vref_done + 2 dt_chosen + 4 stepped (older files lack the higher bits: 0)
+  const int bits = vref_done + 2 * dt_chosen + 4 * (stepped || stepped_file);
+  double list[5] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) bits};
   int n = 5;
   if (comm->me == 0) {
     int size = n * sizeof(double);
@@ -1978,6 +1983,7 @@ void FixVCSPH::restart(char *buf)
   gmean[2] = list[3];
   vref_done = ((int) list[4]) & 1;
   dt_chosen = (((int) list[4]) >> 1) & 1;
+  stepped_file = (((int) list[4]) >> 2) & 1;
 }
 
 int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int, int *)
