@@ -252,7 +252,18 @@ def test_vref_on_a_restart_with_an_empty_rank_does_not_hang(workdir):
 @pytest.mark.parametrize("call,msg", [
     ("scenes.hydrostatic(mu=-1)", "viscosity mu must be >= 0"),
     ("scenes.hydrostatic(hfac=300)", "is outside [0.7, 4]"),
-    ("scenes.hydrostatic(l=0)", "particle spacing l must be > 0"),
+    ("scenes.hydrostatic(l=0)", "l must be a finite number > 0, got 0"),
+    # found by fuzzing the builders: each raised a bare ZeroDivisionError / TypeError /
+    # IndexError, or wrote a deck other than the one asked for (a typo'd choice)
+    ("scenes.hydrostatic(dim=0)", "dim must be one of 2, 3"),
+    ("scenes.hydrostatic(mu=float('nan'))", "viscosity mu must be >= 0"),
+    ("scenes.hydrostatic(W=float('inf'))", "W must be a finite number > 0"),
+    ("scenes.dam_break(dt=0)", "dt must be a finite number > 0, got 0"),
+    ("scenes.dam_break(adapt=5e-4)", "adapt is (dtmax, cfl) or None"),
+    ("scenes.bucket(schedule='abc')", "points must be (time, ratio) pairs"),
+    ("scenes.sand_pile(theta0=0)", "theta0 (flank angle, degrees) must be in (0, 90)"),
+    ("scenes.sand_pile(dpfit='Shear')", "dpfit must be one of 'shear', 'bui'"),
+    ("scenes.two_layer_column(density='weigthed')", "density must be one of 'weighted', 'unweighted'"),
     ("scenes.hydrostatic(kernel='gauss')", "unknown kernel 'gauss'"),
     ("scenes.dam_break(L=0.5)", "tank longer than the column"),
     ("scenes.schedule_expr([(0.0, 1.5), (0.0, 1.0)])", "the times must increase"),

@@ -24,6 +24,32 @@ def _fmt(x):
     return repr(float(x)) if not isinstance(x, str) else x
 
 
+def _positive(name, **values):
+    """ValueError naming the argument unless each value is a finite number > 0 (None: its
+    default, skipped); the builders divide by and take logs of them before LAMMPS sees them."""
+    for key, v in values.items():
+        if v is None:
+            continue
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
+        if not ok:
+            raise ValueError(f"{name}: {key} must be a finite number > 0, got {v!r}")
+
+
+def _choice(name, key, value, allowed):
+    if value not in allowed:
+        raise ValueError(f"{name}: {key} must be one of {', '.join(map(repr, allowed))}, got {value!r}")
+
+
+def _common(name, dim, adapt=None, **values):
+    """Checks shared by the builders: dim, the positive sizes and times, adapt's pair."""
+    _choice(name, "dim", dim, (2, 3))
+    _positive(name, **values)
+    if adapt:
+        if not (isinstance(adapt, (tuple, list)) and len(adapt) == 2):
+            raise ValueError(f"{name}: adapt is (dtmax, cfl) or None, got {adapt!r}")
+        _positive(name, adapt_dtmax=adapt[0], adapt_cfl=adapt[1])
+
+
 def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt,
           dump, extra_thermo="", extra_cmds="", comment="", touch=(), h=None, mass=None,
           inner_walls=(), pre_fix="", fix_extra="", post_atoms="", far_x=None, post_gap=""):
@@ -32,10 +58,9 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
     inner_walls: extra wall blocks (same lattice); h: smoothing length (default hfac*l);
     mass: per-particle mass expression (default rho l^d); post_gap: deck lines after the
     fluid has moved to its wall standoff."""
-    if not l > 0:
-        raise ValueError(f"{name}: particle spacing l must be > 0, got {l}")
-    if any(not x > 0 for x in tank):
-        raise ValueError(f"{name}: tank sizes must be > 0, got {tank}")
+    _common(name, dim, adapt, l=l, dt=dt, hfac=hfac if h is None else None, h=h)
+    if any(not (math.isfinite(x) and x > 0) for x in tank):
+        raise ValueError(f"{name}: tank sizes must be finite and > 0, got {tank}")
     h = h if h is not None else hfac * l
     # fix vcsph's band (ALGORITHM.md 1): h/l < 0.7 and h/l > 4 are errors there
     if not 0.7 <= h / l <= 4.0:
@@ -43,9 +68,9 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
                          "1.2 is a good default")
     if kernel not in ("wendland", "cubic"):
         raise ValueError(f"{name}: unknown kernel {kernel!r}; use 'wendland' or 'cubic'")
-    if mu < 0:
+    if not (isinstance(mu, (int, float)) and math.isfinite(mu) and mu >= 0):
         raise ValueError(f"{name}: viscosity mu must be >= 0 (0: none), got {mu}")
-    if not 0 < tol < 1:
+    if not (isinstance(tol, (int, float)) and 0 < tol < 1):
         raise ValueError(f"{name}: tol must be in (0, 1), got {tol}")
     nl = math.ceil(2.0 * h / l - 1e-9)
     gap = wall_standoff(kernel, dim, h, l, nl)
@@ -141,6 +166,7 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
 def hydrostatic(dim=2, l=0.01, W=0.2, H=0.4, hfac=1.2, kernel="wendland", mu=WATER_MU,
                 tol=0.01, dt=1.0e-3, nsteps=1000, thermo=100, dump=0, D=None):
     """Resting water column of width W and height H (depth D in 3D) in a tank."""
+    _common("hydrostatic", dim, l=l, W=W, H=H, hfac=hfac, dt=dt, D=D)
     if dim == 2:
         fluid, tank = (0, W, 0, H), (W, H * 1.2)
     else:
@@ -169,6 +195,7 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
     lifted at `gate` m/s from t = 0 (velocity + fix nve + fix setforce: fix move forbids
     the adaptive dt); the step is capped so that the plate moves at most l/4 per step, and
     thermo's ke is the fluid's alone."""
+    _common("dam_break", dim, adapt, a=a, l=l, L=L, hfac=hfac, dt=dt, t_end=t_end, D=D, gate=gate)
     l = l if l is not None else a / 20.0
     if not a > 0 or not L > 1:
         raise ValueError(f"dam_break: needs a > 0 and a tank longer than the column (L > 1), got a={a}, L={L}")
@@ -216,6 +243,11 @@ def schedule_expr(points):
     points [(t0, r0), (t1, r1), ...], constant before t0 and after the last point."""
     if not points:
         raise ValueError("schedule_expr: no points")
+    num = (int, float)
+    if isinstance(points, str) or not all(
+            isinstance(p, (tuple, list)) and len(p) == 2 and all(isinstance(v, num) and math.isfinite(v) for v in p)
+            for p in points):
+        raise ValueError(f"schedule_expr: points must be (time, ratio) pairs of finite numbers, got {points!r}")
     if any(tb <= ta for (ta, _), (tb, _) in zip(points, points[1:])):
         raise ValueError(f"schedule_expr: the times must increase, got {[t for t, _ in points]}")
     if any(not r > 0 for _, r in points):
@@ -246,6 +278,8 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
     """Paper Fig. 1: fluid in an open bucket starts at 150 % volume, contracts to 100 %,
     expands to 200 % and overflows. l0 is the spacing at the start (r = schedule[0]);
     V_ref = l0^d / r0, h = hfac * V_ref^(1/d); masses rho V_ref."""
+    _common("bucket", dim, adapt, l0=l0, Wb=Wb, H150=H150, Hb=Hb, hfac=hfac, dt=dt, t_end=t_end, D=D)
+    schedule_expr(schedule)    # checks the points
     r0 = schedule[0][1]
     h = hfac * l0 / r0 ** (1.0 / dim)
     x0 = bucket_x0(dim, l0, Wb, hfac, schedule)
@@ -284,6 +318,9 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
     density: weighted (paper Eq. 8 and 10) or unweighted (Solenthaler & Pajarola 2008).
     surface: fix vcsph keyword `surface` (relative: no pairing of zero-pressure surface
     particles where the rising layer reaches the free surface; doc/fix_vcsph.md)."""
+    _common("rayleigh_taylor", dim, adapt, l=l, W=W, H1=H1, H=H, ratio=ratio, hfac=hfac, t_end=t_end, dt=dt, D=D)
+    _choice("rayleigh_taylor", "density", density, ("weighted", "unweighted"))
+    _choice("rayleigh_taylor", "surface", surface, ("floor", "relative", "bilateral"))
     up = "y" if dim == 2 else "z"
     nsteps = int(round(t_end / dt))
     thermo = thermo or max(1, nsteps // 100)
@@ -317,7 +354,10 @@ def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.6, kernel="wend
     the lower part (type 1), at equal masses: density rho below, rho/2 above. h = hfac * l
     (1.6: h/l = 1.13 above, where the large particles keep 12 lattice neighbours; at 1.3 they
     have 8 and the small particles crowd the interface by 6 %, measured in tests/test_interfaces)."""
-    assert dim == 2, "two_layer_column is 2D"
+    if dim != 2:
+        raise ValueError("two_layer_column: 2D only")
+    _common("two_layer_column", dim, l=l, W=W, H1=H1, H=H, hfac=hfac, dt=dt)
+    _choice("two_layer_column", "density", density, ("weighted", "unweighted"))
     l2 = l * 2.0 ** (1.0 / dim)
     oy = (H1 / l2 + 0.5) % 1.0
     post = (f"lattice         sq {_fmt(l2)} origin 0.5 {oy:.12g} 0.0\n"
@@ -340,6 +380,7 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
     wall of a long tank, released at t = 0. Granular mode of fix vcsph (ALGORITHM.md 8):
     friction angle phi (deg), cohesion (Pa), cohesion-intensity rate (1/s); no viscosity.
     Thermo column v_front is the deposit's front x (m); the runout is (front - a)/a."""
+    _common("column_collapse", dim, adapt, a=a, aspect=aspect, l=l, L=L, hfac=hfac, t_end=t_end, dt=dt, D=D)
     H = aspect * a
     l = l if l is not None else min(a, H) / 12.0
     L = L if L is not None else max(4.0, 3.0 * aspect + 2.0)
@@ -384,6 +425,7 @@ def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi
     """Paper Fig. 3, 'instant snow': a granular pile (a wide, H high, centred on a floor)
     whose particles grow to `ratio` times their volume over `ramp`; it must spread, not
     compress. h = hfac l stays inside the safe band at the largest volume (h/l = hfac/sqrt(r))."""
+    _common("instant_snow", dim, adapt, a=a, H=H, l=l, ratio=ratio, hfac=hfac, t_end=t_end, dt=dt, L=L, D=D)
     L = L if L is not None else 8.0 * a
     nsteps = int(round(t_end / dt))
     thermo = thermo or max(1, nsteps // 80)
@@ -412,6 +454,10 @@ def sand_pile(dim=2, H=0.09, theta0=60.0, l=0.003, phi=30.0, cohesion=0.0, rate=
     infinite slope at phi (ALGORITHM.md 8)."""
     if dim != 2:
         raise ValueError("sand_pile: 2D only")
+    _common("sand_pile", dim, adapt, H=H, l=l, hfac=hfac, t_end=t_end, dt=dt, L=L)
+    _choice("sand_pile", "dpfit", dpfit, ("shear", "bui"))
+    if not (isinstance(theta0, (int, float)) and 0 < theta0 < 90):
+        raise ValueError(f"sand_pile: theta0 (flank angle, degrees) must be in (0, 90), got {theta0!r}")
     half = H / math.tan(math.radians(theta0))
     L = L if L is not None else 2.0 * half + 2.5 * H / math.tan(math.radians(max(phi - 10.0, 5.0)))
     xc = 0.5 * L
