@@ -460,3 +460,19 @@ def test_a_run_without_fluid_atoms_reports_zero_errors(workdir):
     th = read_thermo(log)[0]
     gone = th["Atoms"] == 39    # only the 39 wall atoms remain
     assert gone.any() and np.all(th["f_sph[2]"][gone] == 0) and np.all(th["f_sph[3]"][gone] == 0)
+
+
+def test_read_dump_refuses_empty_and_cut_short_frames(tmp_path):
+    # a frame whose atom lines stop before NUMBER OF ATOMS came back silently short (2 atoms
+    # of 4), an empty file raised a bare IndexError; a frame of 0 atoms is valid (empty arrays)
+    head = ("ITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS ff ff pp\n0 1\n0 1\n0 1\n"
+            "ITEM: ATOMS id x y\n")
+    p = tmp_path / "dump.t"
+    p.write_text(head.format(n=2) + "1 0.1 0.2\n2 0.3 0.4\n")
+    assert np.array_equal(read_dump(p)["x"], [0.1, 0.3])
+    p.write_text(head.format(n=0))
+    assert len(read_dump(p)["id"]) == 0
+    for text, msg in (("", "holds no dump frame"), (head.format(n=4) + "1 0.1 0.2\n2 0.3 0.4\n", "cut short")):
+        p.write_text(text)
+        with pytest.raises(ValueError, match=msg):
+            read_dump(p)

@@ -127,10 +127,21 @@ def read_dump(path, frame=-1):
     """One frame (default the last) of a LAMMPS custom text dump as dict column -> array."""
     lines = Path(path).read_text().splitlines()
     starts = [i for i, l in enumerate(lines) if l.startswith("ITEM: TIMESTEP")]
-    s = starts[frame]
+    if not starts:
+        raise ValueError(f"read_dump: {path} holds no dump frame (no 'ITEM: TIMESTEP')")
+    try:
+        s = starts[frame]
+    except IndexError:
+        raise ValueError(f"read_dump: {path} has {len(starts)} frames, no frame {frame}") from None
+    if len(lines) < s + 9 or not lines[s + 8].startswith("ITEM: ATOMS"):
+        raise ValueError(f"read_dump: frame {frame} of {path} is not a custom dump frame (header cut short?)")
     n = int(lines[s + 3])
     cols = lines[s + 8].split()[2:]
-    arr = np.array([[float(x) for x in l.split()] for l in lines[s + 9:s + 9 + n]])
+    rows = [l.split() for l in lines[s + 9:s + 9 + n]]
+    if len(rows) < n or any(len(r) != len(cols) for r in rows):
+        raise ValueError(f"read_dump: frame {frame} of {path} is cut short or malformed "
+                         f"({len(rows)} of {n} atom lines, {len(cols)} columns)")
+    arr = np.array([[float(x) for x in r] for r in rows]).reshape(n, len(cols))
     out = {c: arr[:, k] for k, c in enumerate(cols)}
     out["_step"] = int(lines[s + 1])
     return out
