@@ -2,6 +2,7 @@
 import pytest
 
 from conftest import run_deck
+from vcsph.analysis import read_thermo
 from test_errors import BASE
 
 RATE = "faster than the solver follows"
@@ -104,3 +105,21 @@ def test_schedule_jump_after_read_restart_warns(workdir, ratio2, warns):
     assert rc == 0, out[-2000:]
     assert ("away from where the last run ended" in out) == warns, out[-2000:]
     assert RATE not in out
+
+
+def test_atom_style_schedule_reads_the_current_volume(workdir):
+    # a feedback schedule r = V^n / V_ref * 1.001 (compute vcsph/atom column 1 in the variable)
+    # grows V by 0.1 % per evaluation: the setup and 100 steps give V = l^2 1.001^101 exactly
+    # (to the rounding of 101 products). The variables saw V_ref instead of V^n, so V stayed
+    # at 1.001 l^2
+    d = (BASE.format(style="atomic") + "pair_style vcsph 0.012\npair_coeff * *\n"
+         + "compute c fluid vcsph/atom\nvariable r atom c_c[1]/1e-4*1.001\n"
+         + "fix sph fluid vcsph boundary wall volume fluid v_r\n"
+         + "compute vmin fluid reduce min c_c[1]\ncompute vmax fluid reduce max c_c[1]\n"
+         + "thermo_style custom step c_vmin c_vmax\nthermo_modify format float %.15g\n"
+         + "timestep 1e-5\nrun 100\n")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc == 0, out[-2000:]
+    th = read_thermo(log)[-1]
+    want = 1e-4 * 1.001 ** 101
+    assert th["c_vmin"][-1] == pytest.approx(want, rel=1e-12) and th["c_vmax"][-1] == pytest.approx(want, rel=1e-12)

@@ -123,7 +123,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   vref_ivar = -1;
   vref_atomstyle = 0;
   vref_done = 0;
-  ratio_atom = nullptr;
+  ratio_atom = vol_new = nullptr;
   nmax_ratio = 0;
 
   int iarg = 3, granular_kw = 0;    // a keyword that needs `granular` was given
@@ -377,6 +377,7 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(vol_old);
   memory->destroy(gfac);
   memory->destroy(ratio_atom);
+  memory->destroy(vol_new);
   memory->destroy(cache_j);
   memory->destroy(cache_g);
   memory->destroy(cache_first);
@@ -734,6 +735,7 @@ void FixVCSPH::update_volumes(int setup)
   if (atom->nmax > nmax_ratio) {
     nmax_ratio = atom->nmax;
     memory->grow(ratio_atom, nmax_ratio, "vcsph:ratio_atom");
+    memory->grow(vol_new, nmax_ratio, "vcsph:vol_new");
   }
   int vref_new = 0;    // atoms without V_ref yet: those that joined the fluid group since
   if (setup && vref_ivar >= 0) {    // one decision for all ranks (a rank without atoms read no flag)
@@ -760,14 +762,17 @@ void FixVCSPH::update_volumes(int setup)
   if (setup) vref_done = 1;
   if (!schedules.empty()) {
     modify->clearstep_compute();
+    // into vol_new: every variable (one may read compute vcsph/atom) sees V^n, not V_ref
     for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) vol[i] = vref[i];
+      if (mask[i] & groupbit) vol_new[i] = vref[i];
     for (const auto &sc : schedules) {
       const double r = eval_ratio(sc);
       for (int i = 0; i < nlocal; i++)
         if ((mask[i] & groupbit) && (mask[i] & sc.groupbit))
-          vol[i] = vref[i] * (sc.atomstyle ? ratio_atom[i] : r);
+          vol_new[i] = vref[i] * (sc.atomstyle ? ratio_atom[i] : r);
     }
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) vol[i] = vol_new[i];
     modify->addstep_compute(update->ntimestep + 1);
   }
 

@@ -115,7 +115,7 @@ class FixVCSPH : public Fix {
   std::string vref_var;
   int vref_ivar, vref_atomstyle, vref_done;
   int dt_chosen;    // adapt has chosen a dt once: later choices grow by at most 1.2x
-  double *ratio_atom;
+  double *ratio_atom, *vol_new;    // an atom-style schedule's r; the step's new V
   int nmax_ratio;
   int warned_rate, warned_band_lo, warned_band_hi;
 
