@@ -79,3 +79,54 @@ def test_shear_wave_decay(tmp_path, form, dim, kind, hl):
     # the solver keeps the shear flow incompressible at no cost
     assert th["f_sph[2]"].max() < 1e-3
     assert np.all(th["f_sph[1]"][1:] == 3)
+
+
+LEES_EDWARDS = """
+units si
+dimension 2
+boundary p p p
+atom_style atomic
+atom_modify map array
+lattice sq 0.01 origin 0.5 0.5 0.0
+region box block 0 0.2 0 0.2 -0.005 0.005 units box
+create_box 1 box
+create_atoms 1 box
+mass * 0.1
+pair_style vcsph 0.012 kernel wendland viscosity standard 10
+pair_coeff * *
+neighbor 0.01 bin
+region top block INF INF 0.15 0.2 INF INF units box
+region bot block INF INF 0 0.05 INF INF units box
+group top region top
+group bot region bot
+compute vxtop top reduce ave vx
+compute vxbot bot reduce ave vx
+fix sph all vcsph surface bilateral
+timestep 1e-4
+change_box all triclinic
+fix df all deform 1 xy erate 1.0 remap v
+thermo_style custom step ke c_vxtop c_vxbot
+thermo_modify format float %.15g
+thermo 100
+run 500
+"""
+
+
+def test_lees_edwards_shear_reaches_the_fluid(tmp_path):
+    # fix deform xy erate 1 remap v on a periodic box at rest: the images across y carry
+    # the box's velocity -+ 0.2 m/s, so the viscous force (mu = 10 Pa s, nu = 0.01 m^2/s,
+    # diffusion length sqrt(nu t) = 2.2 cm at t = 0.05 s) sets the bands next to y = 0 and
+    # y = 0.2 moving, antisymmetrically. fix vcsph's own ghost velocities ignored that image
+    # velocity (top band 0.0014 m/s at t = 0.1 s against 0.066 with comm_modify vel yes):
+    # both ways must now give the same run (the same ghost velocities: to round-off), with the
+    # top band clearly sheared (measured 0.055 m/s at t = 0.05 s; 0.02 is far above the 1e-6
+    # the missing offset gave)
+    runs = {}
+    for cv in ("no", "yes"):
+        deck = ("comm_modify vel yes\n" if cv == "yes" else "") + LEES_EDWARDS
+        _, log, _ = run_deck(deck, tmp_path / cv)
+        runs[cv] = read_thermo(log)[-1]
+    for col in ("KinEng", "c_vxtop", "c_vxbot"):
+        np.testing.assert_allclose(runs["no"][col], runs["yes"][col], rtol=1e-10, atol=1e-15)
+    top, bot = runs["no"]["c_vxtop"][-1], runs["no"]["c_vxbot"][-1]
+    assert top > 0.02 and bot == pytest.approx(-top, rel=1e-6), (top, bot)

@@ -1991,7 +1991,7 @@ void FixVCSPH::restart(char *buf)
   stepped_file = (((int) list[4]) >> 2) & 1;
 }
 
-int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int, int *)
+int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int pbc_flag, int *pbc)
 {
   int m = 0;
   if (comm_mode == COMM_STRESS) {
@@ -2001,11 +2001,23 @@ int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int, int *)
   }
   if (comm_mode == COMM_VSTAR || comm_mode == COMM_VEL) {
     double **src = (comm_mode == COMM_VSTAR) ? vstar : atom->v;
+    // fix deform remap v: an image across a sheared periodic boundary moves with the box
+    // rate (as LAMMPS's own ghost velocities, AtomVec::pack_comm_vel)
+    double dv[3] = {0.0, 0.0, 0.0};
+    const int remap = pbc_flag && domain->deform_vremap;
+    if (remap) {
+      const double *hr = domain->h_rate;
+      dv[0] = pbc[0] * hr[0] + pbc[5] * hr[5] + pbc[4] * hr[4];
+      dv[1] = pbc[1] * hr[1] + pbc[3] * hr[3];
+      dv[2] = pbc[2] * hr[2];
+    }
+    const int *mask = atom->mask;
     for (int k = 0; k < n; k++) {
       const int j = list[k];
-      buf[m++] = src[j][0];
-      buf[m++] = src[j][1];
-      buf[m++] = src[j][2];
+      const int shift = remap && (mask[j] & domain->deform_groupbit);
+      buf[m++] = src[j][0] + (shift ? dv[0] : 0.0);
+      buf[m++] = src[j][1] + (shift ? dv[1] : 0.0);
+      buf[m++] = src[j][2] + (shift ? dv[2] : 0.0);
     }
     return m;
   }
