@@ -476,3 +476,18 @@ def test_read_dump_refuses_empty_and_cut_short_frames(tmp_path):
         p.write_text(text)
         with pytest.raises(ValueError, match=msg):
             read_dump(p)
+
+
+@pytest.mark.parametrize("walls,warns", [
+    ("fix rg wall rigid single\n", True),                                   # moved by its forces
+    ("fix nv wall nve\n", True),
+    ("velocity wall set 0.1 0 0 units box\nfix nv wall nve\nfix sf wall setforce 0 0 0\n", False),
+    ("fix mv wall move linear 0.1 0 0\n", False),                           # prescribed motion
+])
+def test_boundary_atoms_moved_by_forces_warn_of_the_one_way_coupling(workdir, walls, warns):
+    # the fluid's pressure acts on fluid atoms only (ALGORITHM.md 5-6): a body of boundary
+    # particles that a fix moves by its forces fell through the fluid at exactly -g t with no
+    # word; prescribed motion (fix move, or nve with setforce 0) is what the coupling supports
+    rc, log, out = run_deck(deck(extra=walls), workdir, check=False)
+    assert rc == 0, out[-1500:]
+    assert ("no reaction force on boundary particles" in out) == warns, out[-1500:]

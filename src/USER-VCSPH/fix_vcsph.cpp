@@ -540,6 +540,9 @@ void FixVCSPH::init()
   // integrates boundary atoms moves those walls (predicted at x + dt v; V_b stay the setup's)
   wall_movers = 0;
   warned_reach = warned_missed = 0;
+  int zeroed = 0;    // groups whose forces fix setforce replaces (prescribed motion)
+  for (int k = 0; k < modify->nfix; k++)
+    if (utils::strmatch(modify->fix[k]->style, "^setforce")) zeroed |= modify->fix[k]->groupbit;
   for (int k = 0; k < modify->nfix; k++) {
     Fix *other = modify->fix[k];
     if (other == this) continue;
@@ -554,18 +557,27 @@ void FixVCSPH::init()
       error->all(FLERR, "Fix vcsph: keyword adapt sets the time step, and so does fix {} ({}); use one "
                  "of them", other->id, other->style);
     if (!other->time_integrate) continue;
-    bigint mine[2] = {0, 0}, both[2];
+    bigint mine[3] = {0, 0, 0}, both[3];
     for (int i = 0; i < atom->nlocal; i++) {
       if (!(atom->mask[i] & other->groupbit)) continue;
       if (atom->mask[i] & groupbit) mine[0]++;
       if (atom->mask[i] & bgroupbit) mine[1]++;
+      if ((atom->mask[i] & bgroupbit) && !(atom->mask[i] & zeroed)) mine[2]++;
     }
-    MPI_Allreduce(mine, both, 2, MPI_LMP_BIGINT, MPI_SUM, world);
+    MPI_Allreduce(mine, both, 3, MPI_LMP_BIGINT, MPI_SUM, world);
     if (both[0])
       error->all(FLERR, "Fix vcsph: fix {} ({}) also integrates {} atoms of the fluid group {}; fix vcsph "
                  "is their time integrator: apply the other fix to a group without fluid atoms",
                  other->id, other->style, both[0], group->names[igroup]);
     if (both[1]) wall_movers |= other->groupbit;
+    // boundary atoms that move by their forces (fix rigid, fix nve alone): the pressure of
+    // ALGORITHM.md 5-6 acts on the fluid only, so they would not feel the fluid at all
+    const int prescribed = utils::strmatch(other->style, "^move$") || utils::strmatch(other->style, "^meso/move$");
+    if (both[2] && !prescribed && comm->me == 0)
+      error->warning(FLERR, "Fix vcsph: fix {} ({}) moves {} boundary atoms by the forces on them, but the "
+                     "fluid's pressure acts on the fluid only (no reaction force on boundary particles), so "
+                     "they will not feel the fluid; prescribe their motion (fix move, or velocity + fix nve "
+                     "+ fix setforce 0 0 0) or leave them frozen", other->id, other->style, both[2]);
   }
 
   if (granular) {
