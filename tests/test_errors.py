@@ -491,3 +491,14 @@ def test_boundary_atoms_moved_by_forces_warn_of_the_one_way_coupling(workdir, wa
     rc, log, out = run_deck(deck(extra=walls), workdir, check=False)
     assert rc == 0, out[-1500:]
     assert ("no reaction force on boundary particles" in out) == warns, out[-1500:]
+
+
+@pytest.mark.parametrize("vr,warns", [("1.05e-4", True), ("1.0e-4", False)])
+def test_volumes_that_do_not_match_the_spacing_warn_at_the_start(workdir, vr, warns):
+    # V_ref 5 % above the lattice cell l^2 = 1e-4: the mean density error at the start is
+    # 4.3 %, and the first step threw the fluid apart, reported as an instability that a
+    # smaller time step made worse; the matching volume starts below 0.5 % (as the examples)
+    d = deck(fix="vref v_vr", extra=f"variable vr equal {vr}\n").replace("run 2", "run 0")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc == 0, out[-1500:]
+    assert ("do not match how closely the particles are placed" in out) == warns, out[-1500:]

@@ -682,6 +682,14 @@ void FixVCSPH::setup(int)
   if (all[1] == 0.0) err_max = 0.0;
   vol_total = all[2];
   if (!stepped) niter_last = 0;
+  // a start far from rest density (the examples start below 0.5 %): volumes that do not match
+  // the spacing of the positions; the first step removes that error at once and throws the
+  // particles apart, which then reads as an instability
+  if (!stepped && err_avg > MAX(0.02, 2.0 * tol) && comm->me == 0)
+    error->warning(FLERR, "Fix vcsph: at the start the mean density error is {:.3g} % (max {:.3g} %), far "
+                   "above tol: the particle volumes (vref, spacing or the lattice) do not match how closely "
+                   "the particles are placed; the first step will push them apart", 100.0 * err_avg,
+                   100.0 * err_max);
 }
 
 // lowest ID over the ranks of the atoms each rank flags (NO_ATOM where a rank flags none):
