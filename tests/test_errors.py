@@ -502,3 +502,16 @@ def test_volumes_that_do_not_match_the_spacing_warn_at_the_start(workdir, vr, wa
     rc, log, out = run_deck(d, workdir, check=False)
     assert rc == 0, out[-1500:]
     assert ("do not match how closely the particles are placed" in out) == warns, out[-1500:]
+
+
+def test_total_volume_is_extensive_under_thermo_norm(workdir):
+    # f_ID[5] (total fluid volume) is the one extensive entry of the vector: with
+    # thermo_modify norm yes LAMMPS divides it by the 139 atoms exactly as it divides the same
+    # sum from compute reduce; the other entries (errors, dt) are not divided
+    d = (deck(extra="compute c fluid vcsph/atom\ncompute vf fluid reduce sum c_c[1]\n"
+              "thermo_style custom step f_sph[4] f_sph[5] c_vf\nthermo_modify norm yes format float %.15g\n"))
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc == 0, out[-1500:]
+    th = read_thermo(log)[-1]
+    assert th["f_sph[5]"][-1] == pytest.approx(th["c_vf"][-1], rel=1e-12)
+    assert th["f_sph[5]"][-1] == pytest.approx(100 * 1e-4 / 139, rel=1e-9) and th["f_sph[4]"][-1] == 1e-4

@@ -300,7 +300,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   vector_flag = 1;
   size_vector = 7;
   global_freq = 1;
-  extvector = 0;
+  // intensive but [5], the total fluid volume (thermo_modify norm yes divides it by the atoms)
+  extvector = -1;
+  extlist = new int[size_vector]{0, 0, 0, 0, 1, 0, 0};
   restart_global = 1;
   restart_peratom = 1;
   if (!granular && granular_kw)
@@ -347,6 +349,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
 
 FixVCSPH::~FixVCSPH()
 {
+  delete[] extlist;
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(vref);
