@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from conftest import run_deck
+from vcsph import analysis
 from vcsph.analysis import read_dump, read_thermo
 
 BASE = """
@@ -476,6 +477,25 @@ def test_read_dump_refuses_empty_and_cut_short_frames(tmp_path):
         p.write_text(text)
         with pytest.raises(ValueError, match=msg):
             read_dump(p)
+
+
+def test_frame_measures_refuse_frames_without_the_particles_they_measure():
+    # on a frame with no fluid in the bucket (or no particle of a type) these raised numpy's
+    # "zero-size array" or "mean of empty slice" from deep inside; each must name itself
+    walls = dict(x=np.array([0.0, 1.0]), y=np.array([0.0, 0.0]), z=np.zeros(2),
+                 type=np.array([2, 2]), **{"c_sph[1]": np.array([1e-4, 1e-4])})
+    for call, msg in ((lambda: analysis.fill_volume(walls, 0.2, 0.8), "fill_volume: no fluid"),
+                      (lambda: analysis.fill_volume(walls, 0.2, 0.8, dim=3), "needs y0 and y1"),
+                      (lambda: analysis.surface_columns(walls), "surface_columns: the frame holds no"),
+                      (lambda: analysis.pile_area(walls), "surface_columns"),
+                      (lambda: analysis.interface_measures(walls), "interface_measures: needs two"),
+                      (lambda: analysis.group_count("12 atoms in group wall\n", "fluid"), "group_count")):
+        with pytest.raises(ValueError, match=msg):
+            call()
+    # and the same helpers still measure a frame that has what they need
+    one = dict(walls, type=np.array([1, 1]), y=np.array([0.1, 0.3]))
+    assert analysis.surface_columns(one)[1].max() == pytest.approx(0.3 + 0.5e-2)
+    assert analysis.group_count("12 atoms in group wall\n", "wall") == 12
 
 
 @pytest.mark.parametrize("walls,warns", [

@@ -50,7 +50,10 @@ def loop_time(text):
 
 def group_count(text, group):
     """Atoms in `group` from the "N atoms in group G" line of a LAMMPS log or screen output."""
-    return int(re.search(rf"(\d+) atoms in group {re.escape(group)}\b", text).group(1))
+    m = re.search(rf"(\d+) atoms in group {re.escape(group)}\b", text)
+    if not m:
+        raise ValueError(f"group_count: no 'N atoms in group {group}' line in this output")
+    return int(m.group(1))
 
 
 def reference_front(source="martin-moyce-1952", series="2.25in", data=None):
@@ -166,6 +169,12 @@ def plot_particles(frame, path, color="c_sph[4]", title=""):
     plt.close(fig)
 
 
+def _need(cond, what, msg):
+    """ValueError naming the helper, instead of a bare numpy error on empty input."""
+    if not cond:
+        raise ValueError(f"{what}: {msg}")
+
+
 def fill_volume(frame, x0, x1, dim=2, depth=None, y0=None, y1=None):
     """Fluid volume in a bucket measured from the free surface: the mean over columns of
     width 2l of the highest particle, plus l/2, times the bucket's area (l = V^(1/d) of the
@@ -177,7 +186,9 @@ def fill_volume(frame, x0, x1, dim=2, depth=None, y0=None, y1=None):
     inside = (x > x0) & (x < x1)
     if dim == 3:
         y = frame["y"][fl]
+        _need(y0 is not None and y1 is not None, "fill_volume", "a 3D bucket needs y0 and y1")
         inside &= (y > y0) & (y < y1)
+    _need(inside.any(), "fill_volume", f"no fluid particle inside the bucket {x0} < x < {x1}")
     l = float(np.median(V[inside])) ** (1.0 / dim)
     tops = []
     nb = max(1, int((x1 - x0) / (2 * l)))
@@ -253,6 +264,9 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
     P = np.stack([frame[c] for c in cols], axis=1)
     t = frame["type"]
     S, L = P[t == small_type], P[t == large_type]
+    _need(len(S) > 1 and len(L) > 0, "interface_measures",
+          f"needs two or more particles of type {small_type} and one of type {large_type} "
+          f"(this frame has {len(S)} and {len(L)})")
     Vs = frame["c_sph[1]"][t == small_type]
     ls = float(np.median(Vs)) ** (1.0 / dim)
     dSL = _pairs_within(S, L, 0)
@@ -273,6 +287,7 @@ def surface_columns(frame, dim=2):
     (x centres, surface heights, l, particle x)."""
     fl = frame["type"] != 2
     x, y = frame["x"][fl], frame["y"][fl]
+    _need(fl.any(), "surface_columns", "the frame holds no particle that is not a boundary (type 2)")
     l = float(np.median(frame["c_sph[1]"][fl])) ** (1.0 / dim)
     w = 2 * l
     cols = np.floor(x / w).astype(int)
