@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import BIN, run_deck
+import vcsph
 from vcsph import scenes
 from vcsph.analysis import read_dump, read_thermo
 from vcsph.lattice import lattice_sums
@@ -147,6 +148,31 @@ def test_python_module_loads_plugin_and_matches_lmp(tmp_path, atomic_run):
         ref = th[f"f_sph[{k + 1}]"][-1]
         assert out["FIXVEC"][k] == pytest.approx(ref, rel=1e-9, abs=1e-300), k
     assert out["KE"][0] == pytest.approx(th["KinEng"][-1], rel=1e-9)
+
+
+RELOAD = r"""
+from mpi4py import MPI
+import lammps
+import vcsph
+L = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+L.command("plugin unload pair vcsph")
+assert not L.has_style("pair", "vcsph")
+vcsph.load(L)
+print("STYLES", sorted(map(tuple, L.available_plugins())))
+"""
+
+
+def test_load_restores_a_style_unloaded_by_hand(tmp_path):
+    # after `plugin unload pair vcsph` the fix and compute stay loaded; vcsph.load() looked
+    # for the fix only and did nothing, so a deck's pair_style vcsph failed. Each of the three
+    # styles must be back, once (LAMMPS keeps the loaded ones on a second plugin load)
+    (tmp_path / "run.py").write_text(RELOAD)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "LAMMPS_PLUGIN_PATH")}
+    p = subprocess.run([str(BIN / "python"), "run.py"], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=120)
+    assert p.returncode == 0, p.stdout[-3000:]
+    line = [l for l in p.stdout.splitlines() if l.startswith("STYLES")][0]
+    assert line == "STYLES " + str(sorted(vcsph.STYLES)), line
 
 
 def test_loader_never_raises(monkeypatch):

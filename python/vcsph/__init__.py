@@ -12,9 +12,16 @@ from ._plugin import plugin_dir, plugin_path  # noqa: F401
 __version__ = "0.1.0"
 
 
+# the styles vcsphplugin.so registers (src/USER-VCSPH/vcsph_plugin.cpp)
+STYLES = {("pair", "vcsph"), ("fix", "vcsph"), ("compute", "vcsph/atom")}
+
+
 def load(lmp):
-    """Load the plugin into a lammps.lammps instance if it is not loaded yet."""
-    if any(name == "vcsph" and style == "fix" for style, name in lmp.available_plugins()):
+    """Load the plugin into a lammps.lammps instance unless all its styles are loaded (after
+    `plugin unload pair vcsph` the others stay; LAMMPS's plugin load then adds the missing one
+    and leaves the loaded ones as they are)."""
+    have = {(style, name) for style, name in lmp.available_plugins()}
+    if STYLES <= have:
         return
     path = plugin_path()
     if path is None:
