@@ -396,6 +396,43 @@ def test_exhausted_iterations_report_step_and_atom(workdir):
     assert 1 <= atom <= 100  # a fluid atom: create_atoms numbers the 10 x 10 fluid block first
 
 
+OVERFULL = """units si
+dimension 2
+boundary p p p
+atom_style atomic
+lattice sq 0.01 origin 0.5 0.5 0.0
+region box block 0 0.1 0 0.1 -0.5 0.5 units box
+create_box 1 box
+create_atoms 1 box
+mass * 0.1
+group fluid type 1
+pair_style vcsph 0.012
+pair_coeff * *
+fix sph fluid vcsph
+fix df all deform 1 x final 0 {lx} units box remap x
+timestep 1e-3
+run 40
+"""
+
+
+@pytest.mark.parametrize("lx", ["0.09", "0.1"])
+def test_solver_failures_say_when_the_fluid_cannot_fit_in_the_box(workdir, lx):
+    # a periodic box full of fluid squeezed by fix deform to 90 % of the fluid's volume: no
+    # iteration count or time step makes it fit, yet the failures said "reduce the time step"
+    # only. Every failure message of the squeezed run (the first warning at step 6, the stop
+    # after 20 failed steps) must say it; the same run with the box left as it is (lx 0.1)
+    # converges throughout and says nothing of it
+    rc, log, out = run_deck(OVERFULL.format(lx=lx), workdir, check=False)
+    hint = "is more than the box's"
+    if lx == "0.1":
+        assert rc == 0 and hint not in out and "not converged" not in out, out[-1500:]
+        return
+    fails = [l for l in out.splitlines() if l.startswith(("WARNING: Fix vcsph: PCISPH", "ERROR"))]
+    assert fails and all(hint in l and "cannot fit" in l for l in fails), out[-2000:]
+    box = float(fails[0].split("the box's ")[1].split(",")[0])
+    assert 0.009 <= box < 0.01   # the squeezed box at that step, below the fluid's 0.01
+
+
 @pytest.mark.parametrize("ts", ["0", "-1e-4"])
 def test_adapt_after_an_unusable_timestep_takes_the_estimate_again(workdir, ts):
     # adapt grows dt by at most 1.2x from the step before; a `timestep` of 0 or < 0 between

@@ -1617,7 +1617,8 @@ void FixVCSPH::final_integrate()
         if ((mask[i] & groupbit) && err[i] == err_max) mine = MIN(mine, atom->tag[i]);
       const tagint who = lowest_tag(mine);
       // an under-relaxed update (omega < 1) removes only a fraction omega of the error per iteration
-      const std::string under = omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "";
+      const std::string under =
+          (omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "") + overfull_hint();
       if (stop)
         error->all(FLERR, "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
                    "error {:.3g}, max {:.3g} at atom {}); the solver is unstable: reduce the time step{}",
@@ -1760,10 +1761,20 @@ void FixVCSPH::check_stability()
   const tagint gbad = lowest_tag(bad);
   if (gbad != NO_ATOM)
     error->all(FLERR, "Fix vcsph: instability at step {}: atom {} has a non-finite state or moved more "
-               "than h in one step; {}", update->ntimestep, gbad,
+               "than h in one step; {}{}", update->ntimestep, gbad,
                adaptive ? "the adaptive step did not hold it: lower the adapt cfl or dtmax, and check "
                           "the scene (masses, volumes, viscosity, surface mode) for the cause"
-                        : "reduce the time step (or use keyword adapt)");
+                        : "reduce the time step (or use keyword adapt)", overfull_hint());
+}
+
+// no time step helps a fluid whose rest volume exceeds the box (fix deform, a volume schedule):
+// said with the solver's failures; vol_total is this step's sum of V over the fluid group
+std::string FixVCSPH::overfull_hint() const
+{
+  const double box = domain->xprd * domain->yprd * (domain->dimension == 3 ? domain->zprd : 1.0);
+  if (!(vol_total > box)) return "";
+  return fmt::format("; the fluid's volume {:.4g} is more than the box's {:.4g}, so it cannot fit at its "
+                     "rest density: give it a larger box or smaller volumes", vol_total, box);
 }
 
 // right before LAMMPS exchanges atoms (reneighbouring steps, after the post_integrate fixes such

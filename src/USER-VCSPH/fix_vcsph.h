@@ -166,6 +166,7 @@ class FixVCSPH : public Fix {
   void wall_friction(int i, double *vel, double dt) const;
   int nperatom() const { return granular ? 17 : 5; }
   void check_stability();
+  std::string overfull_hint() const;
   void check_list_reach(double dt, double half, int xlist_ok);
   // a boundary atom that another fix moves (predicted at x + dt v)
   bool moved_wall(int i) const;
