@@ -540,25 +540,48 @@ def test_frame_measures_refuse_frames_without_the_particles_they_measure():
     ("fix nv wall nve\n", True),
     ("velocity wall set 0.1 0 0 units box\nfix nv wall nve\nfix sf wall setforce 0 0 0\n", False),
     ("fix mv wall move linear 0.1 0 0\n", False),                           # prescribed motion
+    ("velocity wall set 0.1 0 0 units box\nfix nv wall nve/noforce\n", False),
 ])
 def test_boundary_atoms_moved_by_forces_warn_of_the_one_way_coupling(workdir, walls, warns):
-    # the fluid's pressure acts on fluid atoms only (ALGORITHM.md 5-6): a body of boundary
+    # frozen boundaries (ALGORITHM.md 6) get no reaction in this build: a body of boundary
     # particles that a fix moves by its forces fell through the fluid at exactly -g t with no
-    # word; prescribed motion (fix move, or nve with setforce 0) is what the coupling supports
+    # word; prescribed motion (fix move, nve/noforce, or nve with setforce) is what the
+    # coupling supports
     rc, log, out = run_deck(deck(extra=walls), workdir, check=False)
     assert rc == 0, out[-1500:]
     assert ("no reaction force on boundary particles" in out) == warns, out[-1500:]
 
 
-@pytest.mark.parametrize("vr,warns", [("1.05e-4", True), ("1.0e-4", False)])
-def test_volumes_that_do_not_match_the_spacing_warn_at_the_start(workdir, vr, warns):
+@pytest.mark.parametrize("vr,surface,warns", [
+    ("1.05e-4", "floor", "error"), ("1.0e-4", "floor", None), ("0.95e-4", "floor", None),
+    ("0.95e-4", "bilateral", "deficit"), ("1.0e-4", "bilateral", "deficit")])
+def test_volumes_that_do_not_match_the_spacing_warn_at_the_start(workdir, vr, surface, warns):
     # V_ref 5 % above the lattice cell l^2 = 1e-4: the mean density error at the start is
     # 4.3 %, and the first step threw the fluid apart, reported as an instability that a
-    # smaller time step made worse; the matching volume starts below 0.5 % (as the examples)
-    d = deck(fix="vref v_vr", extra=f"variable vr equal {vr}\n").replace("run 2", "run 0")
+    # smaller time step made worse; the matching volume starts below 0.5 % (as the examples).
+    # Volumes 5 % below it are harmless under the default floor (the fluid settles), but
+    # surface bilateral pulls a deficit together: 9.6 % mean deficit there, and 5.6 % for the
+    # matching volumes, whose free surface lacks neighbours; both blew up at step 1 with no word
+    # but "reduce the time step". The check runs once per fix (a second run 0 is silent).
+    d = deck(fix=f"vref v_vr surface {surface}", extra=f"variable vr equal {vr}\n")
+    d = d.replace("run 2", "run 0\nrun 0")
     rc, log, out = run_deck(d, workdir, check=False)
     assert rc == 0, out[-1500:]
-    assert ("do not match how closely the particles are placed" in out) == warns, out[-1500:]
+    said = {"error": out.count("do not match how closely the particles are placed; the first step"),
+            "deficit": out.count("mean density deficit")}
+    for k, n in said.items():
+        assert n == (1 if k == warns else 0), (k, out[-1500:])
+
+
+def test_start_check_is_silent_for_a_full_bilateral_box(workdir):
+    # the control for the deficit warning: a periodic box filled at the matching spacing has
+    # every particle's support full, so surface bilateral has no deficit to warn of
+    box = ("units si\ndimension 2\nboundary p p p\natom_style atomic\nlattice sq 0.01 origin 0.5 0.5 0.0\n"
+           "region box block 0 0.1 0 0.1 -0.5 0.5 units box\ncreate_box 1 box\ncreate_atoms 1 box\n"
+           "mass * 0.1\ngroup fluid type 1\npair_style vcsph 0.012\npair_coeff * *\n"
+           "fix sph fluid vcsph surface bilateral\ntimestep 1e-4\nrun 0\n")
+    rc, log, out = run_deck(box, workdir, check=False)
+    assert rc == 0 and "WARNING" not in out, out[-1500:]
 
 
 def test_total_volume_is_extensive_under_thermo_norm(workdir):

@@ -90,7 +90,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
     rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), boundary_new(0), stepped_file(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   dim = domain->dimension;
   tol = 0.01;
@@ -573,9 +573,11 @@ void FixVCSPH::init()
                  "is their time integrator: apply the other fix to a group without fluid atoms",
                  other->id, other->style, both[0], group->names[igroup]);
     if (both[1]) wall_movers |= other->groupbit;
-    // boundary atoms that move by their forces (fix rigid, fix nve alone): the pressure of
-    // ALGORITHM.md 5-6 acts on the fluid only, so they would not feel the fluid at all
-    const int prescribed = utils::strmatch(other->style, "^move$") || utils::strmatch(other->style, "^meso/move$");
+    // boundary atoms that move by their forces (fix rigid, fix nve alone): this build gives
+    // frozen boundaries (ALGORITHM.md 6) no reaction, so they would not feel the fluid at all.
+    // Any fix setforce on them counts as prescribing (it does not expose its components)
+    const int prescribed = utils::strmatch(other->style, "^move$") || utils::strmatch(other->style, "^meso/move$") ||
+        utils::strmatch(other->style, "^nve/noforce$");
     if (both[2] && !prescribed && comm->me == 0)
       error->warning(FLERR, "Fix vcsph: fix {} ({}) moves {} boundary atoms by the forces on them, but the "
                      "fluid's pressure acts on the fluid only (no reaction force on boundary particles), so "
@@ -664,7 +666,7 @@ void FixVCSPH::setup(int)
   // those of the last step, so dumps and thermo at a run boundary read as in one long run
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
-  double sum[3] = {0.0, 0.0, 0.0}, emx = -1.0;
+  double sum[4] = {0.0, 0.0, 0.0, 0.0}, emx = -1.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     if (!stepped) {
@@ -672,14 +674,16 @@ void FixVCSPH::setup(int)
       table.lookup(vol[i], dh, sl);
       err[i] = vphi[i] / sl - 1.0;
       press[i] = 0.0;
+      // the deficit that surface bilateral corrects as well (granular pressure is unilateral)
+      if (!surface_floor && !(granular && (mask[i] & ggroupbit))) sum[3] += MAX(-err[i], 0.0);
     }
     sum[0] += MAX(err[i], 0.0);    // later runs: the kept e (0 for atoms created since)
     sum[1] += 1.0;
     sum[2] += vol[i];
     emx = MAX(emx, err[i]);
   }
-  double all[3];
-  MPI_Allreduce(sum, all, 3, MPI_DOUBLE, MPI_SUM, world);
+  double all[4];
+  MPI_Allreduce(sum, all, 4, MPI_DOUBLE, MPI_SUM, world);
   MPI_Allreduce(&emx, &err_max, 1, MPI_DOUBLE, MPI_MAX, world);
   err_avg = all[0] / MAX(all[1], 1.0);
   if (all[1] == 0.0) err_max = 0.0;
@@ -688,11 +692,23 @@ void FixVCSPH::setup(int)
   // a start far from rest density (the examples start below 0.5 %): volumes that do not match
   // the spacing of the positions; the first step removes that error at once and throws the
   // particles apart, which then reads as an instability
-  if (!stepped && err_avg > MAX(0.02, 2.0 * tol) && comm->me == 0)
-    error->warning(FLERR, "Fix vcsph: at the start the mean density error is {:.3g} % (max {:.3g} %), far "
-                   "above tol: the particle volumes (vref, spacing or the lattice) do not match how closely "
-                   "the particles are placed; the first step will push them apart", 100.0 * err_avg,
-                   100.0 * err_max);
+  // checked once per fix, at its first setup (a second run 0 is silent); a fix defined after
+  // read_restart checks the file's state, which its steps converged to within tol
+  const double far = MAX(0.02, 2.0 * tol);
+  const double deficit = all[3] / MAX(all[1], 1.0);
+  if (!stepped && !warned_start && comm->me == 0) {
+    if (err_avg > far)
+      error->warning(FLERR, "Fix vcsph: at the start the mean density error is {:.3g} % (max {:.3g} %), far "
+                     "above tol: the particle volumes (vref, spacing or the lattice) do not match how closely "
+                     "the particles are placed; the first step will push them apart", 100.0 * err_avg,
+                     100.0 * err_max);
+    else if (deficit > far)
+      error->warning(FLERR, "Fix vcsph: at the start the mean density deficit is {:.3g} %, far above tol, and "
+                     "surface bilateral removes it by pulling the particles together: use surface floor for a "
+                     "free surface, or volumes that match how closely the particles are placed",
+                     100.0 * deficit);
+  }
+  if (!stepped) warned_start = 1;
 }
 
 // lowest ID over the ranks of the atoms each rank flags (NO_ATOM where a rank flags none):
@@ -2085,7 +2101,7 @@ void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
 double FixVCSPH::memory_usage()
 {
   double bytes = (double) atom->nmax * nperatom() * sizeof(double);
-  bytes += (double) nmax_scratch * (22 + (granular && gmemory ? 6 : 0) + (surface_floor == 2 ? 1 : 0)) * sizeof(double) + (double) nmax_ratio * sizeof(double);
+  bytes += (double) nmax_scratch * (22 + (granular && gmemory ? 6 : 0) + (surface_floor == 2 ? 1 : 0)) * sizeof(double) + 2.0 * nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   if (kmax > 1) bytes += (double) ncache_max * sizeof(int) + 2.0 * maxlocal_cache * sizeof(int);    // candidates
   bytes += rows.memory_usage();
