@@ -130,3 +130,21 @@ def test_lees_edwards_shear_reaches_the_fluid(tmp_path):
         np.testing.assert_allclose(runs["no"][col], runs["yes"][col], rtol=1e-10, atol=1e-15)
     top, bot = runs["no"]["c_vxtop"][-1], runs["no"]["c_vxbot"][-1]
     assert top > 0.02 and bot == pytest.approx(-top, rel=1e-6), (top, bot)
+
+
+def test_lees_edwards_steady_couette_flow_stays_put(tmp_path):
+    # started on the linear profile vx = erate (y - 0.1) that the sheared images continue
+    # (erate 1/s, box 0.2 m: the images move at -+0.2 m/s), the flow is steady: viscosity has
+    # nothing to smooth and the solver nothing to correct. That needs the box rate on the
+    # ghosts' v (viscosity) and on their v* (the predictions x* across the boundary): with
+    # the v* offset left out the kinetic energy drifted by 3e-8 relative in 500 steps, with it
+    # by 7e-14 (round-off); 1e-10 lies between
+    deck = LEES_EDWARDS.replace("fix df all deform",
+                                "velocity all ramp vx -0.1 0.1 y 0 0.2 sum yes units box\nfix df all deform")
+    deck = deck.replace("thermo_style custom step ke", "thermo_style custom step f_sph[2] ke")
+    _, log, _ = run_deck(deck, tmp_path)
+    th = read_thermo(log)[-1]
+    np.testing.assert_allclose(th["KinEng"], 0.0665, rtol=1e-10)   # sum of m vx^2 / 2 of the ramp
+    np.testing.assert_allclose(th["c_vxtop"], 0.075, rtol=1e-10)   # band 0.15-0.2 m: mean y 0.175
+    np.testing.assert_allclose(th["c_vxbot"], -0.075, rtol=1e-10)
+    assert th["f_sph[2]"].max() == 0.0   # no compression anywhere: the lattice only shears
