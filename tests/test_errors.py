@@ -165,6 +165,24 @@ CASES = {
                           "the solver is unstable: reduce the time step (or raise omega 1e-06 toward 1)"),
     "new fix with run pre no": (deck() + "unfix sph\nfix sph fluid vcsph boundary wall\nrun 2 pre no post no\n",
                                 "fix vcsph or the pair style was redefined since the last setup; run with `pre yes`"),
+    # fourth fuzzing pass: pair_modify compute no crashed at setup (the step's start is in the
+    # pair's compute: no delta table); fix adapt of h was accepted and ignored, and of mu with
+    # no viscosity form changed nothing
+    "pair_modify compute no": (deck(extra="pair_modify compute no\n"), "pair vcsph must be computed every step"),
+    "hybrid sub-style compute no": (deck(h="0.012").replace("pair_style vcsph 0.012\npair_coeff * *\n",
+                                    "pair_style hybrid/overlay vcsph 0.012 zero 0.01\npair_coeff * * vcsph\n"
+                                    "pair_coeff * * zero\npair_modify pair vcsph compute no\n"),
+                                    "remove pair_modify compute no (or its pair vcsph form)"),
+    "fix adapt of h": (deck(extra="variable hh equal 0.012-0.08*time\nfix ad all adapt 1 pair vcsph h * * v_hh\n"),
+                       "Pair style vcsph: h cannot change during a run"),
+    "fix adapt of mu without a form": (deck(extra="variable m equal 1.0\nfix ad all adapt 1 pair vcsph mu * * v_m\n"),
+                                       "mu can change only with a viscosity form"),
+    "only tolmax fails": (deck(fix="tol 0.5 tolmax 1e-9 iter 3 3 maxfail 2",
+                               extra="fix g fluid gravity 9.81 vector 0 -1 0\n").replace("run 2", "run 5"),
+                          "; only the max is above tolmax 1e-09 (the average meets tol 0.5)); the solver is unstable"),
+    "fix adapt of mu below 0": (deck(h="0.012 viscosity standard 0").replace(
+                                "fix sph fluid", "variable m equal -1\nfix ad all adapt 1 pair vcsph mu * * v_m\nfix sph fluid"),
+                                "fix adapt set the viscosity mu to -1"),
 }
 
 
@@ -270,6 +288,11 @@ def test_vref_on_a_restart_with_an_empty_rank_does_not_hang(workdir):
     ("scenes.schedule_expr([(0.0, 1.5), (0.0, 1.0)])", "the times must increase"),
     ("lattice.kernel('gauss', 2, 1.0)", "unknown kernel 'gauss'"),
     ("lattice.lattice_sums('wendland', 2, 2.0, 1e-4)", "h/l = 200 > 8"),
+    # fourth pass: the granular arguments went into the deck unchecked
+    ("scenes.column_collapse(phi=0)", "phi (friction angle, degrees) must be in (0, 90), got 0"),
+    ("scenes.instant_snow(phi=90)", "phi (friction angle, degrees) must be in (0, 90), got 90"),
+    ("scenes.sand_pile(cohesion=-5)", "cohesion must be a finite number >= 0, got -5"),
+    ("scenes.column_collapse(rate=float('nan'))", "rate must be a finite number >= 0, got nan"),
 ])
 def test_scene_builders_reject_bad_arguments(call, msg):
     # they used to write decks that LAMMPS refused obscurely, divide by zero, or allocate GiB
@@ -526,6 +549,9 @@ def test_frame_measures_refuse_frames_without_the_particles_they_measure():
                       (lambda: analysis.surface_columns(walls), "surface_columns: the frame holds no"),
                       (lambda: analysis.pile_area(walls), "surface_columns"),
                       (lambda: analysis.interface_measures(walls), "interface_measures: needs two"),
+                      (lambda: analysis.interface_measures(dict(walls, **{"c_sph[1]": np.zeros(2)}), small_type=2,
+                                                           large_type=2), "have no volume"),
+                      (lambda: analysis.front_ZT({"Time": np.zeros(1)}, 0.1), "front_ZT: the thermo block has no column v_front"),
                       (lambda: analysis.group_count("12 atoms in group wall\n", "fluid"), "group_count")):
         with pytest.raises(ValueError, match=msg):
             call()

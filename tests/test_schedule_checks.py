@@ -123,3 +123,20 @@ def test_atom_style_schedule_reads_the_current_volume(workdir):
     th = read_thermo(log)[-1]
     want = 1e-4 * 1.001 ** 101
     assert th["c_vmin"][-1] == pytest.approx(want, rel=1e-12) and th["c_vmax"][-1] == pytest.approx(want, rel=1e-12)
+
+
+def test_rate_warning_names_the_atom(workdir):
+    # a constant schedule r = 1.3 on V_ref = l^2/1.3 (V = l^2 throughout) is silent until fix
+    # deposit adds a fluid atom: it starts at V_ref = l^2 (the vref variable is not applied to
+    # atoms created during a run) and the schedule scales it by 1.3 in its first step. The
+    # warning said only "changes V by 30 %", with the schedule constant; it must name the new
+    # atom (ID 140: 100 fluid + 39 wall atoms before it) and say that such atoms start at V_ref
+    d = sched_deck("1.3", steps=5).replace("volume fluid v_r", "vref v_vr volume fluid v_r")
+    d = d.replace("variable r equal 1.3\n", "variable r equal 1.3\nvariable vr equal 1e-4/1.3\n")
+    d += ("region dep block 0.02 0.08 0.12 0.14 -0.001 0.001 units box\n"
+          "fix dp fluid deposit 1 1 3 1234 region dep\nrun 5\n")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc == 0, out[-2000:]
+    warn = [l for l in out.splitlines() if RATE in l]
+    assert len(warn) == 1 and "(atom 140; an atom created in this step starts at V_ref)" in warn[0], out[-2000:]
+    assert "changes V by 30 %" in warn[0]

@@ -255,3 +255,62 @@ def test_vref_applies_to_a_restart_written_before_the_first_run(tmp_path):
         th = read_thermo(log)[-1]
         assert th["c_vmin"][-1] == pytest.approx(2e-4, rel=1e-12), name
         assert th["c_vmax"][-1] == pytest.approx(2e-4, rel=1e-12), name
+
+
+def _last_row(tmp_path, name, deck):
+    rc, log, out = run_deck(deck, tmp_path / name, check=False)
+    assert rc == 0, out[-2000:]
+    return read_thermo(log)[-1], out
+
+
+def test_a_repeated_pair_style_starts_from_the_defaults_and_fix_adapt_drives_mu(tmp_path):
+    # LAMMPS gives a repeated `pair_style vcsph` to the same instance: a second command without
+    # keywords kept the first one's cubic kernel and laplacian mu = 10. And fix adapt of mu
+    # from `viscosity standard 0` changed nothing (mu = 0 dropped the form). Each must be the
+    # run its plain deck gives, bit for bit (the same arithmetic)
+    base = scenes.hydrostatic(dim=2, nsteps=20).replace("thermo_style    custom step",
+                                                        "thermo_modify   format float %.17g\nthermo_style    custom step")
+    line = [l for l in base.splitlines() if l.startswith("pair_style")][0]
+    h = line.split()[2]
+    plain = base.replace(line, f"pair_style      vcsph {h}")
+    again = base.replace(line, f"pair_style      vcsph {h} kernel cubic viscosity laplacian 10\npair_style      vcsph {h}")
+    visc = base.replace(line, f"pair_style      vcsph {h} viscosity standard 1.0")
+    adapt = base.replace(line, f"pair_style      vcsph {h} viscosity standard 0\nvariable mu equal 1.0\n"
+                         "fix             ad all adapt 1 pair vcsph mu * * v_mu")
+    rows = {n: _last_row(tmp_path, n, d)[0] for n, d in
+            (("plain", plain), ("again", again), ("visc", visc), ("adapt", adapt))}
+    cols = [c for c in rows["plain"] if c not in ("CPU",)]
+    for a, b in (("again", "plain"), ("adapt", "visc")):
+        for c in cols:
+            np.testing.assert_array_equal(rows[a][c], rows[b][c], err_msg=f"{a} vs {b}: {c}")
+    assert not np.array_equal(rows["visc"]["KinEng"], rows["plain"]["KinEng"])   # mu = 1 acts
+
+
+@pytest.mark.parametrize("lat,dim,site", [
+    ("hex 0.01", 2, 0.5 * 3 ** 0.5 * 1e-4),        # 2 sites in a x sqrt(3) a
+    ("sq2 0.01", 2, 0.5e-4),                        # 2 sites in a^2
+    ("fcc 0.02 orient x 1 1 0 orient y -1 1 0 orient z 0 0 1", 3, 0.02 ** 3 / 4)])
+def test_default_volume_is_the_volume_per_lattice_site(tmp_path, lat, dim, site):
+    # V_ref = xlattice^d was right for sq and sc only (hex 15 % too large, sq2 2x, fcc 4x; a
+    # rotated fcc has xlattice = sqrt(2) a): the fix takes the unit cell's volume over its
+    # basis atoms, and the particles then start at rest density (as on sq and sc lattices, mean
+    # error below 0.5 %, and no start warning), with the default h = 1.2 l of the same l
+    zb = "-0.5 0.5" if dim == 2 else "0 3"
+    d = (f"units si\ndimension {dim}\nboundary p p p\natom_style atomic\nlattice {lat}\n"
+         f"region box block 0 4 0 4 {zb}\ncreate_box 1 box\ncreate_atoms 1 box\n"   # lattice units: periodic fit
+         "mass * 0.1\ngroup fluid type 1\npair_style vcsph\npair_coeff * *\nfix sph fluid vcsph\n"
+         "compute c fluid vcsph/atom\ncompute vmin fluid reduce min c_c[1]\ncompute vmax fluid reduce max c_c[1]\n"
+         "thermo_style custom step f_sph[2] c_vmin c_vmax\nthermo_modify format float %.17g\ntimestep 1e-5\nrun 0\n")
+    th, out = _last_row(tmp_path, "lat", d)
+    assert th["c_vmin"][0] == pytest.approx(site, rel=1e-12) and th["c_vmax"][0] == pytest.approx(site, rel=1e-12)
+    assert th["f_sph[2]"][0] < 5e-3 and "WARNING" not in out, out[-2000:]
+    # the default h is 1.2 l of that l: a short run with random velocities is the run with
+    # h = 1.2 l given as a number (to 1e-9: the two l differ by the round-off of the cell
+    # volume, 1e-13 in the run; an h from xlattice, 7 % off or more, moves them at first order)
+    moving = d.replace("run 0\n", "velocity fluid create 1e-3 5 dist gaussian\nrun 10\n").replace(
+        "thermo_style custom step", "thermo_style custom step ke f_sph[3]")
+    auto = _last_row(tmp_path, "auto", moving)[0]
+    given = _last_row(tmp_path, "given", moving.replace("pair_style vcsph\n",
+                                                          f"pair_style vcsph {1.2 * site ** (1.0 / dim)!r}\n"))[0]
+    for c in ("KinEng", "f_sph[3]"):
+        np.testing.assert_allclose(auto[c], given[c], rtol=1e-9, atol=1e-18)

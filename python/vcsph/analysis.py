@@ -8,6 +8,12 @@ from pathlib import Path
 import numpy as np
 
 
+def _need(cond, what, msg):
+    """ValueError naming the helper, instead of a bare numpy error on empty input."""
+    if not cond:
+        raise ValueError(f"{what}: {msg}")
+
+
 def read_thermo(path_or_text):
     """All thermo blocks of a LAMMPS log as a list of dicts column -> np.array."""
     text = Path(path_or_text).read_text() if os.path.exists(str(path_or_text)) else str(path_or_text)
@@ -72,6 +78,9 @@ def reference_front(source="martin-moyce-1952", series="2.25in", data=None):
 
 def front_ZT(thermo, a, g=9.81):
     """Dimensionless (T, Z) from a dam-break thermo block (columns Time, v_front)."""
+    missing = [c for c in ("Time", "v_front") if c not in thermo]
+    _need(not missing, "front_ZT", f"the thermo block has no column {', '.join(missing)} "
+          "(a dam-break deck prints time and v_front)")
     return thermo["Time"] * math.sqrt(2 * g / a), thermo["v_front"] / a
 
 
@@ -169,12 +178,6 @@ def plot_particles(frame, path, color="c_sph[4]", title=""):
     plt.close(fig)
 
 
-def _need(cond, what, msg):
-    """ValueError naming the helper, instead of a bare numpy error on empty input."""
-    if not cond:
-        raise ValueError(f"{what}: {msg}")
-
-
 def fill_volume(frame, x0, x1, dim=2, depth=None, y0=None, y1=None):
     """Fluid volume in a bucket measured from the free surface: the mean over columns of
     width 2l of the highest particle, plus l/2, times the bucket's area (l = V^(1/d) of the
@@ -268,6 +271,8 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
           f"needs two or more particles of type {small_type} and one of type {large_type} "
           f"(this frame has {len(S)} and {len(L)})")
     Vs = frame["c_sph[1]"][t == small_type]
+    _need(np.all(Vs > 0), "interface_measures",
+          f"particles of type {small_type} have no volume (V = 0: boundary particles?)")
     ls = float(np.median(Vs)) ** (1.0 / dim)
     dSL = _pairs_within(S, L, 0)
     dSS = _pairs_within(S, S, 0)

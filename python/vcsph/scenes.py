@@ -50,6 +50,17 @@ def _common(name, dim, adapt=None, **values):
         _positive(name, adapt_dtmax=adapt[0], adapt_cfl=adapt[1])
 
 
+def _granular(name, phi, cohesion, rate):
+    """The granular keyword's ranges (fix vcsph refuses others): phi in (0, 90) degrees,
+    cohesion and the cohesion-loss rate finite and >= 0."""
+    num = lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    if not (num(phi) and 0 < phi < 90):
+        raise ValueError(f"{name}: phi (friction angle, degrees) must be in (0, 90), got {phi!r}")
+    for key, v in (("cohesion", cohesion), ("rate", rate)):
+        if not (num(v) and v >= 0):
+            raise ValueError(f"{name}: {key} must be a finite number >= 0, got {v!r}")
+
+
 def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt,
           dump, extra_thermo="", extra_cmds="", comment="", touch=(), h=None, mass=None,
           inner_walls=(), pre_fix="", fix_extra="", post_atoms="", far_x=None, post_gap=""):
@@ -381,6 +392,7 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
     friction angle phi (deg), cohesion (Pa), cohesion-intensity rate (1/s); no viscosity.
     Thermo column v_front is the deposit's front x (m); the runout is (front - a)/a."""
     _common("column_collapse", dim, adapt, a=a, aspect=aspect, l=l, L=L, hfac=hfac, t_end=t_end, dt=dt, D=D)
+    _granular("column_collapse", phi, cohesion, rate)
     H = aspect * a
     l = l if l is not None else min(a, H) / 12.0
     L = L if L is not None else max(4.0, 3.0 * aspect + 2.0)
@@ -426,6 +438,7 @@ def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi
     whose particles grow to `ratio` times their volume over `ramp`; it must spread, not
     compress. h = hfac l stays inside the safe band at the largest volume (h/l = hfac/sqrt(r))."""
     _common("instant_snow", dim, adapt, a=a, H=H, l=l, ratio=ratio, hfac=hfac, t_end=t_end, dt=dt, L=L, D=D)
+    _granular("instant_snow", phi, cohesion, rate)
     L = L if L is not None else 8.0 * a
     nsteps = int(round(t_end / dt))
     thermo = thermo or max(1, nsteps // 80)
@@ -456,6 +469,7 @@ def sand_pile(dim=2, H=0.09, theta0=60.0, l=0.003, phi=30.0, cohesion=0.0, rate=
         raise ValueError("sand_pile: 2D only")
     _common("sand_pile", dim, adapt, H=H, l=l, hfac=hfac, t_end=t_end, dt=dt, L=L)
     _choice("sand_pile", "dpfit", dpfit, ("shear", "bui"))
+    _granular("sand_pile", phi, cohesion, rate)
     if not (isinstance(theta0, (int, float)) and 0 < theta0 < 90):
         raise ValueError(f"sand_pile: theta0 (flank angle, degrees) must be in (0, 90), got {theta0!r}")
     half = H / math.tan(math.radians(theta0))

@@ -21,6 +21,7 @@
 #include "variable.h"
 
 #include "vcsph_compat.h"
+#include "vcsph_lattice.h"
 #include "vcsph_pair_math.h"
 
 #include <algorithm>
@@ -287,7 +288,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
 
   // V_ref of new fluid atoms = spacing^d; after read_restart the volumes come from the file
   if (spacing == 0.0 && domain->lattice && domain->lattice->style != Lattice::NONE)
-    spacing = domain->lattice->xlattice;
+    spacing = VCSPH::lattice_spacing(domain->lattice, dim);
   const double vspacing = pow(spacing, dim);
   if (spacing > 0.0 && !(vspacing > 0.0 && std::isfinite(vspacing)))
     error->all(FLERR, "Fix vcsph: spacing {} gives the volume l^{} = {}, which is not a positive finite "
@@ -461,6 +462,11 @@ void FixVCSPH::init()
   if (count_fix_by_style(modify, "vcsph") > 1) error->all(FLERR, "Only one fix vcsph may be defined");
   pair = dynamic_cast<PairVCSPH *>(force->pair_match("vcsph", 1));
   if (!pair) error->all(FLERR, "Fix vcsph requires pair_style vcsph (it defines the kernel and h)");
+  // the pair's compute starts each step (volumes, density at x^n): skipping it left the delta
+  // table unbuilt (a crash at setup) or the state stale
+  if (!force->pair->compute_flag || !pair->compute_flag)
+    error->all(FLERR, "Fix vcsph: pair vcsph must be computed every step (it begins each step of the "
+               "solver); remove pair_modify compute no{}", force->pair != pair ? " (or its pair vcsph form)" : "");
   if (!atom->rmass_flag && !atom->mass)
     error->all(FLERR, "Fix vcsph needs particle masses: use an atom style with per-type or per-atom mass");
   if (atom->ellipsoid_flag || atom->line_flag || atom->tri_flag || atom->body_flag)
@@ -839,18 +845,26 @@ void FixVCSPH::update_volumes(int setup)
   MPI_Allreduce(mx, gmx, 2, MPI_DOUBLE, MPI_MAX, world);
   if (gmx[1] > tol && !warned_rate) {
     warned_rate = 1;
+    // name the atom (lowest ID among the largest changes): a new atom starts at V_ref, so a
+    // schedule far from 1 jumps it at once (fix deposit, or create_atoms and group between runs)
+    tagint mine = NO_ATOM;
+    for (int i = 0; i < nlocal; i++)
+      if ((mask[i] & groupbit) && vol[i] > 0.0 && std::isfinite(vol[i]) && vol_old[i] > 0.0 &&
+          fabs(log(vol[i] / vol_old[i])) == gmx[1])
+        mine = MIN(mine, atom->tag[i]);
+    const tagint who = lowest_tag(mine);
     if (comm->me == 0 && setup)
       error->warning(FLERR, "Fix vcsph: at the start of this run (step {}) the volume schedule puts V {:.3g} % "
-                     "away from where the last run ended (reset_timestep, a changed variable, or a restart file whose time "
-                     "differs?); the first "
+                     "away from where the last run ended (atom {}; reset_timestep, a changed variable, a restart "
+                     "file whose time differs, or atoms new to the fluid group, which start at V_ref?); the first "
                      "step must absorb that jump (|ln(V'/V)| should stay below tol = {:.3g}): continue the "
                      "schedule's time, or ramp the change over at least {} steps", update->ntimestep,
-                     100.0 * (exp(gmx[1]) - 1.0), tol, (int) ceil(gmx[1] / tol));
+                     100.0 * (exp(gmx[1]) - 1.0), who, tol, (int) ceil(gmx[1] / tol));
     else if (comm->me == 0)
-      error->warning(FLERR, "Fix vcsph: the volume schedule changes V by {:.3g} % in one step at step {}, "
-                     "faster than the solver follows (|ln(V'/V)| should stay below tol = {:.3g}): "
-                     "a doubling needs at least {} steps", 100.0 * (exp(gmx[1]) - 1.0),
-                     update->ntimestep, tol, (int) ceil(log(2.0) / tol));
+      error->warning(FLERR, "Fix vcsph: the volume schedule changes V by {:.3g} % in one step at step {} "
+                     "(atom {}; an atom created in this step starts at V_ref), faster than the solver follows "
+                     "(|ln(V'/V)| should stay below tol = {:.3g}): a doubling needs at least {} steps",
+                     100.0 * (exp(gmx[1]) - 1.0), update->ntimestep, who, tol, (int) ceil(log(2.0) / tol));
   }
   check_resolution(gmn, gmx[0]);
   ensure_table(gmn, gmx[0], setup);
@@ -877,13 +891,13 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
   if (comm->me != 0) return;
   if (hl_min < 0.85 && !warned_band_lo) {
     warned_band_lo = 1;
-    error->warning(FLERR, "Fix vcsph: h/l = {:.3g} at step {} is below the safe band (>= 0.85): the "
+    error->warning(FLERR, "Fix vcsph: h/l = {:.4g} at step {} is below the safe band (>= 0.85): the "
                    "lattice sum departs from 1 and the fluid may not reach its volume; h >= {:.4g} "
                    "is needed for V = {:.4g}", hl_min, update->ntimestep, 0.85 * lmax, vmax);
   }
   if (pair->kernel_type == KERNEL_CUBIC && hl_max > 1.3 && !warned_band_hi) {
     warned_band_hi = 1;
-    error->warning(FLERR, "Fix vcsph: h/l = {:.3g} > 1.3 at step {} with the cubic spline: particles "
+    error->warning(FLERR, "Fix vcsph: h/l = {:.4g} > 1.3 at step {} with the cubic spline: particles "
                    "will pair up; use kernel wendland or h <= {:.4g}", hl_max, update->ntimestep,
                    1.3 * lmin);
   }
@@ -1635,14 +1649,18 @@ void FixVCSPH::final_integrate()
       // an under-relaxed update (omega < 1) removes only a fraction omega of the error per iteration
       const std::string under =
           (omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "") + overfull_hint();
+      // which criterion failed: the mean against tol, or only the max against tolmax
+      const std::string crit = (err_avg <= tol && tolmax > 0.0 && err_max > tolmax)
+          ? fmt::format("; only the max is above tolmax {:.3g} (the average meets tol {:.3g})", tolmax, tol)
+          : "";
       if (stop)
         error->all(FLERR, "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
-                   "error {:.3g}, max {:.3g} at atom {}); the solver is unstable: reduce the time step{}",
-                   nfail_consec, update->ntimestep, err_avg, err_max, who, under);
+                   "error {:.3g}, max {:.3g} at atom {}{}); the solver is unstable: reduce the time step{}",
+                   nfail_consec, update->ntimestep, err_avg, err_max, who, crit, under);
       if (comm->me == 0)
         error->warning(FLERR, "Fix vcsph: PCISPH not converged in {} iterations at step {} (average error "
-                       "{:.3g}, max {:.3g} at atom {}, tol {:.3g}); reduce the time step or raise iter max{}",
-                       kmax, update->ntimestep, err_avg, err_max, who, tol, under);
+                       "{:.3g}, max {:.3g} at atom {}, tol {:.3g}{}); reduce the time step or raise iter max{}",
+                       kmax, update->ntimestep, err_avg, err_max, who, tol, crit, under);
       warned_fail = 1;
     }
   }

@@ -15,6 +15,7 @@
 #include "utils.h"
 
 #include "vcsph_compat.h"
+#include "vcsph_lattice.h"
 #include "vcsph_pair_math.h"
 
 #include <cmath>
@@ -31,7 +32,7 @@ PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr)
   no_virial_fdotr_compute = 1;    // forces are applied to owned atoms only
   h = 0.0;
   kernel_type = KERNEL_WENDLAND;
-  visc_type = VISC_STANDARD;
+  visc_type = visc_form = VISC_NONE;
   mu = 0.0;
 }
 
@@ -57,6 +58,10 @@ void PairVCSPH::allocate()
 
 void PairVCSPH::settings(int narg, char **arg)
 {
+  // a repeated pair_style vcsph command starts from the defaults (LAMMPS reuses the instance)
+  kernel_type = KERNEL_WENDLAND;
+  visc_type = visc_form = VISC_NONE;
+  mu = 0.0;
   int iarg = 0;
   if (narg > 0 && utils::is_double(arg[0])) {
     h = utils::numeric(FLERR, arg[0], false, lmp);
@@ -70,7 +75,7 @@ void PairVCSPH::settings(int narg, char **arg)
     if (!domain->lattice || domain->lattice->style == Lattice::NONE)
       error->all(FLERR, "Pair style vcsph: no smoothing length h given and no lattice defined to take "
                  "the default h = 1.2 x spacing from; give h (distance units) or define the lattice first");
-    h = DEFAULT_H_OVER_L * domain->lattice->xlattice;
+    h = DEFAULT_H_OVER_L * VCSPH::lattice_spacing(domain->lattice, domain->dimension);
   }
   while (iarg < narg) {
     if (strcmp(arg[iarg], "kernel") == 0) {
@@ -85,45 +90,39 @@ void PairVCSPH::settings(int narg, char **arg)
     } else if (strcmp(arg[iarg], "viscosity") == 0) {
       if (iarg + 2 > narg) error->all(FLERR, "Pair style vcsph: keyword viscosity needs a form");
       if (strcmp(arg[iarg + 1], "none") == 0) {
-        visc_type = VISC_NONE;
+        visc_form = VISC_NONE;
         mu = 0.0;
         iarg += 2;
         continue;
       }
       if (strcmp(arg[iarg + 1], "standard") == 0)
-        visc_type = VISC_STANDARD;
+        visc_form = VISC_STANDARD;
       else if (strcmp(arg[iarg + 1], "laplacian") == 0)
-        visc_type = VISC_LAPLACIAN;
+        visc_form = VISC_LAPLACIAN;
       else
         error->all(FLERR, "Pair style vcsph: unknown viscosity form {}; use standard, laplacian or none",
                    arg[iarg + 1]);
       if (iarg + 3 > narg)
         error->all(FLERR, "Pair style vcsph: viscosity {} needs the dynamic viscosity mu", arg[iarg + 1]);
       mu = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
-      if (mu < 0.0) error->all(FLERR, "Pair style vcsph: viscosity mu must be >= 0, got {}", arg[iarg + 2]);
+      if (!(mu >= 0.0) || !std::isfinite(mu))
+        error->all(FLERR, "Pair style vcsph: viscosity mu must be >= 0 and finite, got {}", arg[iarg + 2]);
       iarg += 3;
     } else
       error->all(FLERR, "Pair style vcsph: unknown keyword {}", arg[iarg]);
   }
-  if (mu == 0.0) visc_type = VISC_NONE;
+  visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
 }
 
-/* pair_coeff * * : every type pair interacts through the one kernel */
+/* pair_coeff * * : every type pair interacts through the one kernel (one_coeff: LAMMPS
+   refuses other type ranges before this is called) */
 
-void PairVCSPH::coeff(int narg, char **arg)
+void PairVCSPH::coeff(int narg, char **)
 {
-  if (narg != 2) error->all(FLERR, "Pair style vcsph: pair_coeff takes only the two type ranges (e.g. * *)");
+  if (narg != 2) error->all(FLERR, "Pair style vcsph: pair_coeff takes only the two type ranges * *");
   if (!allocated) allocate();
-  int ilo, ihi, jlo, jhi;
-  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
-  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
-  int count = 0;
-  for (int i = ilo; i <= ihi; i++)
-    for (int j = MAX(jlo, i); j <= jhi; j++) {
-      setflag[i][j] = 1;
-      count++;
-    }
-  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients");
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) setflag[i][j] = 1;
 }
 
 void PairVCSPH::init_style()
@@ -270,7 +269,7 @@ void PairVCSPH::write_restart_settings(FILE *fp)
 {
   fwrite(&h, sizeof(double), 1, fp);
   fwrite(&kernel_type, sizeof(int), 1, fp);
-  fwrite(&visc_type, sizeof(int), 1, fp);
+  fwrite(&visc_form, sizeof(int), 1, fp);
   fwrite(&mu, sizeof(double), 1, fp);
 }
 
@@ -279,19 +278,40 @@ void PairVCSPH::read_restart_settings(FILE *fp)
   if (comm->me == 0) {
     utils::sfread(FLERR, &h, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &kernel_type, sizeof(int), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &visc_type, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &visc_form, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &mu, sizeof(double), 1, fp, nullptr, error);
   }
   MPI_Bcast(&h, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&kernel_type, 1, MPI_INT, 0, world);
-  MPI_Bcast(&visc_type, 1, MPI_INT, 0, world);
+  MPI_Bcast(&visc_form, 1, MPI_INT, 0, world);
   MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
+  visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
 }
 
+// fix adapt may change mu (re-checked in reinit), not h: the neighbour rows, the kernel and
+// the delta table of fix vcsph are built for one h; a nullptr makes fix adapt stop with its
+// "param not supported" error, after the warning says why
 void *PairVCSPH::extract(const char *str, int &dim)
 {
   dim = 0;
-  if (strcmp(str, "h") == 0) return (void *) &h;
-  if (strcmp(str, "mu") == 0) return (void *) &mu;
+  if (strcmp(str, "mu") == 0) {
+    if (visc_form != VISC_NONE) return (void *) &mu;
+    if (comm->me == 0)
+      error->warning(FLERR, "Pair style vcsph: mu can change only with a viscosity form; give pair_style "
+                     "vcsph ... viscosity standard (or laplacian) and a starting mu, which may be 0");
+    return nullptr;
+  }
+  if (strcmp(str, "h") == 0 && comm->me == 0)
+    error->warning(FLERR, "Pair style vcsph: h cannot change during a run (the neighbour rows, kernel and "
+                   "delta table are built for it); give a new pair_style vcsph between runs instead");
   return nullptr;
+}
+
+// after fix adapt changed mu: compute the form while mu > 0, nothing at mu = 0
+void PairVCSPH::reinit()
+{
+  Pair::reinit();
+  if (!(mu >= 0.0) || !std::isfinite(mu))
+    error->all(FLERR, "Pair style vcsph: fix adapt set the viscosity mu to {}; it must be >= 0 and finite", mu);
+  visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
 }

@@ -33,12 +33,14 @@ class PairVCSPH : public Pair {
   void write_restart_settings(FILE *) override;
   void read_restart_settings(FILE *) override;
   void *extract(const char *, int &) override;
+  void reinit() override;
 
   VCSPH::Kernel kernel;    // shared with fix vcsph
   double h;
   static constexpr double DEFAULT_H_OVER_L = 1.2;    // h without an h argument: 1.2 x lattice spacing
   int kernel_type;
-  int visc_type;
+  int visc_type;    // the form computed: visc_form while mu > 0, else none (costs nothing)
+  int visc_form;    // the form the pair_style command asked for
   double mu;
 
  protected:
