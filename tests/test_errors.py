@@ -1,5 +1,8 @@
 """Bad input stops with a LAMMPS ERROR that names the problem (never a crash or a hang)."""
+import os
 import re
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -621,3 +624,14 @@ def test_total_volume_is_extensive_under_thermo_norm(workdir):
     th = read_thermo(log)[-1]
     assert th["f_sph[5]"][-1] == pytest.approx(th["c_vf"][-1], rel=1e-12)
     assert th["f_sph[5]"][-1] == pytest.approx(100 * 1e-4 / 139, rel=1e-9) and th["f_sph[4]"][-1] == 1e-4
+
+
+def test_scenes_command_line_has_help_and_writes_under_its_root(tmp_path):
+    # `python -m vcsph.scenes --help` wrote all 15 decks into ./--help/examples/
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    p = subprocess.run([sys.executable, "-m", "vcsph.scenes", "--help"], cwd=tmp_path, env=env,
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
+    assert p.returncode == 0 and "usage: python -m vcsph.scenes" in p.stdout and not any(tmp_path.iterdir())
+    p = subprocess.run([sys.executable, "-m", "vcsph.scenes", "out"], cwd=tmp_path, env=env,
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
+    assert p.returncode == 0 and (tmp_path / "out/examples/dam-break/in.dam-break").is_file(), p.stdout[-1000:]

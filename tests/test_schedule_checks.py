@@ -138,5 +138,10 @@ def test_rate_warning_names_the_atom(workdir):
     rc, log, out = run_deck(d, workdir, check=False)
     assert rc == 0, out[-2000:]
     warn = [l for l in out.splitlines() if RATE in l]
-    assert len(warn) == 1 and "(atom 140; an atom created in this step starts at V_ref)" in warn[0], out[-2000:]
+    assert len(warn) == 1 and "(atom 140; atoms were created in this step, and a new atom starts at V_ref)" \
+        in warn[0], out[-2000:]
     assert "changes V by 30 %" in warn[0]
+    # a schedule that is itself too fast names its atom and says nothing of created atoms
+    rc, log, out = run_deck(sched_deck("1+step/20"), workdir / "fast", check=False)
+    warn = [l for l in out.splitlines() if RATE in l]
+    assert rc == 0 and len(warn) == 1 and "(atom 1)" in warn[0], out[-2000:]

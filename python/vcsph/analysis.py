@@ -254,7 +254,9 @@ def _pairs_within(a, b, r):
 
 
 def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
-    """Interface between particles of two volumes (Rayleigh-Taylor, two-layer column).
+    """Interface between particles of two volumes. The default types are Rayleigh-Taylor's
+    (small type 3 above large type 1); for the two-layer column, whose upper type 3 is the
+    large one, pass small_type=1, large_type=3.
 
     Returns a dict with
       min_cross: closest small-large pair distance over the small spacing l_s;

@@ -1,7 +1,8 @@
 """Deck builders for the VCSPH scenes.
 
 Each builder returns the text of a LAMMPS input deck. The decks in examples/
-are written by these builders (`python -m vcsph.scenes examples`) and a test
+are written by these builders (`python -m vcsph.scenes ROOT` writes ROOT/examples/...;
+`make examples` gives ROOT = the clone) and a test
 checks that they agree, so the Python and the deck views of a scene never drift.
 
 Geometry: fluid and walls share one lattice of spacing l (origin at l/2), so the
@@ -10,7 +11,6 @@ ceil(2h/l) layers thick, at least the kernel support. Gravity points along -y
 in 2D and -z in 3D; x = 0 is the inner face of the back wall.
 """
 import math
-import sys
 from pathlib import Path
 
 from .lattice import wall_standoff
@@ -200,7 +200,7 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
               dt=2.0e-4, t_end=0.25, thermo=None, dump=0, D=None, adapt=(5.0e-4, 0.25), fix_extra="",
               gate=None):
     """Martin & Moyce dam break: column a wide and 2a high at the back wall of a tank
-    L*a long. Thermo column c_front is the surge-front position x (m). fix_extra: more
+    L*a long. Thermo column v_front is the surge-front position x (m). fix_extra: more
     fix vcsph keywords (e.g. "iter 1 50"). gate (2D): instead of releasing the column at
     once, hold it with a boundary plate as thick as the walls and 2.2a high at its face,
     lifted at `gate` m/s from t = 0 (velocity + fix nve + fix setforce: fix move forbids
@@ -522,5 +522,15 @@ def write_examples(root="."):
         print("wrote", p)
 
 
+def main(argv=None):
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m vcsph.scenes",
+                                 description="Write the example decks (ROOT/examples/<scene>/in.<scene>) "
+                                             "from the scene builders.")
+    ap.add_argument("root", nargs="?", default=".", help="folder that gets examples/ (default: .)")
+    write_examples(ap.parse_args(argv).root)
+
+
 if __name__ == "__main__":
-    write_examples(sys.argv[1] if len(sys.argv) > 1 else ".")
+    main()

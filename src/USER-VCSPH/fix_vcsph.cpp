@@ -91,7 +91,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
     rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   dim = domain->dimension;
   tol = 0.01;
@@ -853,6 +853,8 @@ void FixVCSPH::update_volumes(int setup)
           fabs(log(vol[i] / vol_old[i])) == gmx[1])
         mine = MIN(mine, atom->tag[i]);
     const tagint who = lowest_tag(mine);
+    int created = 0;
+    MPI_Allreduce(&created_since, &created, 1, MPI_INT, MPI_MAX, world);
     if (comm->me == 0 && setup)
       error->warning(FLERR, "Fix vcsph: at the start of this run (step {}) the volume schedule puts V {:.3g} % "
                      "away from where the last run ended (atom {}; reset_timestep, a changed variable, a restart "
@@ -862,10 +864,12 @@ void FixVCSPH::update_volumes(int setup)
                      100.0 * (exp(gmx[1]) - 1.0), who, tol, (int) ceil(gmx[1] / tol));
     else if (comm->me == 0)
       error->warning(FLERR, "Fix vcsph: the volume schedule changes V by {:.3g} % in one step at step {} "
-                     "(atom {}; an atom created in this step starts at V_ref), faster than the solver follows "
-                     "(|ln(V'/V)| should stay below tol = {:.3g}): a doubling needs at least {} steps",
-                     100.0 * (exp(gmx[1]) - 1.0), update->ntimestep, who, tol, (int) ceil(log(2.0) / tol));
+                     "(atom {}{}), faster than the solver follows (|ln(V'/V)| should stay below tol = {:.3g}): "
+                     "a doubling needs at least {} steps", 100.0 * (exp(gmx[1]) - 1.0), update->ntimestep, who,
+                     created ? "; atoms were created in this step, and a new atom starts at V_ref" : "", tol,
+                     (int) ceil(log(2.0) / tol));
   }
+  created_since = 0;
   check_resolution(gmn, gmx[0]);
   ensure_table(gmn, gmx[0], setup);
 }
@@ -1935,6 +1939,7 @@ void FixVCSPH::copy_arrays(int i, int j, int)
 void FixVCSPH::set_arrays(int i)
 {
   if (atom->mask[i] & bgroupbit) boundary_new = 1;    // its V_b, and its neighbours', are due
+  if (atom->mask[i] & groupbit) created_since = 1;    // named by the schedule's rate warning
   const double v0 = pow(spacing, dim);
   vref[i] = vol[i] = (atom->mask[i] & groupbit) ? v0 : 0.0;
   press[i] = err[i] = 0.0;

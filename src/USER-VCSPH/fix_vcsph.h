@@ -144,6 +144,7 @@ class FixVCSPH : public Fix {
   int boundary_new;    // a boundary atom was created on this rank since the last V_b
   int stepped_file;    // read from a restart file written after steps of the writing fix
   int warned_start;    // the start density check ran (once per fix)
+  int created_since;   // a fluid atom was created since the last volume update
   double **xlist;      // owned positions at the last neighbour build (the list's reach)
   int maxxlist, nxlist, warned_reach, warned_missed;
   double boxlist[6];   // box at that build (ghost image shifts change with it)
