@@ -459,6 +459,23 @@ def test_solver_failures_say_when_the_fluid_cannot_fit_in_the_box(workdir, lx):
     assert 0.009 <= box < 0.01   # the squeezed box at that step, below the fluid's 0.01
 
 
+@pytest.mark.parametrize("boundary,box,fail", [
+    ("p p p", "0 0.2 0 0.2", "tol 1e-9 iter 3 3 maxfail 2"),
+    ("s s p", "0 0.1 0 0.1", "surface floor omega 1e-6 tol 1e-4 maxfail 1")])
+def test_fitting_fluid_gets_no_cannot_fit_hint(workdir, boundary, box, fail):
+    # the controls for the hint: a full periodic box at exactly rest density (400 x 1e-4 sums
+    # to 0.04000000000000012 against a box of 0.04000000000000001, so the bare comparison
+    # hinted), and a shrink-wrapped box, which spans only the atom centres (0.0081 against the
+    # fluid's 0.01); both runs fail by their settings, and neither message may blame the box
+    d = OVERFULL.replace("boundary p p p", f"boundary {boundary}").replace(
+        "region box block 0 0.1 0 0.1", f"region box block {box}").replace(
+        "fix sph fluid vcsph\n", f"fix sph fluid vcsph {fail}\nvelocity fluid ramp vy 1 -1 y 0 0.1 units box\n").replace(
+        "fix df all deform 1 x final 0 {lx} units box remap x\n", "")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc != 0 and "ERROR: Fix vcsph" in out, out[-1500:]
+    assert "is more than the box's" not in out, out[-1500:]
+
+
 @pytest.mark.parametrize("ts", ["0", "-1e-4"])
 def test_adapt_after_an_unusable_timestep_takes_the_estimate_again(workdir, ts):
     # adapt grows dt by at most 1.2x from the step before; a `timestep` of 0 or < 0 between

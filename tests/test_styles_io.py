@@ -277,10 +277,17 @@ def test_a_repeated_pair_style_starts_from_the_defaults_and_fix_adapt_drives_mu(
     visc = base.replace(line, f"pair_style      vcsph {h} viscosity standard 1.0")
     adapt = base.replace(line, f"pair_style      vcsph {h} viscosity standard 0\nvariable mu equal 1.0\n"
                          "fix             ad all adapt 1 pair vcsph mu * * v_mu")
+    # under pair hybrid, fix adapt calls the hybrid's reinit, not the sub-style's: the form
+    # must still switch on with mu
+    hyb = lambda d: d.replace("pair_style      vcsph", "pair_style      hybrid/overlay vcsph").replace(
+        "pair_coeff      * *", "pair_coeff      * * vcsph\npair_coeff      * * zero").replace(
+        "pair vcsph mu", "pair vcsph mu").replace(" viscosity standard 0\n", " viscosity standard 0 zero 0.01\n").replace(
+        " viscosity standard 1.0\n", " viscosity standard 1.0 zero 0.01\n")
     rows = {n: _last_row(tmp_path, n, d)[0] for n, d in
-            (("plain", plain), ("again", again), ("visc", visc), ("adapt", adapt))}
+            (("plain", plain), ("again", again), ("visc", visc), ("adapt", adapt),
+             ("hyb_visc", hyb(visc)), ("hyb_adapt", hyb(adapt)))}
     cols = [c for c in rows["plain"] if c not in ("CPU",)]
-    for a, b in (("again", "plain"), ("adapt", "visc")):
+    for a, b in (("again", "plain"), ("adapt", "visc"), ("hyb_adapt", "hyb_visc"), ("hyb_visc", "visc")):
         for c in cols:
             np.testing.assert_array_equal(rows[a][c], rows[b][c], err_msg=f"{a} vs {b}: {c}")
     assert not np.array_equal(rows["visc"]["KinEng"], rows["plain"]["KinEng"])   # mu = 1 acts

@@ -11,6 +11,7 @@ ceil(2h/l) layers thick, at least the kernel support. Gravity points along -y
 in 2D and -z in 3D; x = 0 is the inner face of the back wall.
 """
 import math
+import numbers
 from pathlib import Path
 
 from .lattice import wall_standoff
@@ -30,7 +31,7 @@ def _positive(name, **values):
     for key, v in values.items():
         if v is None:
             continue
-        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0
+        ok = isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v) and v > 0
         if not ok:
             raise ValueError(f"{name}: {key} must be a finite number > 0, got {v!r}")
 
@@ -53,7 +54,7 @@ def _common(name, dim, adapt=None, **values):
 def _granular(name, phi, cohesion, rate):
     """The granular keyword's ranges (fix vcsph refuses others): phi in (0, 90) degrees,
     cohesion and the cohesion-loss rate finite and >= 0."""
-    num = lambda v: isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    num = lambda v: isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
     if not (num(phi) and 0 < phi < 90):
         raise ValueError(f"{name}: phi (friction angle, degrees) must be in (0, 90), got {phi!r}")
     for key, v in (("cohesion", cohesion), ("rate", rate)):
@@ -79,9 +80,9 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
                          "1.2 is a good default")
     if kernel not in ("wendland", "cubic"):
         raise ValueError(f"{name}: unknown kernel {kernel!r}; use 'wendland' or 'cubic'")
-    if not (isinstance(mu, (int, float)) and math.isfinite(mu) and mu >= 0):
+    if not (isinstance(mu, numbers.Real) and math.isfinite(mu) and mu >= 0):
         raise ValueError(f"{name}: viscosity mu must be >= 0 (0: none), got {mu}")
-    if not (isinstance(tol, (int, float)) and 0 < tol < 1):
+    if not (isinstance(tol, numbers.Real) and 0 < tol < 1):
         raise ValueError(f"{name}: tol must be in (0, 1), got {tol}")
     nl = math.ceil(2.0 * h / l - 1e-9)
     gap = wall_standoff(kernel, dim, h, l, nl)
@@ -470,7 +471,7 @@ def sand_pile(dim=2, H=0.09, theta0=60.0, l=0.003, phi=30.0, cohesion=0.0, rate=
     _common("sand_pile", dim, adapt, H=H, l=l, hfac=hfac, t_end=t_end, dt=dt, L=L)
     _choice("sand_pile", "dpfit", dpfit, ("shear", "bui"))
     _granular("sand_pile", phi, cohesion, rate)
-    if not (isinstance(theta0, (int, float)) and 0 < theta0 < 90):
+    if not (isinstance(theta0, numbers.Real) and 0 < theta0 < 90):
         raise ValueError(f"sand_pile: theta0 (flank angle, degrees) must be in (0, 90), got {theta0!r}")
     half = H / math.tan(math.radians(theta0))
     L = L if L is not None else 2.0 * half + 2.5 * H / math.tan(math.radians(max(phi - 10.0, 5.0)))

@@ -1809,8 +1809,11 @@ void FixVCSPH::check_stability()
 // said with the solver's failures; vol_total is this step's sum of V over the fluid group
 std::string FixVCSPH::overfull_hint() const
 {
+  // a shrink-wrapped box is only the atoms' extent, less than their volume (no hint there);
+  // 1e-8: the sum of N equal V at rest density in a full periodic box exceeds it by round-off
+  if (domain->nonperiodic == 2) return "";
   const double box = domain->xprd * domain->yprd * (domain->dimension == 3 ? domain->zprd : 1.0);
-  if (!(vol_total > box)) return "";
+  if (!(vol_total > box * (1.0 + 1e-8))) return "";
   return fmt::format("; the fluid's volume {:.4g} is more than the box's {:.4g}, so it cannot fit at its "
                      "rest density: give it a larger box or smaller volumes", vol_total, box);
 }

@@ -33,7 +33,7 @@ PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr)
   h = 0.0;
   kernel_type = KERNEL_WENDLAND;
   visc_type = visc_form = VISC_NONE;
-  mu = 0.0;
+  mu = mu_seen = 0.0;
 }
 
 PairVCSPH::~PairVCSPH()
@@ -112,6 +112,7 @@ void PairVCSPH::settings(int narg, char **arg)
       error->all(FLERR, "Pair style vcsph: unknown keyword {}", arg[iarg]);
   }
   visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
+  mu_seen = mu;
 }
 
 /* pair_coeff * * : every type pair interacts through the one kernel (one_coeff: LAMMPS
@@ -159,6 +160,14 @@ void PairVCSPH::compute(int eflag, int vflag)
   fix->density(fix->fluid_rows(), atom->x, fix->vphi, fix->gfac);
   fix->comm_varphi();
 
+  // mu may have changed since the last step (fix adapt: under pair hybrid only the hybrid's
+  // reinit runs, not ours), so the form to compute is decided here
+  if (mu != mu_seen) {
+    if (!(mu >= 0.0) || !std::isfinite(mu))
+      error->all(FLERR, "Pair style vcsph: fix adapt set the viscosity mu to {}; it must be >= 0 and finite", mu);
+    visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
+    mu_seen = mu;
+  }
   double **x = atom->x;
   double **f = atom->f;
   if (visc_type != VISC_NONE) fix->comm_velocity();
@@ -286,6 +295,7 @@ void PairVCSPH::read_restart_settings(FILE *fp)
   MPI_Bcast(&visc_form, 1, MPI_INT, 0, world);
   MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
   visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
+  mu_seen = mu;
 }
 
 // fix adapt may change mu (re-checked in reinit), not h: the neighbour rows, the kernel and
@@ -307,11 +317,4 @@ void *PairVCSPH::extract(const char *str, int &dim)
   return nullptr;
 }
 
-// after fix adapt changed mu: compute the form while mu > 0, nothing at mu = 0
-void PairVCSPH::reinit()
-{
-  Pair::reinit();
-  if (!(mu >= 0.0) || !std::isfinite(mu))
-    error->all(FLERR, "Pair style vcsph: fix adapt set the viscosity mu to {}; it must be >= 0 and finite", mu);
-  visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
-}
+

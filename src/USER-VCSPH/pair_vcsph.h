@@ -33,7 +33,6 @@ class PairVCSPH : public Pair {
   void write_restart_settings(FILE *) override;
   void read_restart_settings(FILE *) override;
   void *extract(const char *, int &) override;
-  void reinit() override;
 
   VCSPH::Kernel kernel;    // shared with fix vcsph
   double h;
@@ -42,6 +41,7 @@ class PairVCSPH : public Pair {
   int visc_type;    // the form computed: visc_form while mu > 0, else none (costs nothing)
   int visc_form;    // the form the pair_style command asked for
   double mu;
+  double mu_seen;    // the mu visc_type was decided for (fix adapt changes mu)
 
  protected:
   FixVCSPH *fix;
