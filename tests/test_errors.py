@@ -422,23 +422,13 @@ def test_exhausted_iterations_report_step_and_atom(workdir):
     assert 1 <= atom <= 100  # a fluid atom: create_atoms numbers the 10 x 10 fluid block first
 
 
-OVERFULL = """units si
-dimension 2
-boundary p p p
-atom_style atomic
-lattice sq 0.01 origin 0.5 0.5 0.0
-region box block 0 0.1 0 0.1 -0.5 0.5 units box
-create_box 1 box
-create_atoms 1 box
-mass * 0.1
-group fluid type 1
-pair_style vcsph 0.012
-pair_coeff * *
-fix sph fluid vcsph
-fix df all deform 1 x final 0 {lx} units box remap x
-timestep 1e-3
-run 40
-"""
+def periodic_box(boundary="p p p", box="0 0.1 0 0.1", fix="", extra="", run="timestep 1e-3\nrun 40\n"):
+    """A 2D box filled with fluid at the lattice spacing (full periodic: every support full)."""
+    return ("units si\ndimension 2\n" f"boundary {boundary}\n" "atom_style atomic\n"
+            "lattice sq 0.01 origin 0.5 0.5 0.0\n" f"region box block {box} -0.5 0.5 units box\n"
+            "create_box 1 box\ncreate_atoms 1 box\nmass * 0.1\ngroup fluid type 1\n"
+            "pair_style vcsph 0.012\npair_coeff * *\n"
+            f"fix sph fluid vcsph{' ' + fix if fix else ''}\n" + extra + run)
 
 
 @pytest.mark.parametrize("lx", ["0.09", "0.1"])
@@ -448,7 +438,8 @@ def test_solver_failures_say_when_the_fluid_cannot_fit_in_the_box(workdir, lx):
     # only. Every failure message of the squeezed run (the first warning at step 6, the stop
     # after 20 failed steps) must say it; the same run with the box left as it is (lx 0.1)
     # converges throughout and says nothing of it
-    rc, log, out = run_deck(OVERFULL.format(lx=lx), workdir, check=False)
+    rc, log, out = run_deck(periodic_box(extra=f"fix df all deform 1 x final 0 {lx} units box remap x\n"),
+                            workdir, check=False)
     hint = "is more than the box's"
     if lx == "0.1":
         assert rc == 0 and hint not in out and "not converged" not in out, out[-1500:]
@@ -467,10 +458,7 @@ def test_fitting_fluid_gets_no_cannot_fit_hint(workdir, boundary, box, fail):
     # to 0.04000000000000012 against a box of 0.04000000000000001, so the bare comparison
     # hinted), and a shrink-wrapped box, which spans only the atom centres (0.0081 against the
     # fluid's 0.01); both runs fail by their settings, and neither message may blame the box
-    d = OVERFULL.replace("boundary p p p", f"boundary {boundary}").replace(
-        "region box block 0 0.1 0 0.1", f"region box block {box}").replace(
-        "fix sph fluid vcsph\n", f"fix sph fluid vcsph {fail}\nvelocity fluid ramp vy 1 -1 y 0 0.1 units box\n").replace(
-        "fix df all deform 1 x final 0 {lx} units box remap x\n", "")
+    d = periodic_box(boundary, box, fix=fail, extra="velocity fluid ramp vy 1 -1 y 0 0.1 units box\n")
     rc, log, out = run_deck(d, workdir, check=False)
     assert rc != 0 and "ERROR: Fix vcsph" in out, out[-1500:]
     assert "is more than the box's" not in out, out[-1500:]
@@ -622,11 +610,7 @@ def test_volumes_that_do_not_match_the_spacing_warn_at_the_start(workdir, vr, su
 def test_start_check_is_silent_for_a_full_bilateral_box(workdir):
     # the control for the deficit warning: a periodic box filled at the matching spacing has
     # every particle's support full, so surface bilateral has no deficit to warn of
-    box = ("units si\ndimension 2\nboundary p p p\natom_style atomic\nlattice sq 0.01 origin 0.5 0.5 0.0\n"
-           "region box block 0 0.1 0 0.1 -0.5 0.5 units box\ncreate_box 1 box\ncreate_atoms 1 box\n"
-           "mass * 0.1\ngroup fluid type 1\npair_style vcsph 0.012\npair_coeff * *\n"
-           "fix sph fluid vcsph surface bilateral\ntimestep 1e-4\nrun 0\n")
-    rc, log, out = run_deck(box, workdir, check=False)
+    rc, log, out = run_deck(periodic_box(fix="surface bilateral", run="timestep 1e-4\nrun 0\n"), workdir, check=False)
     assert rc == 0 and "WARNING" not in out, out[-1500:]
 
 

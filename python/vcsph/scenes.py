@@ -25,14 +25,18 @@ def _fmt(x):
     return repr(float(x)) if not isinstance(x, str) else x
 
 
+def _finite(v):
+    """A real number (not a bool) that is finite."""
+    return isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+
+
 def _positive(name, **values):
     """ValueError naming the argument unless each value is a finite number > 0 (None: its
     default, skipped); the builders divide by and take logs of them before LAMMPS sees them."""
     for key, v in values.items():
         if v is None:
             continue
-        ok = isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v) and v > 0
-        if not ok:
+        if not (_finite(v) and v > 0):
             raise ValueError(f"{name}: {key} must be a finite number > 0, got {v!r}")
 
 
@@ -54,11 +58,10 @@ def _common(name, dim, adapt=None, **values):
 def _granular(name, phi, cohesion, rate):
     """The granular keyword's ranges (fix vcsph refuses others): phi in (0, 90) degrees,
     cohesion and the cohesion-loss rate finite and >= 0."""
-    num = lambda v: isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
-    if not (num(phi) and 0 < phi < 90):
+    if not (_finite(phi) and 0 < phi < 90):
         raise ValueError(f"{name}: phi (friction angle, degrees) must be in (0, 90), got {phi!r}")
     for key, v in (("cohesion", cohesion), ("rate", rate)):
-        if not (num(v) and v >= 0):
+        if not (_finite(v) and v >= 0):
             raise ValueError(f"{name}: {key} must be a finite number >= 0, got {v!r}")
 
 

@@ -32,8 +32,8 @@ PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr)
   no_virial_fdotr_compute = 1;    // forces are applied to owned atoms only
   h = 0.0;
   kernel_type = KERNEL_WENDLAND;
-  visc_type = visc_form = VISC_NONE;
-  mu = mu_seen = 0.0;
+  visc_form = VISC_NONE;
+  mu = 0.0;
 }
 
 PairVCSPH::~PairVCSPH()
@@ -60,7 +60,7 @@ void PairVCSPH::settings(int narg, char **arg)
 {
   // a repeated pair_style vcsph command starts from the defaults (LAMMPS reuses the instance)
   kernel_type = KERNEL_WENDLAND;
-  visc_type = visc_form = VISC_NONE;
+  visc_form = VISC_NONE;
   mu = 0.0;
   int iarg = 0;
   if (narg > 0 && utils::is_double(arg[0])) {
@@ -111,8 +111,6 @@ void PairVCSPH::settings(int narg, char **arg)
     } else
       error->all(FLERR, "Pair style vcsph: unknown keyword {}", arg[iarg]);
   }
-  visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
-  mu_seen = mu;
 }
 
 /* pair_coeff * * : every type pair interacts through the one kernel (one_coeff: LAMMPS
@@ -160,14 +158,11 @@ void PairVCSPH::compute(int eflag, int vflag)
   fix->density(fix->fluid_rows(), atom->x, fix->vphi, fix->gfac);
   fix->comm_varphi();
 
-  // mu may have changed since the last step (fix adapt: under pair hybrid only the hybrid's
-  // reinit runs, not ours), so the form to compute is decided here
-  if (mu != mu_seen) {
-    if (!(mu >= 0.0) || !std::isfinite(mu))
-      error->all(FLERR, "Pair style vcsph: fix adapt set the viscosity mu to {}; it must be >= 0 and finite", mu);
-    visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
-    mu_seen = mu;
-  }
+  // fix adapt may change mu between steps (under pair hybrid only the hybrid's reinit runs,
+  // not ours), so the form to compute is decided here, each step
+  if (!(mu >= 0.0) || !std::isfinite(mu))
+    error->all(FLERR, "Pair style vcsph: fix adapt set the viscosity mu to {}; it must be >= 0 and finite", mu);
+  const int visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
   double **x = atom->x;
   double **f = atom->f;
   if (visc_type != VISC_NONE) fix->comm_velocity();
@@ -294,8 +289,6 @@ void PairVCSPH::read_restart_settings(FILE *fp)
   MPI_Bcast(&kernel_type, 1, MPI_INT, 0, world);
   MPI_Bcast(&visc_form, 1, MPI_INT, 0, world);
   MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
-  visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
-  mu_seen = mu;
 }
 
 // fix adapt may change mu (re-checked in reinit), not h: the neighbour rows, the kernel and

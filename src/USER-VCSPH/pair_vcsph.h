@@ -38,10 +38,8 @@ class PairVCSPH : public Pair {
   double h;
   static constexpr double DEFAULT_H_OVER_L = 1.2;    // h without an h argument: 1.2 x lattice spacing
   int kernel_type;
-  int visc_type;    // the form computed: visc_form while mu > 0, else none (costs nothing)
-  int visc_form;    // the form the pair_style command asked for
+  int visc_form;    // the form the pair_style command asked for (computed while mu > 0)
   double mu;
-  double mu_seen;    // the mu visc_type was decided for (fix adapt changes mu)
 
  protected:
   FixVCSPH *fix;
