@@ -154,6 +154,25 @@ def test_kept_stress_turns_with_the_material(probe):
     assert list(map(float, probe("rotate", 0.0, 10).split())) == [0.0, 0.0, 0.0]
 
 
+def test_wall_friction_is_coulomb(probe):
+    # vcsph_granular.h coulomb_wall (ALGORITHM.md 6): the wall's normal impulse dt |F_b| / m
+    # removes mu times as much tangential speed, never more than there is, keeps the normal
+    # velocity and the tangential direction, and leaves v_z = 0 in 2D. Random v, F_b, mu, dt, m
+    # of order 1: every check is exact up to a few ulp of values of order 1, hence 1e-14.
+    dn, dmag, turn, dz, stopped = map(float, probe("wall", 100000, 3).split())
+    assert dn < 1e-14 and dmag < 1e-14 and turn < 1e-14 and dz == 0.0
+    # both branches were taken: some particles stick (|v_t| removed), most slide
+    assert 0.01 < stopped < 0.5
+
+
+def test_strain_rate_is_the_symmetric_deviator(probe):
+    # vcsph_granular.h deviatoric_strain_rate (ALGORITHM.md 8): dev((L + L^T)/2) of random 3D
+    # velocity gradients is traceless, equals the hand-written formula to round-off, and a
+    # pure spin gives no strain rate at all (exactly: the symmetric part of W is 0 bit for bit)
+    tr, diff, spin = map(float, probe("strain", 10000, 5).split())
+    assert tr < 1e-14 and diff < 1e-14 and spin == 0.0
+
+
 @pytest.mark.parametrize("extra", ["", " pressurememory yes"])
 def test_granular_restart_continues_run(tmp_path, extra):
     # the kept stress, beta, the wall force (and with pressurememory the kept pressure) go into

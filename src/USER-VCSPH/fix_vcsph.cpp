@@ -23,6 +23,7 @@
 #include "vcsph_compat.h"
 #include "vcsph_lattice.h"
 #include "vcsph_pair_math.h"
+#include "vcsph_pcisph.h"
 
 #include <algorithm>
 #include <cmath>
@@ -1221,18 +1222,11 @@ void FixVCSPH::stress_update(double dt, int first_iter)
     for (int c = first; c < last; c++) {
       const int j = cache_j[c];
       if (!(mask[j] & groupbit)) continue;
-      const double *g = &cache_g[3 * c];
-      for (int a = 0; a < 3; a++) {
-        const double dv = vol[j] * (vstar[j][a] - vstar[i][a]);
-        for (int b = 0; b < 3; b++) L[a][b] += dv * g[b];
-      }
+      velocity_gradient_pair(L, vol[j], vstar[i], vstar[j], &cache_g[3 * c]);
     }
-    // Dinv(V) = 2 d rho_rest dt delta(V), delta = deltahat / dt^2
-    const double Dinv = gstress * 2.0 * dim * rhorest[i] * dhat[i] / dt;
-    double ds[6] = {L[0][0], L[1][1], L[2][2], 0.5 * (L[0][1] + L[1][0]), 0.5 * (L[0][2] + L[2][0]),
-                    0.5 * (L[1][2] + L[2][1])};
-    if (dim == 2) ds[2] = ds[4] = ds[5] = 0.0;
-    deviator(ds, dim);
+    const double Dinv = stress_factor(gstress, dim, rhorest[i], dhat[i], dt);
+    double ds[6];
+    deviatoric_strain_rate(L, dim, ds);
     double *si = sgr[i];
     if (gmemory) {
       // return mapping of the whole trial s^n + sum_k Dinv D_k with this iteration's p: the
@@ -1270,21 +1264,10 @@ void FixVCSPH::friction_accel()
   }
 }
 
-// Coulomb friction against boundary particles (ALGORITHM.md 6): the wall's normal impulse
-// dt|F_b|/m removes at most mu times as much tangential velocity (Zhu & Bridson 2005 style)
+// Coulomb friction against the walls (ALGORITHM.md 6), with the last wall force
 void FixVCSPH::wall_friction(int i, double *vel, double dt) const
 {
-  const double *fb3 = fbnd[i];
-  const double fb = sqrt(fb3[0] * fb3[0] + fb3[1] * fb3[1] + fb3[2] * fb3[2]);
-  if (fb <= 0.0) return;
-  const double n[3] = {fb3[0] / fb, fb3[1] / fb, fb3[2] / fb};
-  const double vn = vel[0] * n[0] + vel[1] * n[1] + vel[2] * n[2];
-  double vt[3];
-  for (int d = 0; d < 3; d++) vt[d] = vel[d] - vn * n[d];
-  const double vtn = sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
-  if (vtn <= 0.0) return;
-  const double red = MIN(1.0, gmu_wall * dt * fb / mass_of(i) / vtn);
-  for (int d = 0; d < dim; d++) vel[d] -= red * vt[d];
+  coulomb_wall(vel, fbnd[i], gmu_wall, dt, mass_of(i), dim);
 }
 
 /* ----------------------------------------------------------------------
@@ -1340,11 +1323,8 @@ void FixVCSPH::choose_dt()
   const double vmax = sqrt(gmx[0]), amax = gmx[1];
   const double lmin = pow(gmn[0], 1.0 / dim);
   // limits set by the motion (speed, acceleration) and by the scene (cap, viscosity, depth)
-  double dtmotion = 1e300, dtscene = dtmax;
-  if (vmax > 0.0) dtmotion = MIN(dtmotion, cfl * lmin / vmax);
-  if (amax > 0.0) dtmotion = MIN(dtmotion, 0.25 * sqrt(h / amax));
-  if (pair->mu > 0.0) dtscene = MIN(dtscene, 0.125 * h * h * gmn[2] / pair->mu);
-  if (gH > 0.0) dtscene = MIN(dtscene, sqrt(4.0 * tol * gmn[1] / gH));
+  const double dtmotion = dt_motion(cfl, lmin, vmax, h, amax);
+  const double dtscene = dt_scene(dtmax, h, gmn[2], pair->mu, tol, gmn[1], gH);
   double dt = MIN(dtmotion, dtscene);
   // x* = x + dt v* must stay inside the neighbour list: a step may use a quarter of the skin
   const double vskin = MAX(vmax, vwall);
@@ -1439,12 +1419,9 @@ void FixVCSPH::final_integrate()
     } else if (granular) {    // fluid outside the granular group: no stress, whatever was read
       for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
     }
-    // free-surface floor, ALGORITHM.md 7: e >= min(0, V^(n+1)/V^n - 1)
-    efloor[i] = surface_floor ? MIN(0.0, vol[i] / vol_old[i] - 1.0) : -1e300;
-    // surface relative: a particle that already lacks neighbours at x^n (error below the
-    // volume change) counts its error from that deficit, so approaching surface particles
-    // repel instead of pairing at zero pressure, and receding ones still feel no tension
-    if (surface_floor == 2) edef[i] = MIN(0.0, vphi[i] / siglat[i] - 1.0 - efloor[i]);
+    // free-surface floor and (surface relative) the deficit at x^n, ALGORITHM.md 7
+    efloor[i] = error_floor(surface_floor, vol[i], vol_old[i]);
+    if (surface_floor == SURFACE_RELATIVE) edef[i] = error_deficit(vphi[i], siglat[i], efloor[i]);
   }
   int flags[2] = {outside, badforce != NO_ATOM}, anyflags[2];
   MPI_Allreduce(flags, anyflags, 2, MPI_INT, MPI_SUM, world);
@@ -1476,7 +1453,7 @@ void FixVCSPH::final_integrate()
   MPI_Allreduce(&stale, &anystale, 1, MPI_INT, MPI_MAX, world);
   const int xlist_ok = !anystale;
   const double reach_half = 0.5 * neighbor->skin - box_moved();
-  int iter = 0, converged = 0;
+  int iter = 0, done = 0;
   double eavg = 0.0, emax = 0.0, reach = 0.0, reach_max = 0.0;
   while (iter < kmax) {
     // predict
@@ -1544,15 +1521,16 @@ void FixVCSPH::final_integrate()
     double loc[2] = {0.0, 0.0}, lmax = -1e300;
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      double e = vphistar[i] / siglat[i] - 1.0;
+      double e;
       if (granular && (mask[i] & ggroupbit)) {
         // unilateral pressure, projected (ALGORITHM.md 8): it can undo an overshoot
-        press[i] = MAX(0.0, press[i] + dhat[i] * dtinv2 * rhorest[i] * e);
+        e = vphistar[i] / siglat[i] - 1.0;
+        press[i] = unilateral_pressure(press[i], pressure_increment(dhat[i], dtinv2, rhorest[i], e));
         e = MAX(e, 0.0);
       } else {
-        if (surface_floor == 2) e -= edef[i];
-        if (e < efloor[i]) e = efloor[i];
-        press[i] += dhat[i] * dtinv2 * rhorest[i] * e;
+        e = fluid_error(vphistar[i], siglat[i], surface_floor, surface_floor == SURFACE_RELATIVE ? edef[i] : 0.0,
+                        efloor[i]);
+        press[i] += pressure_increment(dhat[i], dtinv2, rhorest[i], e);
       }
       err[i] = e;
       loc[0] += MAX(e, 0.0);
@@ -1573,8 +1551,8 @@ void FixVCSPH::final_integrate()
       friction_accel();
     }
     iter++;
-    if (iter >= kmin && eavg <= tol && (tolmax <= 0.0 || emax <= tolmax)) {
-      converged = 1;
+    if (converged(iter, kmin, eavg, tol, emax, tolmax)) {
+      done = 1;
       break;
     }
   }
@@ -1595,17 +1573,8 @@ void FixVCSPH::final_integrate()
     }
     if (granular && (mask[i] & ggroupbit)) {
       wall_friction(i, v[i], dt);
-      // cohesion intensity (documented rule): rebuilds at rate grate while the particle
-      // holds, is lost at the same rate while it flows
-      beta[i] = yld[i] > 0.0 ? MAX(0.0, beta[i] - grate * dt) : MIN(1.0, beta[i] + grate * dt);
-      // pressurememory: keep p without the increments that answered the density error already
-      // present at x^n (each iteration added deltahat/dt^2 rho_rest e(x^n) of it): kept, that
-      // position-level part makes slow compression modes grow from step to step (x1.15 per
-      // step at 3 iterations, linearised), while the velocity-level rest damps them
-      if (gpmemory) {
-        const double pk = press[i] - iter * dhat[i] * dtinv2 * rhorest[i] * (vphi[i] / siglat[i] - 1.0);
-        pkeep[i] = MAX(0.0, MIN(press[i], pk));
-      }
+      beta[i] = cohesion_intensity(beta[i], yld[i] > 0.0, grate * dt);
+      if (gpmemory) pkeep[i] = kept_pressure(press[i], iter, dhat[i], dtinv2, rhorest[i], vphi[i] / siglat[i] - 1.0);
     }
     for (int d = 0; d < dim; d++) x[i][d] += dt * v[i][d];
     amx = MAX(amx, aa);
@@ -1638,7 +1607,7 @@ void FixVCSPH::final_integrate()
 
   check_stability();
 
-  if (converged) {
+  if (done) {
     nfail_consec = 0;
   } else {
     nfail_consec++;

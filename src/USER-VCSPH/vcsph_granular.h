@@ -39,6 +39,36 @@ VCSPH_INLINE void deviator(double *s, int dim)
   s[2] = (dim == 3) ? s[2] - m : -m;    // plane strain: s_zz carries -trace/3 in 2D
 }
 
+// one pair's part of the velocity gradient, ALGORITHM.md 8: L_i += V_j (v*_j - v*_i) (x) gradW_ij
+VCSPH_INLINE void velocity_gradient_pair(double L[3][3], double Vj, const double *vi, const double *vj,
+                                         const double *g)
+{
+  for (int a = 0; a < 3; a++) {
+    const double dv = Vj * (vj[a] - vi[a]);
+    for (int b = 0; b < 3; b++) L[a][b] += dv * g[b];
+  }
+}
+
+// the deviatoric strain rate dev((L + L^T)/2), ALGORITHM.md 8 (plane strain in 2D)
+VCSPH_INLINE void deviatoric_strain_rate(const double L[3][3], int dim, double *ds)
+{
+  ds[0] = L[0][0];
+  ds[1] = L[1][1];
+  ds[2] = L[2][2];
+  ds[3] = 0.5 * (L[0][1] + L[1][0]);
+  ds[4] = 0.5 * (L[0][2] + L[2][0]);
+  ds[5] = 0.5 * (L[1][2] + L[2][1]);
+  if (dim == 2) ds[2] = ds[4] = ds[5] = 0.0;
+  deviator(ds, dim);
+}
+
+// stress correction factor Dinv(V) = 2 d rho_rest dt delta(V), delta = deltahat / dt^2
+// (ALGORITHM.md 8), times the deck's scale factor
+VCSPH_INLINE double stress_factor(double scale, int dim, double rho_rest, double dhat, double dt)
+{
+  return scale * 2.0 * dim * rho_rest * dhat / dt;
+}
+
 // Jaumann rotation of a kept stress over one step (objective rate, Bui et al. 2008):
 // s += dt (W s - s W), W = (L - L^T)/2 the spin of L_ab = dv_a/dx_b. Without it a stress that
 // carries over between steps stays fixed in space while the material turns.
@@ -91,6 +121,24 @@ VCSPH_INLINE void friction_pair(const double *si, double vi2inv, const double *s
   f[0] += b[0] * g[0] + b[3] * g[1] + b[4] * g[2];
   f[1] += b[3] * g[0] + b[1] * g[1] + b[5] * g[2];
   f[2] += b[4] * g[0] + b[5] * g[1] + b[2] * g[2];
+}
+
+// Coulomb friction against boundary particles (ALGORITHM.md 6): the wall's normal impulse
+// dt|F_b|/m removes at most mu times as much tangential velocity (Zhu & Bridson 2005 style);
+// fb: the boundary part of the pressure force on the particle
+VCSPH_INLINE void coulomb_wall(double *vel, const double *fb, double mu, double dt, double m, int dim)
+{
+  const double fn = std::sqrt(fb[0] * fb[0] + fb[1] * fb[1] + fb[2] * fb[2]);
+  if (fn <= 0.0) return;
+  const double n[3] = {fb[0] / fn, fb[1] / fn, fb[2] / fn};
+  const double vn = vel[0] * n[0] + vel[1] * n[1] + vel[2] * n[2];
+  double vt[3];
+  for (int d = 0; d < 3; d++) vt[d] = vel[d] - vn * n[d];
+  const double vtn = std::sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
+  if (vtn <= 0.0) return;
+  const double r = mu * dt * fn / m / vtn;
+  const double red = 1.0 < r ? 1.0 : r;
+  for (int d = 0; d < dim; d++) vel[d] -= red * vt[d];
 }
 
 }    // namespace VCSPH

@@ -10,9 +10,16 @@
 //        cutoffs away, which coarsens the bins)
 //   table_probe rotate WDT NSTEPS           -> jaumann_rotate under a rigid spin about z (w dt =
 //        WDT per step) and about (1,1,1)/sqrt3 in turn: max |s - R s0 R^T|, |J2 / J2_0 - 1|, |tr s|
+//   table_probe wall N SEED                 -> coulomb_wall on N random (v, F_b, mu dt / m), 3D and 2D:
+//        max |change of v.n|, max |change of |v_t| - expected|, max |v_t x v_t'|, max |v_z| after
+//        it in 2D (v_z = 0 before)|, fraction of cases stopped (|v_t'| = 0)
+//   table_probe strain N SEED               -> deviatoric_strain_rate of N random L: max |trace| (3D),
+//        max |ds - dev sym L| written out by hand, max |ds| for a pure spin (antisymmetric L)
 #include "vcsph_delta_table.h"
 #include "vcsph_fluid_rows.h"
 #include "vcsph_granular.h"
+
+#include <cmath>
 
 #include <cstdio>
 #include <cstdlib>
@@ -149,11 +156,80 @@ static int rows_probe(int dim, int n, unsigned seed, double far)
   return 0;
 }
 
+static int wall_probe(int n, unsigned seed)
+{
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  double dn = 0.0, dt_mag = 0.0, turn = 0.0, dz = 0.0;
+  int stopped = 0;
+  for (int t = 0; t < n; t++) {
+    const int dim = (t % 2) ? 2 : 3;
+    double v[3] = {u(rng), u(rng), dim == 3 ? u(rng) : 0.0};
+    const double fb[3] = {u(rng), u(rng), dim == 3 ? u(rng) : 0.0};
+    const double m = 0.5 + pos(rng), mu = pos(rng), dt = 2.0 * pos(rng);
+    const double fn = sqrt(fb[0] * fb[0] + fb[1] * fb[1] + fb[2] * fb[2]);
+    const double nn[3] = {fb[0] / fn, fb[1] / fn, fb[2] / fn};
+    auto split = [&](const double *w, double *wt) {
+      const double wn = w[0] * nn[0] + w[1] * nn[1] + w[2] * nn[2];
+      for (int d = 0; d < 3; d++) wt[d] = w[d] - wn * nn[d];
+      return wn;
+    };
+    double vt0[3], vt1[3];
+    const double vn0 = split(v, vt0);
+    const double z0 = v[2];
+    coulomb_wall(v, fb, mu, dt, m, dim);
+    const double vn1 = split(v, vt1);
+    const double a0 = sqrt(vt0[0] * vt0[0] + vt0[1] * vt0[1] + vt0[2] * vt0[2]);
+    const double a1 = sqrt(vt1[0] * vt1[0] + vt1[1] * vt1[1] + vt1[2] * vt1[2]);
+    // the impulse mu dt |F_b| / m removes that much tangential speed, never more than there is
+    const double expect = fmax(0.0, a0 - mu * dt * fn / m);
+    dn = fmax(dn, fabs(vn1 - vn0));
+    dt_mag = fmax(dt_mag, fabs(a1 - expect));
+    const double c[3] = {vt0[1] * vt1[2] - vt0[2] * vt1[1], vt0[2] * vt1[0] - vt0[0] * vt1[2],
+                         vt0[0] * vt1[1] - vt0[1] * vt1[0]};
+    turn = fmax(turn, sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]));
+    if (dim == 2) dz = fmax(dz, fabs(v[2] - z0));
+    if (a1 == 0.0) stopped++;
+  }
+  printf("%.6g %.6g %.6g %.6g %.6g\n", dn, dt_mag, turn, dz, (double) stopped / n);
+  return 0;
+}
+
+static int strain_probe(int n, unsigned seed)
+{
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double tr = 0.0, diff = 0.0, spin = 0.0;
+  for (int t = 0; t < n; t++) {
+    double L[3][3], A[3][3];
+    for (int a = 0; a < 3; a++)
+      for (int b = 0; b < 3; b++) L[a][b] = u(rng);
+    for (int a = 0; a < 3; a++)
+      for (int b = 0; b < 3; b++) A[a][b] = 0.5 * (L[a][b] - L[b][a]);
+    double ds[6], dA[6];
+    deviatoric_strain_rate(L, 3, ds);
+    deviatoric_strain_rate(A, 3, dA);
+    const double m = (L[0][0] + L[1][1] + L[2][2]) / 3.0;
+    const double ref[6] = {L[0][0] - m, L[1][1] - m, L[2][2] - m, 0.5 * (L[0][1] + L[1][0]),
+                           0.5 * (L[0][2] + L[2][0]), 0.5 * (L[1][2] + L[2][1])};
+    tr = fmax(tr, fabs(ds[0] + ds[1] + ds[2]));
+    for (int k = 0; k < 6; k++) {
+      diff = fmax(diff, fabs(ds[k] - ref[k]));
+      spin = fmax(spin, fabs(dA[k]));
+    }
+  }
+  printf("%.6g %.6g %.6g\n", tr, diff, spin);
+  return 0;
+}
+
 int main(int argc, char **argv)
 {
   if (argc == 6 && strcmp(argv[1], "rows") == 0)
     return rows_probe(atoi(argv[2]), atoi(argv[3]), (unsigned) atoi(argv[4]), atof(argv[5]));
   if (argc == 4 && strcmp(argv[1], "rotate") == 0) return rotate_probe(atof(argv[2]), atoi(argv[3]));
+  if (argc == 4 && strcmp(argv[1], "wall") == 0) return wall_probe(atoi(argv[2]), (unsigned) atoi(argv[3]));
+  if (argc == 4 && strcmp(argv[1], "strain") == 0)
+    return strain_probe(atoi(argv[2]), (unsigned) atoi(argv[3]));
   if (argc < 5) return 2;
   const Kernel k(ktype(argv[2]), atoi(argv[3]), atof(argv[4]));
   if (strcmp(argv[1], "kernel") == 0) {
