@@ -65,8 +65,8 @@ void ComputeVCSPHAtom::compute_peratom()
     values[i][4] = fix->err[i];
     // the pressure the pressure force acts with: raw p times the neighbourhood's
     // gradient-consistency factor (1 on an exact SPH gradient)
-    // G is scratch of the fix's last step (not migrated): 0 before a new fix's first step;
-    // after atoms are created or deleted between runs it is stale until the next step
+    // G is scratch of the last force computation (pair vcsph fills it at x^n, setup included):
+    // 0 before a new fix's first; between runs LAMMPS serves this array from its cache anyway
     if (fix->gfac && i < fix->nmax_scratch)
       values[i][5] = fix->press[i] * fix->gfac[i] / (fix->vphi[i] * fix->vphi[i]);
     if (fix->granular && (mask[i] & fix->ggroupbit)) {
