@@ -46,12 +46,13 @@ def test_front_against_martin_moyce(workdir):
 def test_lifted_gate_is_placed_like_the_walls_and_fast_gates_approach_instant_release(workdir):
     # scenes.dam_break(gate=U): a boundary plate as thick as the walls holds the column and is
     # lifted at U (velocity + fix nve + fix setforce: boundary atoms that another fix moves,
-    # predicted at x + dt v inside fix vcsph). The plate: 3 x 44 atoms, at the back wall's
+    # taken back to x^n for the density at x^n, tests/test_moving_walls.py, and kept in time
+    # with the fluid when adapt changes dt). The plate: 3 x 44 atoms, at the back wall's
     # standoff from the fluid (one spacing plus the rest gap), and at the end exactly U t
     # higher (fix nve at zero force: x += dt v, so round-off only).
     # Two limits of the physics (bench/dam_break_front.py): a plate lifted at 16 m/s (past the
     # column's top after 12.5 ms, T = 0.18) approaches the instant release (measured here: Z
-    # -0.5 % at T = 1.22, +1.7 % at 2.0, +0.9 % at 2.55; bound 3 %, about twice the largest),
+    # -0.4 % at T = 1.22, +1.7 % at 2.0, +1.0 % at 2.55; bound 3 %, about twice the largest),
     # and the water that leaves under a plate lifted at 2 m/s runs ahead of the instant
     # release at T = 1.22 (measured Z +8 %; asserted > 3 %, six times what the fast plate moves
     # it there). Neither gives the experiment's late start.

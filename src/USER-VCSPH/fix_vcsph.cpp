@@ -92,7 +92,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
     rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   dim = domain->dimension;
   tol = 0.01;
@@ -371,6 +371,7 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(cand_first);
   memory->destroy(cand_num);
   memory->destroy(xstar);
+  memory->destroy(xwn);
   memory->destroy(anp);
   memory->destroy(ap);
   memory->destroy(vphistar);
@@ -547,7 +548,8 @@ void FixVCSPH::init()
   if (all == 0) error->all(FLERR, "Fix vcsph: fluid group {} has no atoms", group->names[igroup]);
 
   // other fixes: none may integrate fluid atoms or forbid adapt's dt changes; one that
-  // integrates boundary atoms moves those walls (predicted at x + dt v; V_b stay the setup's)
+  // integrates boundary atoms moves those walls (in its initial_integrate: they are at x^(n+1)
+  // during the step, positions_n takes them back for the x^n pass; V_b stay the setup's)
   wall_movers = 0;
   warned_reach = warned_missed = 0;
   int zeroed = 0;    // groups whose forces fix setforce replaces (prescribed motion)
@@ -751,6 +753,7 @@ void FixVCSPH::begin_step()
   boundary_new = 0;
   // ALGORITHM.md 7 steps 3 and 2: choose dt, then V = V(t^(n+1)) for the whole step
   const int setup = update->setupflag;
+  dt_moved = update->dt;    // before adapt changes it: walls moved by another fix used this one
   if (adaptive && !setup) choose_dt();
   update_volumes(setup);
   comm_ghosts(COMM_VOL);
@@ -1133,6 +1136,29 @@ void FixVCSPH::comm_varphi()
   comm_ghosts(COMM_VPHI);
 }
 
+// positions at t^n for the density pass at x^n (ALGORITHM.md 7 step 1). Walls that another
+// fix moves are already at x^(n+1): that fix moved them by dt v in this step's
+// initial_integrate, before any force. Taken back to x - dt v (exact at constant velocity),
+// the fluid meets them where they were, and a tank moving at constant velocity gives the flow
+// of one at rest. At setup nothing has moved yet; without moving walls this is atom->x.
+double **FixVCSPH::positions_n()
+{
+  double **x = atom->x;
+  if (!wall_movers || update->setupflag) return x;
+  if (atom->nmax > nmax_xwn) {
+    nmax_xwn = atom->nmax;
+    memory->grow(xwn, nmax_xwn, 3, "vcsph:xwn");
+  }
+  comm_velocity();    // the ghost walls' v
+  double **v = atom->v;
+  const int nall = atom->nlocal + atom->nghost;
+  for (int i = 0; i < nall; i++) {
+    const double back = moved_wall(i) ? dt_moved : 0.0;
+    for (int d = 0; d < 3; d++) xwn[i][d] = x[i][d] - back * v[i][d];
+  }
+  return xwn;
+}
+
 // ghost velocities for the viscosity, unless comm_modify vel yes already sends them
 void FixVCSPH::comm_velocity()
 {
@@ -1362,6 +1388,17 @@ void FixVCSPH::choose_dt()
   if (force->pair) force->pair->reset_dt();
   for (int i = 0; i < modify->nfix; i++)
     if (modify->fix[i] != this) modify->fix[i]->reset_dt();
+
+  // walls that another fix moved in this step's initial_integrate went dt_moved v: carry them
+  // on to where this step's dt takes them (owned and ghost alike; positions_n then takes them
+  // back by dt v), or a moving tank would trail its water by the change of dt
+  if (!wall_movers) return;
+  comm_velocity();
+  const int nall = nlocal + atom->nghost;
+  for (int i = 0; i < nall; i++)
+    if (moved_wall(i))
+      for (int d = 0; d < dim; d++) x[i][d] += (dt - dt_moved) * v[i][d];
+  dt_moved = dt;
 }
 
 void FixVCSPH::reset_dt() {}
@@ -1467,18 +1504,20 @@ void FixVCSPH::final_integrate()
         if (granular && (mask[i] & ggroupbit)) wall_friction(i, vstar[i], dt);
         for (int d = 0; d < 3; d++) xstar[i][d] = x[i][d] + dt * vstar[i][d];
       } else if (moved_wall(i)) {
-        // a wall that another fix moves is predicted where that fix takes it (at its v)
+        // a wall that another fix moves is at x^(n+1) already (positions_n): x* = x, v* = v
         for (int d = 0; d < 3; d++) vstar[i][d] = v[i][d];
         if (dim == 2) vstar[i][2] = 0.0;
-        for (int d = 0; d < 3; d++) xstar[i][d] = x[i][d] + dt * vstar[i][d];
+        for (int d = 0; d < 3; d++) xstar[i][d] = x[i][d];
       } else {
         vstar[i][0] = vstar[i][1] = vstar[i][2] = 0.0;
         xstar[i][0] = x[i][0], xstar[i][1] = x[i][1], xstar[i][2] = x[i][2];
       }
     }
     comm_ghosts(COMM_VSTAR);
-    for (int i = nlocal; i < nall; i++)
-      for (int d = 0; d < 3; d++) xstar[i][d] = x[i][d] + dt * vstar[i][d];
+    for (int i = nlocal; i < nall; i++) {
+      const double step = (mask[i] & groupbit) ? dt : 0.0;    // walls: at rest or at x^(n+1)
+      for (int d = 0; d < 3; d++) xstar[i][d] = x[i][d] + step * vstar[i][d];
+    }
     // this step's own predictions against the list's reach (check_list_reach bounded them
     // with the last step's acceleration; later iterations move x* by dt |v* - v*_0| more)
     auto spread_now = [&]() {
@@ -1700,7 +1739,8 @@ double FixVCSPH::box_moved() const
 // most the skin since the build, which holds while the displacements Delta_i = x*_i - x_list,i
 // fit in a sphere of radius skin/2 (ball_spread). Bounds for the next step: dt' in [lo, hi] dt
 // (adapt: (0, 1.2], its growth cap; else exactly dt), v* = v + dt' a with the last step's a;
-// walls moved by another fix move once more in its initial_integrate; a post_integrate fix
+// walls moved by another fix are at x in the next x^n pass and at x + dt v in its predictions
+// (so with them the fluid's ball holds x too); a post_integrate fix
 // (wall/reflect) may reflect a fluid atom by up to 2 dt |v| and turn v, so the fluid ball then
 // centres on x. Build one step early when the bound fails; final_integrate measures the
 // predictions themselves too.
@@ -1727,11 +1767,19 @@ void FixVCSPH::check_list_reach(double dt, double half, int xlist_ok)
     // shift of the centre along v (in units of dt v) and the ball's radius
     double along, r;
     if (wall) {
-      along = lo + hi, r = (hi - lo) * sv;
+      // the next step's x^n pass takes it back to here, its x* is x + dt' v (positions_n,
+      // choose_dt carries it on to the step's dt')
+      along = 0.5 * hi, r = 0.5 * hi * sv;
     } else if (reflect) {
       along = 0.0, r = (2.0 + hi) * sv + sa;
     } else {
       along = 0.5 * (lo + hi), r = 0.5 * (hi - lo) * sv + sa;
+      // with moving walls the ball holds the next x^n pass (x itself) too: the smallest ball
+      // around the old one and the point x (where the x^n pass meets the walls)
+      if (wall_movers && along * sv > r) {
+        const double half_span = 0.5 * (along * sv + r);
+        along = half_span / sv, r = half_span;
+      }
     }
     for (int d = 0; d < 3; d++)
       cen[d] = (fresh ? 0.0 : x[i][d] - xlist[i][d]) + (d < dim ? along * dt * v[i][d] : 0.0);
@@ -2098,6 +2146,7 @@ double FixVCSPH::memory_usage()
   double bytes = (double) atom->nmax * nperatom() * sizeof(double);
   bytes += (double) nmax_scratch * (22 + (granular && gmemory ? 6 : 0) + (surface_floor == 2 ? 1 : 0)) * sizeof(double) + 2.0 * nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
+  bytes += (double) nmax_xwn * 3 * sizeof(double);
   if (kmax > 1) bytes += (double) ncache_max * sizeof(int) + 2.0 * maxlocal_cache * sizeof(int);    // candidates
   bytes += rows.memory_usage();
   return bytes;

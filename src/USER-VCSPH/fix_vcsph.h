@@ -71,6 +71,7 @@ class FixVCSPH : public Fix {
   void density_half(const VCSPH::FluidRows &, double **pos, double *out, int cand);
   void comm_varphi();
   void comm_velocity();
+  double **positions_n();
   double mass_of(int i) const;
 
   // per-atom state (migrates, restarts): reference volume, volume, pressure, varphi, error
@@ -140,6 +141,9 @@ class FixVCSPH : public Fix {
   bigint nsteps_run, niter_run, nfail_run;
   int boundary_stale, table_ready;
   int wall_movers;     // group bits of other fixes that integrate boundary atoms (moving walls)
+  double dt_moved;     // the dt with which they moved them in this step's initial_integrate
+  double **xwn;        // positions at t^n with those walls taken back (local + ghost)
+  int nmax_xwn;
   int static_walls;    // some boundary atom (on any rank) that nothing moves
   int boundary_new;    // a boundary atom was created on this rank since the last V_b
   int stepped_file;    // read from a restart file written after steps of the writing fix

@@ -155,7 +155,7 @@ void PairVCSPH::compute(int eflag, int vflag)
                "after unfix, a new fix vcsph or a new pair style", now ? "fix vcsph or the pair style was "
                "redefined" : "fix vcsph was deleted");
   fix->begin_step();
-  fix->density(fix->fluid_rows(), atom->x, fix->vphi, fix->gfac);
+  fix->density(fix->fluid_rows(), fix->positions_n(), fix->vphi, fix->gfac);
   fix->comm_varphi();
 
   // fix adapt may change mu between steps (under pair hybrid only the hybrid's reinit runs,

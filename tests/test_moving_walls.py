@@ -1,0 +1,63 @@
+"""Walls that another fix moves (ALGORITHM.md 6 and 7): that fix moves them in its
+initial_integrate, before the forces, so fix vcsph must take them back to x^n for the density at
+x^n and use them where they are for the predictions x*. The check is Galilean invariance: a
+whole tank (walls and water) moving at a constant velocity U gives the flow of the tank at rest,
+seen from the tank."""
+import numpy as np
+import pytest
+
+from conftest import run_deck
+from vcsph import scenes
+from vcsph.analysis import read_dump, read_thermo
+
+NSTEPS = 150  # 0.075 s at dt = 5e-4: the column is collapsing, the front has left the wall
+
+
+def tank_deck(U, mover, adapt):
+    deck = scenes.dam_break(dim=2, a=0.1, t_end=1.0, thermo=25, dump=NSTEPS)
+    deck = deck.replace("variable        nsteps index", "variable        nsteps_unused index")
+    deck = deck.replace("run             ${nsteps}", f"run             {NSTEPS}")
+    deck = deck.replace("dump_modify     d sort id", "dump_modify     d sort id format float %.17g")
+    if not adapt:
+        deck = deck.replace(" adapt 0.0005 0.25", "")
+        deck = deck.replace("run             ", "timestep        0.0005\nrun             ", 1)
+    # room on the right for the walls to move into (both runs: the same bins and ranks' cuts)
+    deck = deck.replace("run             ", "change_box      all x final -0.02 0.56 units box\nrun             ", 1)
+    if U:
+        move = {"nve": "velocity        wall set {U} 0 0 units box\n"
+                       "fix             mvw wall nve\nfix             sfw wall setforce 0 0 0\n",
+                "move": "fix             mvw wall move linear {U} 0 0 units box\n"}[mover]
+        top = f"velocity        fluid set {U} 0 0 units box\n" + move.format(U=U)
+        deck = deck.replace("run             ", top + "run             ", 1)
+    return deck
+
+
+@pytest.mark.parametrize("mover,adapt,np_", [("nve", True, 2), ("move", False, 1)])
+def test_a_tank_moving_at_constant_velocity_gives_the_flow_at_rest(tmp_path, mover, adapt, np_):
+    U = 0.2  # m/s: 0.1 mm per step, a fifth of the spacing l in 10 steps, 3 l over the run
+    th, fr = {}, {}
+    for u in (0.0, U):
+        d = tmp_path / f"U{u}"
+        _, log, _ = run_deck(tank_deck(u, mover, adapt), d, np=np_)
+        th[u] = read_thermo(log)[-1]
+        fr[u] = read_dump(next(d.glob("dump.*")), -1)
+    rest, moving = th[0.0], th[U]
+    t = moving["Time"]
+    # the same time steps (adapt sees |v| + U, but dt stays at its cap 5e-4 here) and iterations
+    assert np.array_equal(rest["f_sph[4]"], moving["f_sph[4]"])
+    assert np.array_equal(rest["f_sph[1]"], moving["f_sph[1]"])
+    # the solver's density errors are frame-independent: adding U to every velocity changes
+    # the positions' last bits only (measured after 150 steps: positions 5e-15 m, velocities
+    # 1e-12 m/s, thermo equal to its 10 printed digits). When the walls met the fluid one step
+    # (dt U) ahead, f_sph[2] was off by 23 % (fix nve) and 39 % (fix move), positions by 3-5 mm
+    for c in ("f_sph[2]", "f_sph[3]"):
+        assert np.allclose(moving[c], rest[c], rtol=1e-9, atol=0), c
+    # the front seen from the tank, and every atom's position and velocity relative to it
+    assert np.allclose(moving["v_front"] - U * t, rest["v_front"], rtol=0, atol=1e-9 * 0.005)
+    assert np.abs(moving["v_front"][-1] - rest["v_front"][-1]) > 0.01  # the tank did move
+    a, b = fr[0.0], fr[U]
+    assert np.array_equal(a["id"], b["id"])
+    tend = t[-1]
+    assert np.abs(b["x"] - U * tend - a["x"]).max() < 1e-9 * 0.005
+    assert np.abs(b["y"] - a["y"]).max() < 1e-9 * 0.005
+    assert np.abs(b["vx"] - U - a["vx"]).max() < 1e-7 and np.abs(b["vy"] - a["vy"]).max() < 1e-7
