@@ -568,6 +568,12 @@ void FixVCSPH::init()
     if (adaptive && utils::strmatch(other->style, "^dt/reset"))
       error->all(FLERR, "Fix vcsph: keyword adapt sets the time step, and so does fix {} ({}); use one "
                  "of them", other->id, other->style);
+    // fix deform takes the box along its path by step count with the run's first dt: under a
+    // changing dt its rates (and remap v's box velocity) no longer match the elapsed time
+    if (adaptive && utils::strmatch(other->style, "^deform"))
+      error->all(FLERR, "Fix vcsph: keyword adapt changes the time step, but fix {} ({}) moves the box "
+                 "by step count with the time step of the run's start, so its rates would not match the "
+                 "time; drop adapt (a fixed timestep) for a deforming box", other->id, other->style);
     if (!other->time_integrate) continue;
     bigint mine[3] = {0, 0, 0}, both[3];
     for (int i = 0; i < atom->nlocal; i++) {
@@ -582,6 +588,13 @@ void FixVCSPH::init()
                  "is their time integrator: apply the other fix to a group without fluid atoms",
                  other->id, other->style, both[0], group->names[igroup]);
     if (both[1]) wall_movers |= other->groupbit;
+    // adapt changes dt after that fix moved the walls in this step: choose_dt carries them on
+    // in atom->x, which a rigid body's own position state overwrites at its next step
+    if (adaptive && both[1] && utils::strmatch(other->style, "^rigid"))
+      error->all(FLERR, "Fix vcsph: keyword adapt changes the time step inside a step, after fix {} ({}) "
+                 "has moved its {} boundary atoms in that step, and a rigid body keeps its own positions, so these walls "
+                 "would fall behind the fluid; drop adapt, or for walls at constant velocity use velocity "
+                 "+ fix nve + fix setforce 0 0 0", other->id, other->style, both[1]);
     // boundary atoms that move by their forces (fix rigid, fix nve alone): this build gives
     // frozen boundaries (ALGORITHM.md 6) no reaction, so they would not feel the fluid at all.
     // Any fix setforce on them counts as prescribing (it does not expose its components)
@@ -1154,7 +1167,7 @@ double **FixVCSPH::positions_n()
   const int nall = atom->nlocal + atom->nghost;
   for (int i = 0; i < nall; i++) {
     const double back = moved_wall(i) ? dt_moved : 0.0;
-    for (int d = 0; d < 3; d++) xwn[i][d] = x[i][d] - back * v[i][d];
+    for (int d = 0; d < 3; d++) xwn[i][d] = d < dim ? x[i][d] - back * v[i][d] : x[i][d];
   }
   return xwn;
 }
