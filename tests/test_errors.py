@@ -224,6 +224,22 @@ def test_wall_pairs_may_be_excluded_and_late_fluid_atoms_get_the_spacing_volume(
     assert th["c_vmin"][-1] == pytest.approx(1e-4, rel=1e-9) and th["c_vmax"][-1] == pytest.approx(1e-4, rel=1e-9)
 
 
+
+def test_fluid_type_atoms_in_no_group_are_named(workdir):
+    # create_atoms between runs without a new group command: the 6 new atoms of the fluid's type
+    # are in neither group and silently took no part (frozen, invisible to the SPH). Setup now
+    # warns with their count and the first ID; after `group fluid type 1` the warning is gone
+    text = deck() + ("region nw block 0.02 0.05 0.115 0.125 INF INF units box\n"
+                     "create_atoms 1 region nw\nrun 1\nprint \"REGROUP\"\ngroup fluid type 1\nrun 1\n")
+    rc, log, out = run_deck(text, workdir, check=False)
+    assert rc == 0 and "ERROR" not in out, out[-1500:]
+    before, after = out.split("REGROUP")
+    assert "Created 6 atoms" in before
+    msg = "6 atoms (the first: atom 140) have a type of the fluid group fluid but are in neither it"
+    assert msg in before and before.count("neither it nor the boundary group") == 1
+    assert "neither it nor" not in after and "106 atoms in group fluid" in after
+
+
 @pytest.mark.parametrize("exclude", ["type 1 1", "group fluid wall"])
 def test_excluding_fluid_pairs_warns_and_leaves_the_sph_sums_whole(workdir, exclude):
     # fix vcsph builds the fluid's neighbour rows itself, so neigh_modify exclude cannot take

@@ -664,8 +664,33 @@ void FixVCSPH::init()
   nfail_consec = warned_fail = 0;
 }
 
+// atoms of a fluid type in neither group (created after the group commands, e.g. create_atoms
+// between runs without a new `group`) take no part in the SPH: say so, once per run
+void FixVCSPH::check_orphans()
+{
+  const int ntypes = atom->ntypes, nlocal = atom->nlocal;
+  const int *mask = atom->mask, *type = atom->type;
+  std::vector<int> mine(ntypes + 1, 0), fluid(ntypes + 1, 0);
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) mine[type[i]] = 1;
+  MPI_Allreduce(mine.data(), fluid.data(), ntypes + 1, MPI_INT, MPI_MAX, world);
+  bigint n = 0, all;
+  tagint first = NO_ATOM;
+  for (int i = 0; i < nlocal; i++)
+    if (!(mask[i] & (groupbit | bgroupbit)) && fluid[type[i]]) n++, first = MIN(first, atom->tag[i]);
+  MPI_Allreduce(&n, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (all == 0) return;
+  const tagint who = lowest_tag(first);
+  if (comm->me == 0)
+    error->warning(FLERR, "Fix vcsph: {} atoms (the first: atom {}) have a type of the fluid group {} but are in "
+                   "neither it nor the boundary group, so they take no part in the SPH; atoms created after "
+                   "the group commands join a group only by another group command", all, who,
+                   group->names[igroup]);
+}
+
 void FixVCSPH::setup(int)
 {
+  check_orphans();
   int mine = 0;
   for (int i = 0; i < atom->nlocal && !mine; i++)
     mine = (atom->mask[i] & bgroupbit) && !moved_wall(i);

@@ -176,6 +176,7 @@ class FixVCSPH : public Fix {
   void check_list_reach(double dt, double half, int xlist_ok);
   // a boundary atom that another fix moves (predicted at x + dt v)
   bool moved_wall(int i) const;
+  void check_orphans();
   void check_exclusions();
   void box_shape(double *b) const;
   double box_moved() const;
