@@ -98,6 +98,24 @@ def test_table_nodes_and_interpolation_error(probe, kind, dim, samples, bound):
     assert worst < bound
 
 
+@pytest.mark.parametrize("kind,dim,h,va,L", [
+    ("wendland", 2, 0.006, 2.5e-5, 100.0), ("wendland", 2, 0.006, 2.5e-5, 3.0),
+    ("cubic", 3, 0.012, 1e-6, 0.01), ("wendland", 3, 0.012, 1e-6, 7.3)])
+def test_table_anchored_at_the_scene_volume_is_unit_free(probe, kind, dim, h, va, L):
+    # DeltaTable's nodes lie on ln(V / V_a) = k ln2/16, V_a the fix's l^d (ALGORITHM.md 4):
+    # V_a is looked up as its exact lattice sums (log/exp round trip, a few ulp); a table built
+    # over a wider range (extension, vrange) interpolates every V bit for bit as the narrow one;
+    # and the same scene in other length units (h, V, V_a scaled by L, L^d) gives the same
+    # sigma_lat and deltahat / L^2 (deltahat ~ 1/(V^2 S) ~ length^2) to round-off (measured
+    # 3e-15 to 6e-15). A grid anchored at V = 1 in each unit system differs by up to its
+    # interpolation error (measured 4e-4 to 1.2e-3): the check can tell the two apart.
+    e_dh, e_sl, wide, scaled, unit1 = map(float, probe("anchor", kind, dim, h, va, L).split())
+    assert e_dh < 1e-14 and e_sl < 1e-14
+    assert wide == 0.0
+    assert scaled < 1e-13
+    assert unit1 > 1e-4
+
+
 @pytest.mark.parametrize("dim,n,seed,far", [(2, 3000, 1, 0), (3, 4000, 2, 0), (3, 3000, 3, 1e6),
                                             (2, 2000, 4, 1e9), (3, 50, 5, 0), (3, 3000, 6, 1e300)])
 def test_fluid_rows_hold_exactly_the_pairs_within_the_cutoff(probe, dim, n, seed, far):

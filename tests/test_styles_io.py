@@ -91,11 +91,11 @@ def test_atom_style_sph_density_is_filled(tmp_path):
 def test_compute_columns_at_setup(atomic_run):
     # step 0 (setup, before the first step) of the hydrostatic column, particles on a square
     # lattice of spacing l = 0.01: column 1 is V = l^2, column 2 m/V, column 3 m varphi/V, and
-    # column 5 varphi/sigma(V) - 1 (no floor at setup), sigma the delta table's interpolated
-    # sigma_lat: (col3/col2)/(1 + col5) is one value for every particle, within the table's
-    # interpolation error (1e-4; measured 9.1e-6, V = l^2 is not a node) of the independent
-    # NumPy lattice sum; a bulk particle (full support inside the column) has varphi equal to
-    # that lattice sum (to round-off), so its e is the same small interpolation offset.
+    # column 5 varphi/sigma(V) - 1 (no floor at setup), sigma the delta table's sigma_lat:
+    # (col3/col2)/(1 + col5) is one value for every particle, the independent NumPy lattice
+    # sum to round-off (the table is anchored at V = l^2, which is a node; a grid fixed in the
+    # units put it between nodes, 9.1e-6 off); a bulk particle (full support inside the
+    # column) has varphi equal to that lattice sum (to round-off), so its e is 0.
     l, h, rho0 = 0.01, 0.012, 1000.0
     sigma = lattice_sums("wendland", 2, h, l * l)["sigma_lat"]
     f = read_dump(atomic_run[1], 0)
@@ -105,7 +105,7 @@ def test_compute_columns_at_setup(atomic_run):
     assert np.allclose(rest, f["mass"][fl] / V, rtol=1e-12) and np.allclose(rest, rho0, rtol=1e-12)
     table_sigma = rho / rest / (1.0 + e)
     assert np.ptp(table_sigma) < 1e-12 * sigma
-    assert table_sigma[0] == pytest.approx(sigma, rel=1e-4)
+    assert table_sigma[0] == pytest.approx(sigma, rel=1e-12)
     x, y = f["x"][fl], f["y"][fl]
     bulk = ((x - x.min() > 2 * h) & (x.max() - x > 2 * h) & (y - y.min() > 2 * h)
             & (y.max() - y > 2 * h))

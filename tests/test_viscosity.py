@@ -147,4 +147,6 @@ def test_lees_edwards_steady_couette_flow_stays_put(tmp_path):
     np.testing.assert_allclose(th["KinEng"], 0.0665, rtol=1e-10)   # sum of m vx^2 / 2 of the ramp
     np.testing.assert_allclose(th["c_vxtop"], 0.075, rtol=1e-10)   # band 0.15-0.2 m: mean y 0.175
     np.testing.assert_allclose(th["c_vxbot"], -0.075, rtol=1e-10)
-    assert th["f_sph[2]"].max() == 0.0   # no compression anywhere: the lattice only shears
+    # no compression anywhere: the lattice only shears. The error is the lattice sum's round-off
+    # (the table's sum at the node V = l^2 and the particles' sums add in other orders)
+    assert th["f_sph[2]"].max() < 1e-14

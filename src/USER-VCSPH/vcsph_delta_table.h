@@ -88,7 +88,7 @@ inline double deltahat_from_sums(const LatticeSums &s, double V, double omega)
 // kernel (Kokkos: pointers into a View) runs the same interpolation as the CPU (ALGORITHM.md 4).
 struct DeltaTableView {
   int nsample;
-  double lnv0, dlnv;
+  double lnva, dlnv, kfirst;    // node i at ln V = lnva + (kfirst + i) dlnv
   const double *ln_delta, *ln_sigma, *ln_S;
 
   // interpolated deltahat and sigma_lat at V (V inside the table)
@@ -111,10 +111,12 @@ struct DeltaTableView {
 
   VCSPH_INLINE void locate(double V, int &i, double &f) const
   {
-    const double u = (std::log(V) - lnv0) / dlnv;
-    const int k = (int) std::floor(u);
-    i = k < 0 ? 0 : (k > nsample - 2 ? nsample - 2 : k);
-    f = u - i;
+    // grid position from the anchor, not from the table's first node: every table that holds V
+    // finds the same node and fraction, bit for bit (extended or rebuilt tables agree exactly)
+    const double u = (std::log(V) - lnva) / dlnv;
+    const double k = std::floor(u) - kfirst;
+    i = k < 0.0 ? 0 : (k > nsample - 2 ? nsample - 2 : (int) k);
+    f = u - (kfirst + i);
   }
 };
 
@@ -123,25 +125,29 @@ struct DeltaTableView {
 class DeltaTable {
  public:
   int nsample = 0;
-  double lnv0 = 0.0, dlnv = 1.0;
+  double lnva = 0.0, dlnv = 1.0, kfirst = 0.0, lnv0 = 0.0;    // lnv0: ln V of the first node
   std::vector<double> ln_delta, ln_sigma, ln_S;
 
-  // samples_per_doubling: 16 keeps the interpolation error near 0.35 % in 2D
+  // samples_per_doubling: 16 keeps the interpolation error near 0.35 % in 2D.
+  // Nodes on the fixed grid ln(V / vanchor) = k dlnv, vanchor a volume of the scene (fix vcsph:
+  // its l^d): any table that covers V interpolates it the same way, so extending the table or
+  // rebuilding it after a restart changes nothing; the grid does not depend on the unit system
+  // (a grid anchored at V = 1 did); and vanchor itself is a node, looked up exactly.
   void build(const Kernel &k, double vmin, double vmax, int samples_per_doubling, double omega,
-             int kgrid)
+             int kgrid, double vanchor = 1.0)
   {
-    // nodes on a fixed grid ln V = k dlnv: any table that covers V interpolates it the same
-    // way, so extending the table or rebuilding it after a restart changes nothing
     dlnv = std::log(2.0) / samples_per_doubling;
-    const long k0 = (long) std::floor(std::log(vmin) / dlnv) - 1;
-    const long k1 = (long) std::ceil(std::log(vmax) / dlnv) + 1;
-    lnv0 = k0 * dlnv;
+    lnva = std::log(vanchor);
+    const long k0 = (long) std::floor((std::log(vmin) - lnva) / dlnv) - 1;
+    const long k1 = (long) std::ceil((std::log(vmax) - lnva) / dlnv) + 1;
+    kfirst = (double) k0;
+    lnv0 = lnva + kfirst * dlnv;
     nsample = (int) std::max(2L, k1 - k0 + 1);
     ln_delta.resize(nsample);
     ln_sigma.resize(nsample);
     ln_S.resize(nsample);
     for (int i = 0; i < nsample; i++) {
-      const double V = std::exp(lnv0 + i * dlnv);
+      const double V = std::exp(lnva + (kfirst + i) * dlnv);
       const LatticeSums s = lattice_sums(k, V, kgrid);
       ln_delta[i] = std::log(deltahat_from_sums(s, V, omega));
       ln_sigma[i] = std::log(s.sigma_lat);
@@ -151,11 +157,11 @@ class DeltaTable {
 
   DeltaTableView view() const
   {
-    return DeltaTableView{nsample, lnv0, dlnv, ln_delta.data(), ln_sigma.data(), ln_S.data()};
+    return DeltaTableView{nsample, lnva, dlnv, kfirst, ln_delta.data(), ln_sigma.data(), ln_S.data()};
   }
 
   double vmin() const { return std::exp(lnv0); }
-  double vmax() const { return std::exp(lnv0 + (nsample - 1) * dlnv); }
+  double vmax() const { return std::exp(lnva + (kfirst + nsample - 1) * dlnv); }
   bool covers(double V) const { return V >= vmin() * (1.0 - 1e-12) && V <= vmax() * (1.0 + 1e-12); }
   void lookup(double V, double &deltahat, double &sigma_lat) const { view().lookup(V, deltahat, sigma_lat); }
   double S(double V) const { return view().S(V); }

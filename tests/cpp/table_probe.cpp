@@ -10,6 +10,11 @@
 //        cutoffs away, which coarsens the bins)
 //   table_probe rotate WDT NSTEPS           -> jaumann_rotate under a rigid spin about z (w dt =
 //        WDT per step) and about (1,1,1)/sqrt3 in turn: max |s - R s0 R^T|, |J2 / J2_0 - 1|, |tr s|
+//   table_probe anchor TYPE DIM H VA L      -> tables anchored at VA: |lookup(VA) / lattice sums - 1|
+//        (deltahat, sigma), max |lookup difference| between a table and one built over a wider
+//        range (bitwise: 0), and max relative difference of sigma and deltahat / L^2 against the
+//        same scene in lengths scaled by L (h -> L h, V -> L^d V, VA -> L^d VA) over 200 volumes,
+//        and the same for tables anchored at V = 1 in both unit systems (a grid fixed in units)
 //   table_probe wall N SEED                 -> coulomb_wall on N random (v, F_b, mu dt / m), 3D and 2D:
 //        max |change of v.n|, max |change of |v_t| - expected|, max |v_t x v_t'|, max |v_z| after
 //        it in 2D (v_z = 0 before)|, fraction of cases stopped (|v_t'| = 0)
@@ -271,6 +276,37 @@ int main(int argc, char **argv)
     const LatticeSums s = lattice_sums(k, atof(argv[5]), atoi(argv[6]));
     printf("%.15g %.15g %.15g %.15g %d\n", s.S, s.sigma_lat, s.lambda_max,
            deltahat_from_sums(s, atof(argv[5]), 1.0), s.neighbors);
+    return 0;
+  }
+  if (strcmp(argv[1], "anchor") == 0 && argc >= 7) {
+    const double va = atof(argv[5]), L = atof(argv[6]);
+    const int kg = k.dim == 2 ? 41 : 17;
+    DeltaTable t, wide, scaled, unit1, unit1s;
+    t.build(k, 0.7 * va, 1.5 * va, 16, 1.0, kg, va);
+    wide.build(k, 0.3 * va, 3.0 * va, 16, 1.0, kg, va);
+    const Kernel ks(k.type, k.dim, L * k.h);
+    const double Ld = pow(L, k.dim);
+    scaled.build(ks, 0.7 * va * Ld, 1.5 * va * Ld, 16, 1.0, kg, va * Ld);
+    unit1.build(k, 0.7 * va, 1.5 * va, 16, 1.0, kg, 1.0);
+    unit1s.build(ks, 0.7 * va * Ld, 1.5 * va * Ld, 16, 1.0, kg, 1.0);
+    double dh, sl;
+    t.lookup(va, dh, sl);
+    const LatticeSums ref = lattice_sums(k, va, kg);
+    const double e_dh = fabs(dh / deltahat_from_sums(ref, va, 1.0) - 1.0), e_sl = fabs(sl / ref.sigma_lat - 1.0);
+    double wdiff = 0.0, sdiff = 0.0, udiff = 0.0;
+    for (int m = 0; m < 200; m++) {
+      const double V = va * (0.7 + 0.8 * (m + 0.5) / 200.0);
+      double d1, s1, d2, s2, d3, s3;
+      t.lookup(V, d1, s1);
+      wide.lookup(V, d2, s2);
+      scaled.lookup(V * Ld, d3, s3);
+      wdiff = fmax(wdiff, fmax(fabs(d1 - d2), fabs(s1 - s2)));
+      sdiff = fmax(sdiff, fmax(fabs(s3 / s1 - 1.0), fabs(d3 / (L * L) / d1 - 1.0)));
+      unit1.lookup(V, d1, s1);
+      unit1s.lookup(V * Ld, d3, s3);
+      udiff = fmax(udiff, fmax(fabs(s3 / s1 - 1.0), fabs(d3 / (L * L) / d1 - 1.0)));
+    }
+    printf("%.6g %.6g %.6g %.6g %.6g\n", e_dh, e_sl, wdiff, sdiff, udiff);
     return 0;
   }
   if (strcmp(argv[1], "table") == 0 && argc >= 9) {
