@@ -52,7 +52,7 @@ def test_lifted_gate_is_placed_like_the_walls_and_fast_gates_approach_instant_re
     # higher (fix nve at zero force: x += dt v, so round-off only).
     # Two limits of the physics (bench/dam_break_front.py): a plate lifted at 16 m/s (past the
     # column's top after 12.5 ms, T = 0.18) approaches the instant release (measured here: Z
-    # -0.4 % at T = 1.22, +1.7 % at 2.0, +1.0 % at 2.55; bound 3 %, about twice the largest),
+    # -0.4 % at T = 1.22, +1.7 % at 2.0, +0.8 % at 2.55; bound 3 %, about twice the largest),
     # and the water that leaves under a plate lifted at 2 m/s runs ahead of the instant
     # release at T = 1.22 (measured Z +8 %; asserted > 3 %, six times what the fast plate moves
     # it there). Neither gives the experiment's late start.
