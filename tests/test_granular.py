@@ -81,7 +81,7 @@ def test_layer_on_incline_holds_below_and_flows_above(workdir, phi):
     # value measured, 1/14 of the old creep. Not accelerating: the last value at most 10 %
     # above the one 0.25 s earlier plus 0.5 mm/s, since at rest the mean velocity jitters
     # around zero with both signs and a ratio of two such values means nothing.
-    # Above: the layer accelerates (measured 0.98 -> 1.27 and 0.93 -> 1.16 m/s between 0.75
+    # Above: the layer accelerates (measured 0.99 -> 1.28 and 1.01 -> 1.21 m/s between 0.75
     # and 1 s)
     below, above = res[-8.0], res[8.0]
     assert abs(below[-1]) < 0.002 and abs(below[-1]) < 1.1 * abs(below[-3]) + 5e-4
@@ -106,11 +106,12 @@ def test_incline_at_the_friction_angle_with_dpfit_shear(workdir, phi):
     th, ph = math.radians(phi + 4.0), math.radians(phi)
     coulomb = 9.81 * (math.sin(th) - math.tan(ph) * math.cos(th))
     print(f"phi {phi}: below vxm {np.round(below, 4)}; above a = {acc:.3f} m/s^2, Coulomb {coulomb:.3f}")
-    # below: measured a creep of 3.9 mm/s (phi 30) and 6.6 mm/s (phi 40) at the end (1.5 and
+    # below: measured a creep of 3.7 mm/s (phi 30) and 7.9 mm/s (phi 40) at the end (3.9 and
+    # 6.6 mm/s before the delta table's anchoring at l^d; 1.5 and
     # 8 mm/s at the former stress factor 0.5); 5 and 6.7
     # cm/s before the stress memory. Bound 2 cm/s (4 l/s), not accelerating.
     assert abs(below[-1]) < 0.02 and abs(below[-1]) < 1.05 * abs(below[-3]) + 1e-3
-    # above: measured 0.788 / 0.898 m/s^2 against 0.790 / 0.893 (the internal friction is no
+    # above: measured 0.788 / 0.891 m/s^2 against 0.790 / 0.893 (the internal friction is no
     # weaker than the wall's); bound 5 %, about nine times the largest deviation measured
     assert abs(acc / coulomb - 1) < 0.05
 
@@ -127,8 +128,8 @@ def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
         late = th["Time"] > 0.75
         assert np.ptp(th["v_front"][late]) < 0.005
         runout[aspect] = (th["v_front"][-1] - 0.05) / 0.05
-    # measured 1.67 (aspect 1) and 3.78 (aspect 2; 1.60 / 3.53 at the former stress factor
-    # 0.5); before the stress memory (and the wall
+    # measured 1.66 (aspect 1) and 3.61 (aspect 2; 1.67 / 3.78 before the delta table was
+    # anchored at l^d; 1.60 / 3.53 at the former stress factor 0.5); before the stress memory (and the wall
     # friction on the predictions) 1.8 / 3.7. The laws (Lube et al. 2005, Lajeunesse et al.
     # 2005) give 1.2 a below a ~ 1.7-3 and ~ a^(2/3) above. Asserted: the runout grows with a
     # and stays within a factor 2 of 1.2 a. Not asserted, a known deficiency: from a = 1 to 2
@@ -243,13 +244,14 @@ def test_instant_snow_expands_and_spreads(tmp_path):
         core = np.percentile(x, 95) - np.percentile(x, 5)  # extent of the middle 90 % of the grains
         res.append((th["Time"][i], A / th["v_target"][i], w, core))
     print(np.round(res, 3))
-    # volume from the pile's surface against the schedule (x3): measured +0.8 % at t = 0.4 s
-    # to +5.5 % at the end of the ramp (+0.5 / +6.9 % before the stress memory). The surface measure (top particle + l/2 per
+    # volume from the pile's surface against the schedule (x3): measured +1.8 % at t = 0.4 s
+    # to +7.1 % at t = 1.2 s and +5.8 % at the end (+0.8 / +5.5 % before the delta table's
+    # anchoring at l^d, +0.5 / +6.9 % before the stress memory). The surface measure (top particle + l/2 per
     # column of 2l) over-counts a pile only ~8 spacings high by about that much; bound 8 %.
     for t, ratio, w, core in res:
         assert abs(ratio - 1) < 0.08, f"t={t:.2f}: measured/target {ratio:.3f}"
     # the pile spreads while it expands, instead of compressing: the extent of its middle 90 %
-    # keeps growing through the ramp (measured 0.148 -> 0.165 -> 0.182 m at t = 0.4 / 0.8 / 1.2 s,
+    # keeps growing through the ramp (measured 0.147 -> 0.165 -> 0.182 m at t = 0.4 / 0.8 / 1.2 s,
     # x1.23 while the area grows x2.14; it also thickens, 43 -> 70 mm); bound x1.1. The full
     # width (outermost particles) barely moves (0.268 -> 0.270 m: a few grains ran out in the
     # first collapse), so it is asserted only not to shrink.
@@ -343,7 +345,7 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
               "by pressure %.3f, by stress %.3f" % (res[name][0].mean(), res[name][0].max(), res[name][1],
                                                      res[name][2], *res[name][3]))
     disp, vrms, slope, share = res["granular"]
-    # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.033 l, max 0.26 l (0.13 / 0.74 l
+    # at rest over 1 s (t = 0.5 -> 1.5 s): measured mean 0.031 l, max 0.25 l (0.13 / 0.74 l
     # before the stress memory); the same layer as a fluid rearranges (mean
     # 0.30 l, max 1.1 l). The bound 0.1 l on the mean is 1/50 of the 5 l that even a 1 mm/s
     # creep would give in that second. Speed: 3.5e-4 m/s rms (1.0e-2 m/s, a period-2 mode, at
@@ -352,8 +354,8 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
     assert disp.mean() < 0.5 * res["fluid"][0].mean()
     assert vrms < 0.7 * res["fluid"][1]
     # hydrostatic bulk, in terms of the forces the fix applies: the pressure force carries the
-    # weight (measured 0.980 of m g over the 11 frames, 0.975-0.988 per frame; the friction
-    # force 0.020; the fluid layer 1.002, 0.991-1.018 per frame), and pressure and friction
+    # weight (measured 0.989 of m g over the 11 frames; 0.980, 0.975-0.988 per frame, before
+    # the table's anchoring at l^d; the friction force 0.011; the fluid layer 1.004 (1.002), 0.991-1.018 per frame), and pressure and friction
     # force together hold it (1.000 in every frame: the layer is at rest, and the dumped p, s,
     # V, varphi are the ones the step's forces used, at positions a step apart). Bounds: 5 % for the pressure's share (with pressurememory
     # yes it is 0.68, the stress then carrying 0.32), 1 % for the sum (a bulk whose mean
@@ -365,9 +367,9 @@ def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
     assert abs(res["fluid"][3][0] - 1) < 0.02
     # the same with a straight-line fit of the particle values of p G/varphi^2 - s_yy against
     # depth: it over-reads the gradient the forces apply in this disordered packing (fluid
-    # layer 1.075 rho g while its pressure force carries 1.002 of the weight; granular 1.181,
+    # layer 1.081 rho g while its pressure force carries 1.004 of the weight; granular 1.181,
     # 1.14-1.22 per frame; pressurememory yes 1.28), so it is compared with the fluid's fit
-    # on the same packing: measured 1.10, bound 15 % (before the stress memory the ratio moved
+    # on the same packing: measured 1.09, bound 15 % (before the stress memory the ratio moved
     # by 3.5 % between two trajectories).
     assert abs(slope / res["fluid"][2] - 1) < 0.15
 
@@ -387,9 +389,9 @@ def test_sand_pile_angle_of_repose(tmp_path):
         left, right, _ = heap_angles(read_dump(d / "dump.final"))
         ang[(phi, theta0)] = (left, right, th["KinEng"][-1] / th["KinEng"].max())
         print(f"phi {phi} from {theta0}: flanks {left:.1f} {right:.1f} deg, KE end/peak {ang[(phi, theta0)][2]:.2g}")
-    # measured at t = 1.5 s (bench/sand_pile_angle.py has more): phi 30 from 36: 28.7 / 28.4
-    # deg, and 26.7 / 26.3 (mean) at l = 2 / 1.5 mm (bench/sand_pile_resolution.py); phi 40
-    # from 46: 42.0 / 39.2; phi 30 from 26: 25.3 / 24.4 (0.4 deg inside the bound; 26.1 / 26.1
+    # measured at t = 1.5 s (bench/sand_pile_angle.py has more): phi 30 from 36: 29.1 / 27.9
+    # deg, and 26.9 / 26.3 (mean) at l = 2 / 1.5 mm (bench/sand_pile_resolution.py); phi 40
+    # from 46: 42.3 / 38.9; phi 30 from 26: 25.2 / 24.4 (0.4 deg inside the bound; 26.1 / 26.1
     # at the former stress factor 0.5, which held slopes better at every resolution but is
     # beyond the divergence bound of the coupled pressure-stress mode). Before the stress
     # memory and the wall friction on the predictions, heaps ended 10-16 deg below phi and fell
@@ -435,9 +437,9 @@ def test_cohesive_cut_stands_with_pressure_memory(tmp_path):
     # issue 4 item 4 with `pressurememory yes` (the velocity-level part of the granular pressure
     # kept beside the kept stress): short cuts stand, tall ones fail. Front advance / a,
     # measured (from x = a, so including the wall standoff of 0.006 / 0.009 a at t = 0):
-    # 0.25 H_c 0.010 at 0.3 s and 0.010 at 1.5 s, 0.5 H_c 0.062 and 0.061 (the
+    # 0.25 H_c 0.010 at 0.5 s and 0.010 at 1.5 s, 0.5 H_c 0.061 and 0.061 (the
     # elastic settling of the first steps, then nothing: rms speed below 0.1 mm/s); 1 H_c
-    # 1.05 a after 0.3 s; cohesionless 0.25 H_c collapses. Between them (bench/cohesive_cut_height.md)
+    # 1.13 a after 0.3 s; cohesionless 0.25 H_c collapses. Between them (bench/cohesive_cut_height.md)
     # 0.6 H_c still stands and 0.65 H_c fails: the failure height is near the 2/3 H_c of the
     # Mohr-Coulomb estimate with a tension crack (Terzaghi), and 0.75 H_c, above it, runs out
     # 1.0 a by 0.3 s. Bounds: standing = less than 0.1 a in all and less than 0.01 a (half a
