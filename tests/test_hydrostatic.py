@@ -49,12 +49,14 @@ def test_hydrostatic_column(workdir, dim, kind):
     bq = np.polyfit(pos[bulk], q[bulk], 1)[0]
     # time-averaged pressure (last 400 steps). Raw p: slope rho g times the lattice factor
     # (1.009 cubic 2D, 1.075 Wendland 2D, 1.051 Wendland 3D); p G / varphi^2 (column 6, the
-    # pressure the force applies): rho g. Measured 2D: raw -1.1 % / -1.0 %, column 6 -0.7 % /
-    # -1.6 %; the reference implementation reached 1.1 % (ALGORITHM.md 10): 3 % in 2D. The 3D
-    # column is 10 x 10 x 15 particles, a third of them within 3 l of a wall: measured -4.1 % /
-    # -4.4 % (Wendland), +4.6 % / +5.5 % (cubic), 6 % allowed: at this coarse resolution the
-    # two kernels err by 4-6 % in opposite directions, which bounds what a 3D test this size
-    # can resolve (the 2D columns stay within 1.6 %).
+    # pressure the force applies): rho g. Measured 2D (cubic / Wendland): raw -1.5 % / -1.1 %,
+    # column 6 -0.9 % / -1.7 %; the reference implementation reached 1.1 % (ALGORITHM.md 10):
+    # 3 % in 2D. The 3D column is 10 x 10 x 15 particles, a third of them within 3 l of a
+    # wall: measured +1.8 % / +1.5 % (Wendland), +3.1 % / +3.9 % (cubic), 6 % allowed; before
+    # the delta table was anchored at l^d (a change of its interpolation by ~1e-5 in sigma_lat)
+    # the same runs read -4.1 / -4.4 % and +4.6 / +5.5 %: at this coarse resolution the settled
+    # 3D state moves by several %, which bounds what a 3D test this size can resolve (the 2D
+    # columns stay within 1.7 %).
     tol = 0.03 if dim == 2 else 0.06
     print(f"{dim}D {kind}: raw slope {-b / (rho * g * lattice_slope_factor(kind, dim)) - 1:+.2%}, "
           f"column 6 {-bq / (rho * g) - 1:+.2%}, KE end/peak {th['KinEng'][-1] / th['KinEng'].max():.2f}")

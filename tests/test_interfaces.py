@@ -128,8 +128,10 @@ def test_two_layer_column_pressure(tmp_path, kernel, hfac, column):
     up = side & (t == 3) & (y > iface + 3 * l2) & (y < y.max() - 3 * l2)
     b_lo = -np.polyfit(y[lo], p[lo], 1)[0]
     b_up = -np.polyfit(y[up], p[up], 1)[0]
-    # issue 3: slopes rho g and rho g / 2 within 3 %; measured +0.0 % and +0.6 % (cubic),
-    # +0.4 % and +1.6 % (default deck); pressure averaged over the last 400 steps
+    # issue 3: slopes rho g and rho g / 2 within 3 %; measured +1.0 % and +0.5 % (cubic),
+    # +2.7 % and +2.8 % (default deck; +0.4 / +1.6 % before the delta table's anchoring at
+    # l^d put both volumes on nodes: the 400-step average moves by 1-2 % with such changes);
+    # pressure averaged over the last 400 steps
     print(f"slopes {b_lo / (rho * g):.4f} rho g, {b_up / (rho * g / 2):.4f} rho g / 2")
     assert b_lo == pytest.approx(rho * g, rel=0.03)
     assert b_up == pytest.approx(rho * g / 2, rel=0.03)
