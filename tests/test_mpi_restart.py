@@ -37,7 +37,7 @@ def test_rank_count_independence(tmp_path):
         thermo[np_] = read_thermo(log)[-1]
     assert states[1].shape[0] == 1406
     # atoms migrated: the box spans x = -0.02 .. 0.52, so 4 ranks cut it at 0.115, 0.25, 0.385
-    # and 2 ranks at 0.25; all fluid starts at x < 0.101 (rank 0), and by the end 260 fluid
+    # and 2 ranks at 0.25; all fluid starts at x < 0.101 (rank 0), and by the end 259 fluid
     # atoms are beyond 0.115 and 10 beyond 0.25 (measured): they moved to other ranks
     xf = fr["x"][fr["type"] == 1]
     print("fluid atoms beyond x = 0.115:", (xf > 0.115).sum(), "beyond 0.25:", (xf > 0.25).sum())

@@ -70,7 +70,7 @@ def test_shear_wave_decay(tmp_path, form, dim, kind, hl):
     factor = shear_viscosity_factor(form, kind, dim, h, l)
     print(f"{dim}D {kind} {form} h/l {hl}: rate {rate:.4f}/s, nu k^2 {nominal:.4f}, lattice factor {factor:.4f}, "
           f"measured/nominal {rate / nominal:.4f}")
-    # measured/(nu k^2 factor): standard 0.993-1.000, laplacian 0.980-0.995 (2D and 3D, both
+    # measured/(nu k^2 factor): standard 0.993-1.002, laplacian 0.980-0.996 (2D and 3D, both
     # kernels). 3 %: the lattice sum is exact for the starting lattice only (over 0.5 s, with
     # rows sheared by 2 spacings, the cubic spline's standard form read 7 % above it); a wrong
     # prefactor, sign or missing V_j is off by far more (the standard form's factor itself is
