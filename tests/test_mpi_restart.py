@@ -159,3 +159,29 @@ run             400
     assert np.abs(th[1]["c_zmax"] - z).max() < 1e-9
     rs1, rs2 = th[1]["c_rs"], th[2]["c_rs"]
     assert rs1.min() > 0 and np.abs(rs2 / rs1 - 1.0).max() < 1e-12
+
+
+def test_restart_written_before_the_first_run_continues_alike(tmp_path):
+    # the delta table's grid anchor is the fix's l^d (doc/fix_vcsph.md); a restart file written
+    # before any run must carry it, since the reading deck defines no lattice (before, the
+    # reading fix fell back to h^d and interpolated the table differently: Z off by 1.5e-5
+    # relative within 25 steps). Same rank count, atoms by ID: round-off only, 1e-8 l as above.
+    nsteps = 100
+    ref = tmp_path / "ref"
+    run_deck(short_deck(nsteps=nsteps, dump=nsteps), ref)
+    a = tmp_path / "a"
+    run_deck(short_deck(nsteps=0, dump=0).replace("run             0", "write_restart restart.pre"), a)
+    rest = scenes.dam_break(dim=2, a=0.1, t_end=1.0, thermo=50, dump=nsteps)
+    lines = rest.splitlines()
+    keep = lines[lines.index(next(l for l in lines if l.startswith("pair_style"))):]
+    body = "\n".join(l for l in keep if not l.startswith(("run", "timestep")))
+    deck2 = ("variable l equal 0.005\nvariable h equal 0.006\nvariable nsteps index 0\n"
+             "read_restart ../a/restart.pre\ngroup fluid type 1\ngroup wall type 2\n"
+             "timestep 0.0002\n" + body + f"\nrun {nsteps}\n")
+    assert "lattice" not in deck2
+    b = tmp_path / "b"
+    run_deck(deck2, b)
+    fa, fb = (read_dump(next(d.glob("dump.*"))) for d in (ref, b))
+    assert np.array_equal(fa["id"], fb["id"]) and fa["_step"] == fb["_step"] == nsteps
+    for k in ("x", "y"):
+        assert np.abs(fa[k] - fb[k]).max() < 1e-8 * 0.005, k

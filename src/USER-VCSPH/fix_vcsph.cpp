@@ -92,7 +92,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
     rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), dt_moved(0.0), vanchor(0.0), xwn(nullptr), nmax_xwn(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), dt_moved(0.0), vanchor(0.0), vanchor_h(0), xwn(nullptr), nmax_xwn(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   dim = domain->dimension;
   tol = 0.01;
@@ -975,10 +975,14 @@ void FixVCSPH::ensure_table(double vmin, double vmax, int setup)
       utils::logmesg(lmp, "Fix vcsph: delta table extended to V in [{:.4g}, {:.4g}] at step {}\n", lo,
                      hi, update->ntimestep);
   }
-  // nodes anchored at the scene's l^d (h^d if no spacing is known), chosen once for the fix's
-  // life and kept by restart files (read_restart restores no lattice): the default volume is a
-  // node, and tables of later runs or of a restarted run interpolate alike
-  if (vanchor <= 0.0) vanchor = pow(spacing > 0.0 ? spacing : pair->h, dim);
+  // nodes anchored at the scene's l^d, chosen once for the fix's life and kept by restart
+  // files (read_restart restores no lattice): the default volume is a node, and tables of
+  // later runs or of a restarted run interpolate alike. Without a known spacing h^d, taken
+  // again at each setup (pair_style may set another h between runs; a restart has the same h)
+  if (vanchor <= 0.0 || vanchor_h) {
+    vanchor_h = !(spacing > 0.0);
+    vanchor = pow(vanchor_h ? pair->h : spacing, dim);
+  }
   table.build(pair->kernel, lo, hi, samples, omega, kgrid, vanchor);
   table_ready = 1;
 }
@@ -2105,9 +2109,12 @@ void FixVCSPH::write_restart(FILE *fp)
 {
   // slot 4: vref_done + 2 dt_chosen + 4 stepped + 8 (slot 5 holds the table anchor); older
   // files lack the higher bits: 0
-  const int bits = vref_done + 2 * dt_chosen + 4 * (stepped || stepped_file) + 8 * (vanchor > 0.0);
-  double list[6] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) bits, vanchor};
-  const int n = vanchor > 0.0 ? 6 : 5;
+  // the anchor from the spacing, also before the first run (the reading deck may define no
+  // lattice); one from h is taken again from the reading deck's h
+  const double va = (vanchor > 0.0 && !vanchor_h) ? vanchor : (spacing > 0.0 ? pow(spacing, dim) : 0.0);
+  const int bits = vref_done + 2 * dt_chosen + 4 * (stepped || stepped_file) + 8 * (va > 0.0);
+  double list[6] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) bits, va};
+  const int n = va > 0.0 ? 6 : 5;
   if (comm->me == 0) {
     int size = n * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
@@ -2125,7 +2132,7 @@ void FixVCSPH::restart(char *buf)
   vref_done = ((int) list[4]) & 1;
   dt_chosen = (((int) list[4]) >> 1) & 1;
   stepped_file = (((int) list[4]) >> 2) & 1;
-  if ((((int) list[4]) >> 3) & 1) vanchor = list[5];
+  if ((((int) list[4]) >> 3) & 1) vanchor = list[5], vanchor_h = 0;
 }
 
 int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int pbc_flag, int *pbc)

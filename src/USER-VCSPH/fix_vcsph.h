@@ -141,6 +141,7 @@ class FixVCSPH : public Fix {
   bigint nsteps_run, niter_run, nfail_run;
   int boundary_stale, table_ready;
   double vanchor;    // a node volume of the delta table (its grid ln(V/vanchor) = k ln2/samples)
+  int vanchor_h;     // vanchor is h^d (no spacing known): chosen again at each setup
   int wall_movers;     // group bits of other fixes that integrate boundary atoms (moving walls)
   double dt_moved;     // the dt with which they moved them in this step's initial_integrate
   double **xwn;        // positions at t^n with those walls taken back (local + ghost)

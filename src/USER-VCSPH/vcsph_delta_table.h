@@ -115,7 +115,7 @@ struct DeltaTableView {
     // finds the same node and fraction, bit for bit (extended or rebuilt tables agree exactly)
     const double u = (std::log(V) - lnva) / dlnv;
     const double k = std::floor(u) - kfirst;
-    i = k < 0.0 ? 0 : (k > nsample - 2 ? nsample - 2 : (int) k);
+    i = !(k >= 0.0) ? 0 : (k > nsample - 2 ? nsample - 2 : (int) k);    // NaN: node 0, no UB
     f = u - (kfirst + i);
   }
 };
