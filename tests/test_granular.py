@@ -140,6 +140,24 @@ def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
         assert 0.6 * a < r < 2.4 * a
 
 
+@pytest.mark.parametrize("W,H,x0", [(0.05, 0.1, 0.0), (0.21, 0.1, 0.0), (0.2, 0.1, 0.0), (0.03, 0.07, 0.0),
+                                    (0.05, 0.1, 0.0037), (0.2, 0.1, -0.0111)])
+def test_pile_area_of_a_full_lattice_is_exact(W, H, x0):
+    # vcsph.analysis.pile_area on particles filling W x H on a square lattice of spacing l =
+    # 0.01 from x = x0: the surface construction (top particle + l/2) times the part of each 2l
+    # column that the particle cells cover gives W H to round-off, also when the last column is
+    # half filled (an odd number of particle columns: it counted a whole column, +20 % at W =
+    # 5 l) and when the lattice is not aligned with the columns (cells straddle their edges)
+    from vcsph.analysis import pile_area
+    l = 0.01
+    xs, ys = np.meshgrid(x0 + (np.arange(round(W / l)) + 0.5) * l, (np.arange(round(H / l)) + 0.5) * l)
+    n = xs.size
+    frame = {"x": xs.ravel(), "y": ys.ravel(), "type": np.ones(n, int), "c_sph[1]": np.full(n, l * l)}
+    A, width, ll = pile_area(frame)
+    assert ll == pytest.approx(l, rel=1e-12) and width == pytest.approx(W, rel=1e-12)
+    assert A == pytest.approx(W * H, rel=1e-12)
+
+
 def test_kept_stress_turns_with_the_material(probe):
     # vcsph_granular.h jaumann_rotate (the objective rate of the kept stress): a deviator
     # under a rigid spin about z and about (1,1,1)/sqrt3 must follow R s0 R^T. The update is
@@ -244,9 +262,9 @@ def test_instant_snow_expands_and_spreads(tmp_path):
         core = np.percentile(x, 95) - np.percentile(x, 5)  # extent of the middle 90 % of the grains
         res.append((th["Time"][i], A / th["v_target"][i], w, core))
     print(np.round(res, 3))
-    # volume from the pile's surface against the schedule (x3): measured +1.8 % at t = 0.4 s
-    # to +7.1 % at t = 1.2 s and +5.8 % at the end (+0.8 / +5.5 % before the delta table's
-    # anchoring at l^d, +0.5 / +6.9 % before the stress memory). The surface measure (top particle + l/2 per
+    # volume from the pile's surface against the schedule (x3): measured 0.0 % at t = 0 (a
+    # lattice block), +1.2 % at t = 0.4 s to +6.0 % at t = 1.2 s and +5.3 % at the end (with
+    # pile_area's whole-column count, before its fix: +0.8 % at t = 0 and +1.8 / +7.1 %). The surface measure (top particle + l/2 per
     # column of 2l) over-counts a pile only ~8 spacings high by about that much; bound 8 %.
     for t, ratio, w, core in res:
         assert abs(ratio - 1) < 0.08, f"t={t:.2f}: measured/target {ratio:.3f}"

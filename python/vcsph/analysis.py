@@ -305,11 +305,26 @@ def surface_columns(frame, dim=2):
 
 def pile_area(frame, dim=2):
     """Area (2D) of a pile on the floor y = 0 from its surface: over columns of width 2l that
-    hold particles, (highest particle + l/2) times the column width (l = V^(1/d))."""
+    hold particles, (highest particle + l/2) times the part of the column that the particles'
+    cells [x - l/2, x + l/2] cover (l = V^(1/d)), so that a pile's last, half filled column
+    counts half. Returns (area, full width, l)."""
     _, tops, l, x = surface_columns(frame, dim)
-    area = float(np.sum(tops)) * 2 * l
+    w = 2 * l
+    cols = np.floor(x / w).astype(int)
+    xs = np.sort(x)
+    area = 0.0
+    for c, top in zip(np.unique(cols), tops):
+        lo, hi = c * w, (c + 1) * w
+        near = xs[(xs > lo - 0.5 * l) & (xs < hi + 0.5 * l)]
+        covered, end = 0.0, lo
+        for xc in near:  # union of the sorted cells, clipped to the column
+            a, b = max(xc - 0.5 * l, end), min(xc + 0.5 * l, hi)
+            if b > a:
+                covered += b - a
+                end = b
+        area += top * covered
     width = (x.max() - x.min()) + l
-    return area, width, l
+    return float(area), width, l
 
 
 def heap_angles(frame, dim=2, band=(0.2, 0.7)):
