@@ -92,7 +92,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
     rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), wall_movers(0), dt_moved(0.0), vanchor(0.0), vanchor_h(0), xwn(nullptr), nmax_xwn(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0), wall_movers(0), vel_sent(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   dim = domain->dimension;
   tol = 0.01;
@@ -773,6 +773,7 @@ tagint FixVCSPH::lowest_tag(tagint mine) const
 
 void FixVCSPH::begin_step()
 {
+  vel_sent = 0;    // v changed since the last force computation
   // a neighbour build without the post-neighbor step (fixes that rebuild inside a step, such
   // as fix nh/uef, or the MC fixes): the rows would hold stale indices
   if (atom->nlocal != rows_nlocal || atom->nlocal + atom->nghost != rows_nall ||
@@ -1205,10 +1206,13 @@ double **FixVCSPH::positions_n()
   return xwn;
 }
 
-// ghost velocities for the viscosity, unless comm_modify vel yes already sends them
+// ghost velocities (viscosity; moving walls in choose_dt and positions_n), unless comm_modify
+// vel yes already sends them; once per force computation, since v does not change within it
 void FixVCSPH::comm_velocity()
 {
-  if (!comm->ghost_velocity) comm_ghosts(COMM_VEL);
+  if (comm->ghost_velocity || vel_sent) return;
+  comm_ghosts(COMM_VEL);
+  vel_sent = 1;
 }
 
 void FixVCSPH::comm_ghosts(int mode)

@@ -143,6 +143,7 @@ class FixVCSPH : public Fix {
   double vanchor;    // a node volume of the delta table (its grid ln(V/vanchor) = k ln2/samples)
   int vanchor_h;     // vanchor is h^d (no spacing known): chosen again at each setup
   int wall_movers;     // group bits of other fixes that integrate boundary atoms (moving walls)
+  int vel_sent;        // ghost v sent in this force computation (comm_velocity)
   double dt_moved;     // the dt with which they moved them in this step's initial_integrate
   double **xwn;        // positions at t^n with those walls taken back (local + ghost)
   int nmax_xwn;
