@@ -16,6 +16,18 @@ def short_deck(extra_top="", nsteps=NSTEPS, dump=NSTEPS):
     return extra_top + deck
 
 
+def restart_deck(restart, nsteps, top=""):
+    """A deck that reads `restart` (written by short_deck), defines the groups, `top` and the
+    scene's styles again (fix ID sph: it finds its per-atom V in the file), dumps at the end
+    and runs nsteps more. It defines no lattice."""
+    lines = scenes.dam_break(dim=2, a=0.1, t_end=1.0, thermo=50, dump=nsteps).splitlines()
+    keep = lines[lines.index(next(l for l in lines if l.startswith("pair_style"))):]
+    body = "\n".join(l for l in keep if not l.startswith(("run", "timestep")))
+    return ("variable l equal 0.005\nvariable h equal 0.006\nvariable nsteps index 0\n"
+            f"read_restart {restart}\ngroup fluid type 1\ngroup wall type 2\n"
+            + top + body + f"\nrun {nsteps}\n")
+
+
 def final_state(workdir):
     """Final (x, y, vx, vy, p) ordered by each atom's initial lattice position: create_atoms
     numbers atoms by rank, so IDs differ between rank counts."""
@@ -61,17 +73,10 @@ def test_restart_continues_run(tmp_path):
     a = tmp_path / "a"
     deck = short_deck(nsteps=half, dump=0) + "write_restart restart.half\n"
     run_deck(deck, a)
-    # second half: read the restart, redefine the styles (fix ID sph keeps its per-atom V)
-    rest = scenes.dam_break(dim=2, a=0.1, t_end=1.0, thermo=50, dump=half)
-    lines = rest.splitlines()
-    keep = lines[lines.index(next(l for l in lines if l.startswith("pair_style"))):]
-    # no run, and no timestep: dt (adaptive here) comes from the restart file
-    body = "\n".join(l for l in keep if not l.startswith(("run", "timestep")))
-    deck2 = ("variable l equal 0.005\nvariable h equal 0.006\nvariable nsteps index 0\n"
-             "read_restart ../a/restart.half\ngroup fluid type 1\ngroup wall type 2\n"
-             + body + f"\nrun {half}\n")
+    # second half: read the restart, redefine the styles (fix ID sph keeps its per-atom V);
+    # no timestep: dt (adaptive here) comes from the restart file
     b = tmp_path / "b"
-    run_deck(deck2, b)
+    run_deck(restart_deck("../a/restart.half", half), b)
     # same rank count and IDs carried by the restart: compare atom by atom (dumps sorted by id)
     fa = read_dump(next(ref.glob("dump.*")))
     fb = read_dump(next(b.glob("dump.*")))
@@ -171,13 +176,7 @@ def test_restart_written_before_the_first_run_continues_alike(tmp_path):
     run_deck(short_deck(nsteps=nsteps, dump=nsteps), ref)
     a = tmp_path / "a"
     run_deck(short_deck(nsteps=0, dump=0).replace("run             0", "write_restart restart.pre"), a)
-    rest = scenes.dam_break(dim=2, a=0.1, t_end=1.0, thermo=50, dump=nsteps)
-    lines = rest.splitlines()
-    keep = lines[lines.index(next(l for l in lines if l.startswith("pair_style"))):]
-    body = "\n".join(l for l in keep if not l.startswith(("run", "timestep")))
-    deck2 = ("variable l equal 0.005\nvariable h equal 0.006\nvariable nsteps index 0\n"
-             "read_restart ../a/restart.pre\ngroup fluid type 1\ngroup wall type 2\n"
-             "timestep 0.0002\n" + body + f"\nrun {nsteps}\n")
+    deck2 = restart_deck("../a/restart.pre", nsteps, top="timestep 0.0002\n")
     assert "lattice" not in deck2
     b = tmp_path / "b"
     run_deck(deck2, b)
