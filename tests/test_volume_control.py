@@ -1,4 +1,6 @@
 """Volume control (ALGORITHM.md 2): a bucket of fluid contracts and expands on schedule."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -87,3 +89,48 @@ def test_restart_continues_schedule(tmp_path):
     assert fa["c_sph[1]"][fa["type"] == 1].mean() < 0.9 * 0.005**2  # mid-ramp: contracted
     assert np.abs(fa["x"] - fb["x"]).max() < 1e-8 * 0.005
     assert np.abs(fa["y"] - fb["y"]).max() < 1e-8 * 0.005
+
+
+def contraction_run(workdir, dt, surface):
+    """A small bucket (16 x 10 atoms) contracts to 70 % in 0.3 s (ratio rate ~1/s, the
+    example bucket's), fixed dt; thermo every 10 steps with the fluid's mean |p| (Pa)."""
+    sched = [(0.0, 1.0), (0.01, 1.0), (0.31, 0.7)]
+    nsteps = int(round(0.2 / dt))
+    deck = scenes.bucket(dim=2, l0=0.005, Wb=0.08, H150=0.05, Hb=0.08, schedule=sched, t_end=0.2,
+                         dt=dt, adapt=None, thermo=max(1, int(round(1e-3 / dt))), dump=nsteps)
+    deck = deck.replace(" tol 0.01 ", f" tol 0.01 surface {surface} ")
+    deck = deck.replace("thermo_style    custom step time ke",
+                        "variable        pa atom abs(c_sph[4])\ncompute         pabs fluid reduce ave v_pa\n"
+                        "thermo_style    custom step time ke c_pabs")
+    _, log, _ = run_deck(deck, workdir)
+    th = read_thermo(log)[-1]
+    sel = (th["Time"] > 0.12) & (th["Time"] < 0.2 + 1e-9)
+    x0 = scenes.bucket_x0(l0=0.005, Wb=0.08, schedule=sched)
+    vol, H, l = fill_volume(read_dump(next(Path(workdir).glob("dump.*")), -1), x0, x0 + 0.08)
+    target = th["v_target"][-1]
+    return th["c_pabs"][sel].mean(), th["KinEng"][sel].mean(), (vol / target - 1, 0.5 * l / H)
+
+
+def test_contraction_relative_is_dt_independent(tmp_path):
+    # surface relative during a contraction: the answer must not depend on dt. With surface
+    # floor (ALGORITHM.md 7 as written) a particle below the floor at x^n gets the floor as its
+    # target every step, so its tension is ~ floor/dt^2 with floor = (dr/dt) dt / r, i.e. grows
+    # as 1/dt (on those atoms -1408 / -705 / -282 Pa at dt 1e-4 / 2e-4 / 5e-4). Measured over
+    # t = 0.12 .. 0.2 s at dt 1e-4 / 2e-4 / 5e-4: floor mean |p| 960 / 585 / 367 Pa, kinetic
+    # energy 3.13e-2 / 1.86e-2 / 9.8e-3 J (it fails this test by 161 % and 219 %); relative
+    # 314.5 / 311.9 / 308.0 Pa, 5.07e-3 / 5.23e-3 / 4.72e-3 J. relative counts the error of such
+    # a particle from its deficit at x^n, so its pull follows the schedule, not the step.
+    p1, k1, v1 = contraction_run(tmp_path / "rel1", 1e-4, "relative")
+    p5, k5, v5 = contraction_run(tmp_path / "rel5", 5e-4, "relative")
+    print(f"relative: mean |p| {p1:.1f} / {p5:.1f} Pa, ke {k1:.3e} / {k5:.3e} J at dt 1e-4 / 5e-4")
+    # the pressure is a real field (hydrostatic alone is rho g H / 2 ~ 170 Pa here)
+    assert p1 > 100 and p5 > 100
+    # 2.1 % and 7.5 % apart (above): 10 % and 20 % leave room for the time discretisation
+    # at 5e-4 s (the kinetic energy of a sloshing bucket is the more sensitive of the two)
+    assert abs(p1 / p5 - 1) < 0.10
+    assert abs(k1 / k5 - 1) < 0.20
+    # and the fluid follows the schedule: fill-height volume at t = 0.2 s (r = 0.81, mid-ramp)
+    # within 2 % + half a spacing, the bound of test_bucket_follows_schedule
+    for err, half in (v1, v5):
+        print(f"fill volume / target - 1 = {err:+.4f} (bound {0.02 + half:.4f})")
+        assert abs(err) < 0.02 + half
