@@ -119,8 +119,7 @@ def test_compute_columns_at_setup(atomic_run):
 
 PYSCRIPT = r"""
 import sys
-from mpi4py import MPI  # the wheel's liblammps needs libmpi loaded first (BUILD-NOTES)
-import lammps
+import lammps  # no mpi4py first: the entry point loads the wheel's libmpi (vcsph._plugin)
 import vcsph
 L = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
 assert L.has_style("fix", "vcsph") and L.has_style("pair", "vcsph"), L.available_plugins()
@@ -132,12 +131,12 @@ print("KE", L.get_thermo("ke"))
 
 
 def test_python_module_loads_plugin_and_matches_lmp(tmp_path, atomic_run):
-    # `import lammps` in a plain Python (no LAMMPS_PLUGIN_PATH, no plugin load in the deck)
-    # finds the styles through the entry point, and the deck run through the library interface
+    # `import lammps` in a plain Python (no LAMMPS_PLUGIN_PATH, no LD_LIBRARY_PATH, no mpi4py,
+    # no plugin load in the deck) finds the styles through the entry point, and the deck run through the library interface
     # ends with the lmp wrapper's last thermo row (f_sph[1..5], ke; to the log's 10 digits)
     (tmp_path / "in.deck").write_text(hydro_deck())
     (tmp_path / "run.py").write_text(PYSCRIPT)
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "LAMMPS_PLUGIN_PATH")}
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "LAMMPS_PLUGIN_PATH", "LD_LIBRARY_PATH")}
     p = subprocess.run([str(BIN / "python"), "run.py", "in.deck"], cwd=tmp_path, env=env,
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
     assert p.returncode == 0, p.stdout[-3000:]

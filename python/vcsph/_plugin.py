@@ -2,8 +2,32 @@
 import os
 
 
+def _preload_mpi():
+    """The lammps wheel ([mpi] extra) links liblammps against the mpich wheel's libmpi.so.12,
+    which its import puts only on the LD_LIBRARY_PATH of child processes (its `lmp`), so
+    lammps.lammps() in this process could not find it (BUILD-NOTES: "libmpi.so.12: cannot
+    open" unless mpi4py was imported first). Load it here, globally, when this is that wheel;
+    a LAMMPS built from source (its own MPI) is left alone."""
+    try:
+        import ctypes
+        import sys
+        from importlib import metadata
+        if not sys.platform.startswith("linux"):
+            return
+        if not any("mpich" in r for r in (metadata.requires("lammps") or [])):
+            return
+        libs = [f for f in (metadata.files("mpich") or []) if f.name == "libmpi.so.12"]
+        if libs:
+            ctypes.CDLL(str(libs[0].locate()), mode=ctypes.RTLD_GLOBAL)
+    except Exception:  # no mpich wheel, another MPI: lammps reports what it misses itself
+        pass
+
+
 def plugin_dir():
-    """Folder that holds vcsphplugin.so (an empty string if it is missing)."""
+    """Folder that holds vcsphplugin.so (an empty string if it is missing). Called by the
+    lammps wheel's entry-point loader when `lammps` is imported, so it also loads the wheel's
+    MPI library for this process (_preload_mpi)."""
+    _preload_mpi()
     try:
         here = os.path.dirname(os.path.abspath(__file__))
         if os.environ.get("VCSPH_NO_AUTOLOAD", "").strip().lower() not in ("", "0", "no", "false", "off"):
