@@ -100,17 +100,25 @@ def test_incline_at_the_friction_angle_with_dpfit_shear(workdir, phi):
         deck = deck.replace(" 0 1 adapt", " 0 1 dpfit shear adapt")
         _, log, _ = run_deck(deck, workdir / f"t{dth}")
         res[dth] = read_thermo(log)[-1]
-    below, above = res[-4.0]["v_vxm"], res[4.0]
+    below, above = res[-4.0], res[4.0]
     late = above["Time"] >= 0.5 - 1e-9
     acc = np.polyfit(above["Time"][late], above["v_vxm"][late], 1)[0]
     th, ph = math.radians(phi + 4.0), math.radians(phi)
     coulomb = 9.81 * (math.sin(th) - math.tan(ph) * math.cos(th))
-    print(f"phi {phi}: below vxm {np.round(below, 4)}; above a = {acc:.3f} m/s^2, Coulomb {coulomb:.3f}")
-    # below: measured a creep of 3.7 mm/s (phi 30) and 7.9 mm/s (phi 40) at the end (3.9 and
-    # 6.6 mm/s before the delta table's anchoring at l^d; 1.5 and
-    # 8 mm/s at the former stress factor 0.5); 5 and 6.7
-    # cm/s before the stress memory. Bound 2 cm/s (4 l/s), not accelerating.
-    assert abs(below[-1]) < 0.02 and abs(below[-1]) < 1.05 * abs(below[-3]) + 1e-3
+    lateb = below["Time"] >= 0.5 - 1e-9
+    creep = np.polyfit(below["Time"][lateb], below["v_vxm"][lateb], 1)[0]
+    print(f"phi {phi}: below vxm {np.round(below['v_vxm'], 4)}, its acceleration from t = 0.5 s "
+          f"{creep:.4f} m/s^2; above a = {acc:.3f} m/s^2, Coulomb {coulomb:.3f}")
+    # below: measured a creep of 4.1 mm/s (phi 30) and 7.0 mm/s (phi 40) at the end (3.7 and
+    # 7.9 mm/s before the granular return ignored round-off-level stresses; 1.5 and 8 mm/s at
+    # the former stress factor 0.5); 5 and 6.7 cm/s before the stress memory. Bound 2 cm/s
+    # (4 l/s). And it does not accelerate: fitted from t = 0.5 s, +0.57 % (phi 30) and -5.4 %
+    # (phi 40, still slowing down) of the Coulomb acceleration at phi + 4 deg, which it must
+    # stay below 10 % of. The creep is marginal, so round-off moves it: the same layer shifted
+    # by 12.3 mm along the periodic x ends at 5.4 / 2.9 mm/s, +0.79 / -4.9 %; an end-point
+    # comparison (the last thermo row against the third last) failed on that copy.
+    assert abs(below["v_vxm"][-1]) < 0.02
+    assert creep < 0.10 * coulomb
     # above: measured 0.788 / 0.891 m/s^2 against 0.790 / 0.893 (the internal friction is no
     # weaker than the wall's); bound 5 %, about nine times the largest deviation measured
     assert abs(acc / coulomb - 1) < 0.05

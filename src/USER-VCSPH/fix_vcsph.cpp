@@ -1301,6 +1301,7 @@ void FixVCSPH::stress_update(double dt, int first_iter)
       velocity_gradient_pair(L, vol[j], vstar[i], vstar[j], &cache_g[3 * c]);
     }
     const double Dinv = stress_factor(gstress, dim, rhorest[i], dhat[i], dt);
+    const double tiny = roundoff_stress(dhat[i], 1.0 / (dt * dt), rhorest[i]);
     double ds[6];
     deviatoric_strain_rate(L, dim, ds);
     double *si = sgr[i];
@@ -1311,10 +1312,10 @@ void FixVCSPH::stress_update(double dt, int first_iter)
       double *st = strial[i];
       if (first_iter) jaumann_rotate(st, L, dt);
       for (int k = 0; k < 6; k++) si[k] = (st[k] += Dinv * ds[k]);
-      yld[i] = dp_return(si, press[i], beta[i] * gcoh, dp) ? 1.0 : 0.0;
+      yld[i] = dp_return(si, press[i], beta[i] * gcoh, dp, tiny) ? 1.0 : 0.0;
     } else {
       for (int k = 0; k < 6; k++) si[k] += Dinv * ds[k];
-      if (dp_return(si, press[i], beta[i] * gcoh, dp)) yld[i] = 1.0;
+      if (dp_return(si, press[i], beta[i] * gcoh, dp, tiny)) yld[i] = 1.0;
     }
   }
 }

@@ -95,17 +95,19 @@ VCSPH_INLINE void jaumann_rotate(double *s, const double L[3][3], double dt)
 
 // radial return onto the Drucker-Prager cone with cohesion c (Bui et al. 2008):
 // sqrt(J2) <= k_c - alpha I1, I1 = -3 p. Returns 1 if the stress was scaled (yielded).
-VCSPH_INLINE int dp_return(double *s, double p, double c, const DruckerPrager &dp)
+// tiny: a stress at the round-off of the pressure solve (roundoff_stress); a cone no wider
+// counts as its apex and a shear no larger as none, so that neither the cut-off nor the
+// yielded flag follows round-off in p or s (p = 0 exactly or 1e-10 Pa in a mirrored run)
+VCSPH_INLINE int dp_return(double *s, double p, double c, const DruckerPrager &dp, double tiny)
 {
   const double J2 = 0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] +
       s[5] * s[5];
   const double lim = dp.kfac * c + dp.alpha * 3.0 * p;
-  if (lim <= 0.0) {    // tension cut-off: nothing to carry shear
-    const int had = (J2 > 0.0);
-    for (int k = 0; k < 6; k++) s[k] = 0.0;
-    return had;
-  }
   const double r = std::sqrt(J2);
+  if (lim <= tiny) {    // tension cut-off: nothing to carry shear
+    for (int k = 0; k < 6; k++) s[k] = 0.0;
+    return r > tiny;
+  }
   if (r <= lim) return 0;
   const double f = lim / r;
   for (int k = 0; k < 6; k++) s[k] *= f;

@@ -53,6 +53,14 @@ VCSPH_INLINE double pressure_increment(double dhat, double dtinv2, double rho_re
   return dhat * dtinv2 * rho_rest * e;
 }
 
+// the pressure of a density error of 1e-12: round-off of the density sums (1e-16 a term, times
+// the neighbours and 1/dt^2) stays below it, any tolerance far above; the granular return
+// treats stresses below it as zero (dp_return)
+VCSPH_INLINE double roundoff_stress(double dhat, double dtinv2, double rho_rest)
+{
+  return pressure_increment(dhat, dtinv2, rho_rest, 1e-12);
+}
+
 // unilateral (granular) update, projected form of ALGORITHM.md 8: p <- max(0, p + increment)
 VCSPH_INLINE double unilateral_pressure(double p, double increment)
 {
