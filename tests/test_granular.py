@@ -487,3 +487,34 @@ def test_cohesive_cut_stands_with_pressure_memory(tmp_path):
         half, end = out[name]
         assert end < 0.1 and abs(end - half) < 0.01, name
     assert out["0.75"][1] > 0.75 and out["1"][1] > 0.75 and out["0.25-C0"][1] > 0.75
+
+
+def test_yield_flag_and_beta_are_mirror_symmetric(tmp_path):
+    # The granular column of examples/column-collapse (C = 0) and its mirror image in x (same
+    # box, x -> xlo + xhi - x after the setup, atom IDs kept): the yielded flag (compute column
+    # 8) and beta (column 7) are outputs of the same physics, so they must agree atom by atom.
+    # At zero pressure the cone is its apex, and whether p is exactly 0 or 1e-10 Pa is summation
+    # order: before the return treated stresses below the round-off stress as zero, this pair
+    # flagged 78 atoms each at step 1 but not the same ones, beta off by rate dt = 5e-4 (now 48
+    # and 132 atoms at steps 1 and 50, equal, beta equal bit for bit).
+    res = {}
+    for name, mirror in (("a", False), ("b", True)):
+        deck = scenes.column_collapse(t_end=1.0)
+        if mirror:
+            deck = deck.replace("pair_style      vcsph", "variable        mx atom xlo+xhi-x\n"
+                                "set             group all x v_mx\npair_style      vcsph", 1)
+        deck = deck.replace("run             ${nsteps}",
+                            "run             1\nwrite_dump all custom d1.txt id x y c_sph[4] c_sph[7] c_sph[8] "
+                            "modify sort id format float %.17g\nrun             49\n"
+                            "write_dump all custom d50.txt id x y c_sph[4] c_sph[7] c_sph[8] "
+                            "modify sort id format float %.17g")
+        run_deck(deck, tmp_path / name)
+        res[name] = [np.loadtxt(tmp_path / name / f, skiprows=9) for f in ("d1.txt", "d50.txt")]
+    for k, (A, B) in enumerate(zip(res["a"], res["b"])):
+        print(f"frame {k}: yielded {int(A[:, 5].sum())} / {int(B[:, 5].sum())}, "
+              f"max |dbeta| {np.abs(A[:, 4] - B[:, 4]).max():.2e}, max |dp| {np.abs(A[:, 3] - B[:, 3]).max():.2e}")
+        # the flow itself is mirrored to round-off: measured 1e-12 of the largest p (1 kPa)
+        assert np.abs(A[:, 3] - B[:, 3]).max() < 1e-10 * np.abs(A[:, 3]).max()
+        assert A[:, 5].sum() > 0
+        assert np.array_equal(A[:, 5], B[:, 5])
+        assert np.abs(A[:, 4] - B[:, 4]).max() < 1e-12
