@@ -271,7 +271,8 @@ def test_instant_snow_expands_and_spreads(tmp_path):
         res.append((th["Time"][i], A / th["v_target"][i], w, core))
     print(np.round(res, 3))
     # volume from the pile's surface against the schedule (x3): measured 0.0 % at t = 0 (a
-    # lattice block), +1.2 % at t = 0.4 s to +6.0 % at t = 1.2 s and +5.3 % at the end (with
+    # lattice block), +1.2 % at t = 0.4 s to +5.5 % at t = 1.2 s and +5.2 % at the end (+6.0 / +5.3 % before the
+    # granular return ignored round-off-level stresses; with
     # pile_area's whole-column count, before its fix: +0.8 % at t = 0 and +1.8 / +7.1 %). The surface measure (top particle + l/2 per
     # column of 2l) over-counts a pile only ~8 spacings high by about that much; bound 8 %.
     for t, ratio, w, core in res:
@@ -279,7 +280,7 @@ def test_instant_snow_expands_and_spreads(tmp_path):
     # the pile spreads while it expands, instead of compressing: the extent of its middle 90 %
     # keeps growing through the ramp (measured 0.147 -> 0.165 -> 0.182 m at t = 0.4 / 0.8 / 1.2 s,
     # x1.23 while the area grows x2.14; it also thickens, 43 -> 70 mm); bound x1.1. The full
-    # width (outermost particles) barely moves (0.268 -> 0.270 m: a few grains ran out in the
+    # width (outermost particles) barely moves (0.268 -> 0.269 m: a few grains ran out in the
     # first collapse), so it is asserted only not to shrink.
     mid = [(w, core) for t, r, w, core in res if 0.35 < t < 1.25]
     assert all(b[1] > a[1] for a, b in zip(mid, mid[1:])) and mid[-1][1] > 1.1 * mid[0][1]
