@@ -416,9 +416,9 @@ def test_sand_pile_angle_of_repose(tmp_path):
         left, right, _ = heap_angles(read_dump(d / "dump.final"))
         ang[(phi, theta0)] = (left, right, th["KinEng"][-1] / th["KinEng"].max())
         print(f"phi {phi} from {theta0}: flanks {left:.1f} {right:.1f} deg, KE end/peak {ang[(phi, theta0)][2]:.2g}")
-    # measured at t = 1.5 s (bench/sand_pile_angle.py has more): phi 30 from 36: 29.1 / 27.9
-    # deg, and 26.9 / 26.3 (mean) at l = 2 / 1.5 mm (bench/sand_pile_resolution.py); phi 40
-    # from 46: 42.3 / 38.9; phi 30 from 26: 25.2 / 24.4 (0.4 deg inside the bound; 26.1 / 26.1
+    # measured at t = 1.5 s (bench/sand_pile_angle.py has more): phi 30 from 36: 29.2 / 27.9
+    # deg, and 27.0 / 26.2 (mean) at l = 2 / 1.5 mm (bench/sand_pile_resolution.py); phi 40
+    # from 46: 41.6 / 39.5; phi 30 from 26: 25.2 / 24.4 (0.4 deg inside the bound; 26.1 / 26.1
     # at the former stress factor 0.5, which held slopes better at every resolution but is
     # beyond the divergence bound of the coupled pressure-stress mode). Before the stress
     # memory and the wall friction on the predictions, heaps ended 10-16 deg below phi and fell
@@ -432,7 +432,8 @@ def test_sand_pile_angle_of_repose(tmp_path):
             else:
                 assert theta0 - 2.0 < a < theta0 + 1.0
     # the slumped phi = 30 heap has come to rest: kinetic energy below 10 % of its peak
-    # (measured 0.37 %; 5.9 % at the former stress factor 0.5)
+    # (measured 0.48 %, 0.37 % before the return's round-off stress; 5.9 % at the former
+    # stress factor 0.5)
     assert ang[(30.0, 36.0)][2] < 0.1
 
 
