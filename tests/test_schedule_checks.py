@@ -145,3 +145,20 @@ def test_rate_warning_names_the_atom(workdir):
     rc, log, out = run_deck(sched_deck("1+step/20"), workdir / "fast", check=False)
     warn = [l for l in out.splitlines() if RATE in l]
     assert rc == 0 and len(warn) == 1 and "(atom 1)" in warn[0], out[-2000:]
+
+
+def test_impulsive_ramp_names_the_schedule_in_the_convergence_warning(tmp_path):
+    # The lower Rayleigh-Taylor layer doubling linearly in 0.1 s from t = 0.005 s changes V by
+    # at most 0.5 % per step (no rate warning), yet the step where the ramp has started must set
+    # the 20 kg/m upper layer moving at once: it does not converge in 50 iterations (step 15,
+    # measured; doc/fix_vcsph.md "Volume schedule"). The warning then names the schedule's
+    # change in that step. The same ramp over 0.5 s converges at every step: no such warning.
+    from vcsph import scenes
+    hint = "the volume schedule changes V by"
+    for ramp, fails in (((0.005, 0.105), True), ((0.005, 0.505), False)):
+        deck = scenes.rayleigh_taylor(ramp=ramp, t_end=0.012)
+        rc, log, out = run_deck(deck, tmp_path / f"r{ramp[1]}", check=False)
+        assert rc == 0, out[-2000:]
+        assert RATE not in out
+        assert ("PCISPH not converged" in out) == fails
+        assert (hint in out) == fails

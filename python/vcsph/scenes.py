@@ -130,13 +130,13 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
     far = []
     if "x" in touch:  # walls the fluid touches on the far side move out by two gaps
         far += [f"region          farx block {_fmt(far_x if far_x is not None else Lx)} INF INF INF INF INF units box",
-                "group           farx region farx",
-                "group           farx intersect farx wall",
+                "group           farxr region farx",
+                "group           farx intersect farxr wall",    # group adds atoms: a new name
                 "displace_atoms  farx move $(2*v_gap) 0 0 units box"]
     if "y" in touch and dim == 3:
         far += [f"region          fary block INF INF {_fmt(Ly)} INF INF INF units box",
-                "group           fary region fary",
-                "group           fary intersect fary wall",
+                "group           faryr region fary",
+                "group           fary intersect faryr wall",
                 "displace_atoms  fary move 0 $(2*v_gap) 0 units box"]
     lines += [
         "region          wall intersect 2 outer inner",
@@ -237,8 +237,8 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
         walls = [(a, f"$({_fmt(a)}+v_nb)", 0, 2.2 * a)]
         # the plate at the fluid's rest standoff (the fluid moves by one gap, the plate by two)
         post = (f"region          gate block {_fmt(a - l / 4)} $({_fmt(a)}+v_nb+0.25*v_l) 0 INF INF INF units box\n"
-                "group           gate region gate\n"
-                "group           gate intersect gate wall\n"
+                "group           gater region gate\n"
+                "group           gate intersect gater wall\n"
                 "displace_atoms  gate move $(2*v_gap) 0 0 units box")
         extra = (f"velocity        gate set 0 {_fmt(gate)} 0 units box\n"
                  "fix             lift gate nve\n"

@@ -326,7 +326,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     if (gstress >= fmax)
       error->all(FLERR,
                  "Fix vcsph: stressfactor {} makes the coupled pressure-stress iteration diverge "
-                 "(limit 3 (2/omega - 1)/(4 d) = {:.4g} at omega {} in {}D); use stressfactor <= {:.3g}",
+                 "(limit 3 (2/omega - 1)/(4 d) = {:.4g} at omega {} in {}D); use a stressfactor below "
+                 "that limit (the default here is {:.3g}, 0.8 of it at most)",
                  gstress, fmax, omega, dim, fdef);
     dp.setup(gphi * VCSPH_PI / 180.0, gshear);
     if (gmu_wall < 0.0) gmu_wall = tan(gphi * VCSPH_PI / 180.0);
@@ -340,6 +341,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   niter_last = nfail_consec = warned_fail = stepped = 0;
   err_avg = err_max = vol_total = acc_max_last = 0.0;
   dt_chosen = 0;
+  vrate_step = 0.0;
   gmean[0] = gmean[1] = gmean[2] = 0.0;
   warned_rate = warned_band_lo = warned_band_hi = 0;
   nsteps_run = niter_run = nfail_run = 0;
@@ -886,6 +888,7 @@ void FixVCSPH::update_volumes(int setup)
   double gmn, gmx[2];
   MPI_Allreduce(&mn, &gmn, 1, MPI_DOUBLE, MPI_MIN, world);
   MPI_Allreduce(mx, gmx, 2, MPI_DOUBLE, MPI_MAX, world);
+  vrate_step = gmx[1];
   if (gmx[1] > tol && !warned_rate) {
     warned_rate = 1;
     // name the atom (lowest ID among the largest changes): a new atom starts at V_ref, so a
@@ -924,13 +927,13 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
   const double hl_min = pair->h / lmax, hl_max = pair->h / lmin;
   if (hl_min < 0.7)
     error->all(FLERR,
-               "Fix vcsph: h too small for the spacing at step {}: h/l = {:.4g} < 0.7 (V = {:.4g}) "
+               "Fix vcsph: h too small for the spacing at step {}: h/l = {:.6g} < 0.7 (V = {:.4g}) "
                "leaves too few neighbours in the support (2h); use h >= 0.85 l = {:.4g} "
                "(1.2 l is a good default)",
                update->ntimestep, hl_min, vmax, 0.85 * lmax);
   if (hl_max > HL_MAX)
     error->all(FLERR,
-               "Fix vcsph: h too large for the spacing at step {}: h/l = {:.4g} > {} (V = {:.4g}) puts "
+               "Fix vcsph: h too large for the spacing at step {}: h/l = {:.6g} > {} (V = {:.4g}) puts "
                "about {:.3g} particles in the support (2h) of each; use h <= {} l = {:.4g} (1.2 l is a "
                "good default)", update->ntimestep, hl_max, HL_MAX, vmin,
                (dim == 3 ? 4.0 / 3.0 * VCSPH_PI * 8.0 : VCSPH_PI * 4.0) * pow(hl_max, dim), HL_MAX,
@@ -1710,8 +1713,15 @@ void FixVCSPH::final_integrate()
         if ((mask[i] & groupbit) && err[i] == err_max) mine = MIN(mine, atom->tag[i]);
       const tagint who = lowest_tag(mine);
       // an under-relaxed update (omega < 1) removes only a fraction omega of the error per iteration
+      // a schedule that changes V in this step: starting a ramp at a finite rate asks the
+      // fluid around for a jump in velocity, which takes the pressure many iterations to reach
+      const std::string sched = (!schedules.empty() && vrate_step > 0.0)
+          ? fmt::format("; the volume schedule changes V by {:.3g} % in this step, and a ramp that starts or "
+                        "stops abruptly needs an impulsive pressure: ramp it in more gently or more slowly",
+                        100.0 * (exp(vrate_step) - 1.0))
+          : "";
       const std::string under =
-          (omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "") + overfull_hint();
+          (omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "") + overfull_hint() + sched;
       // which criterion failed: the mean against tol, or only the max against tolmax
       const std::string crit = (err_avg <= tol && tolmax > 0.0 && err_max > tolmax)
           ? fmt::format("; only the max is above tolmax {:.3g} (the average meets tol {:.3g})", tolmax, tol)

@@ -119,6 +119,7 @@ class FixVCSPH : public Fix {
   double *ratio_atom, *vol_new;    // an atom-style schedule's r; the step's new V
   int nmax_ratio;
   int warned_rate, warned_band_lo, warned_band_hi;
+  double vrate_step;    // largest |ln(V'/V)| of this step's schedules (for the convergence hint)
 
   // scratch (local + ghost, not migrated)
   int nmax_scratch;
