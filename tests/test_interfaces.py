@@ -33,10 +33,10 @@ def test_rt_lower_layer_rises(rt_runs):
 def test_rt_interface_quality(rt_runs):
     # crowding = l_s / median nearest-small-neighbour distance of interface particles.
     # Measured (2D, l = 5 mm, frames at t = 1.0 and 1.5 s, `surface relative`, three
-    # trajectories with interface amplitudes A = 8, 10, 12 mm): weighted 1.27-1.31, unweighted
-    # 1.68-1.78 (1.26-1.38 and 1.80-1.94 with `surface floor`); a disordered bulk gives 1.19.
-    # The bound 1.5 sits between with 0.19 and 0.18 margin: the test tells the two forms apart
-    # (paper Fig. 4b against 4c).
+    # trajectories with interface amplitudes A = 8, 10, 12 mm): weighted 1.26-1.31, unweighted
+    # 1.55-1.85 (weighted with `surface floor` 1.25-1.35); a disordered bulk gives 1.19. The
+    # bound 1.5 sits between with 0.19 and 0.05 margin (0.21 and 0.11 on the A = 10 mm
+    # trajectory this test runs): it tells the two forms apart (paper Fig. 4b against 4c).
     for k in (8, 12):  # steps 2000 and 3000
         w = interface_measures(rt_runs["weighted"][k])
         u = interface_measures(rt_runs["unweighted"][k])
@@ -46,12 +46,12 @@ def test_rt_interface_quality(rt_runs):
         assert u["crowding"] > 1.5
     # weighted: no small-large pair closer than half the small spacing (issue 3 item 4), in
     # any of the 13 frames (every 250 steps). Measured with the deck's `surface relative`: 0 on
-    # the three trajectories above (closest pair per frame: median 0.72-0.78 l_s). With `surface
-    # floor` the same trajectories had 3, 2 and 2 such pairs, all within 2 h of the free surface
+    # the three trajectories above (closest pair per frame: median 0.77-0.80 l_s). With `surface
+    # floor` the same trajectories had 0, 2 and 1 such pairs, all within 2 h of the free surface
     # where the rising layer meets it and the floored pressure is zero (Wendland pairs such
     # particles: its gradient vanishes at r -> 0): measured, this assertion fails with `floor`.
     # "None" leaves no margin; the test runs the A = 10 mm trajectory. Small-small pairs still
-    # come that close (189-196 over the frames, 326-343 with `floor`), in the small layer's own
+    # come that close (163-195 over the frames, 315-322 with `floor`), in the small layer's own
     # packing (rates per neighbour pair printed). Also asserted: the median closest distance
     # above 0.6 l_s.
     mins, close, rate = [], 0, {"SL": [0, 0], "SS": [0, 0]}
