@@ -112,13 +112,14 @@ def test_incline_at_the_friction_angle_with_dpfit_shear(workdir, phi):
     # below: measured a creep of 4.1 mm/s (phi 30) and 7.0 mm/s (phi 40) at the end (3.7 and
     # 7.9 mm/s before the granular return ignored round-off-level stresses; 1.5 and 8 mm/s at
     # the former stress factor 0.5); 5 and 6.7 cm/s before the stress memory. Bound 2 cm/s
-    # (4 l/s). And it does not accelerate: fitted from t = 0.5 s, +0.57 % (phi 30) and -5.4 %
-    # (phi 40, still slowing down) of the Coulomb acceleration at phi + 4 deg, which it must
-    # stay below 10 % of. The creep is marginal, so round-off moves it: the same layer shifted
-    # by 12.3 mm along the periodic x ends at 5.4 / 2.9 mm/s, +0.79 / -4.9 %; an end-point
-    # comparison (the last thermo row against the third last) failed on that copy.
+    # (4 l/s). It is not at rest: the phi = 30 layer speeds up from 2.1 to 4.1 mm/s over
+    # t = 0.5 .. 1 s, +0.57 % of the Coulomb block's acceleration at phi + 4 deg (phi 40: -5.4 %,
+    # still slowing down); bound 2 % (the 2 cm/s bound alone would allow 6 %). The creep is
+    # marginal, so round-off moves it: the same layer shifted by 12.3 mm along the periodic x
+    # ends at 5.4 / 2.9 mm/s, +0.79 / -4.9 %; an end-point comparison (the last thermo row
+    # against the third last) failed on that copy and on this run.
     assert abs(below["v_vxm"][-1]) < 0.02
-    assert creep < 0.10 * coulomb
+    assert creep < 0.02 * coulomb
     # above: measured 0.788 / 0.891 m/s^2 against 0.790 / 0.893 (the internal friction is no
     # weaker than the wall's); bound 5 %, about nine times the largest deviation measured
     assert abs(acc / coulomb - 1) < 0.05

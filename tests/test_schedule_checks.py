@@ -149,10 +149,11 @@ def test_rate_warning_names_the_atom(workdir):
 
 def test_impulsive_ramp_names_the_schedule_in_the_convergence_warning(tmp_path):
     # The lower Rayleigh-Taylor layer doubling linearly in 0.1 s from t = 0.005 s changes V by
-    # at most 0.5 % per step (no rate warning), yet the step where the ramp has started must set
-    # the 20 kg/m upper layer moving at once: it does not converge in 50 iterations (step 15,
-    # measured; doc/fix_vcsph.md "Volume schedule"). The warning then names the schedule's
-    # change in that step. The same ramp over 0.5 s converges at every step: no such warning.
+    # at most 0.5 % per step (no rate warning), yet 3 iterations leave a growing error behind
+    # (lifting the 20 kg/m upper layer is a slow long-wavelength mode) until step 15 does not
+    # converge in 50 iterations (measured; doc/fix_vcsph.md "Volume schedule"). The warning
+    # then names the schedule's change in that step. The same ramp over 0.5 s converges at
+    # every step: no such warning.
     from vcsph import scenes
     hint = "the volume schedule changes V by"
     for ramp, fails in (((0.005, 0.105), True), ((0.005, 0.505), False)):

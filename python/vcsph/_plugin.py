@@ -6,8 +6,9 @@ def _preload_mpi():
     """The lammps wheel ([mpi] extra) links liblammps against the mpich wheel's libmpi.so.12,
     which its import puts only on the LD_LIBRARY_PATH of child processes (its `lmp`), so
     lammps.lammps() in this process could not find it (BUILD-NOTES: "libmpi.so.12: cannot
-    open" unless mpi4py was imported first). Load it here, globally, when this is that wheel;
-    a LAMMPS built from source (its own MPI) is left alone."""
+    open" unless mpi4py was imported first). Load it here when this is that wheel, locally
+    (RTLD_LOCAL): liblammps finds it by its soname, and extensions built against another MPI
+    (an mpi4py on Open MPI) keep their own symbols. A LAMMPS built from source is left alone."""
     try:
         import ctypes
         import sys
@@ -18,7 +19,7 @@ def _preload_mpi():
             return
         libs = [f for f in (metadata.files("mpich") or []) if f.name == "libmpi.so.12"]
         if libs:
-            ctypes.CDLL(str(libs[0].locate()), mode=ctypes.RTLD_GLOBAL)
+            ctypes.CDLL(str(libs[0].locate()), mode=ctypes.RTLD_LOCAL)
     except Exception:  # no mpich wheel, another MPI: lammps reports what it misses itself
         pass
 

@@ -1713,12 +1713,13 @@ void FixVCSPH::final_integrate()
         if ((mask[i] & groupbit) && err[i] == err_max) mine = MIN(mine, atom->tag[i]);
       const tagint who = lowest_tag(mine);
       // an under-relaxed update (omega < 1) removes only a fraction omega of the error per iteration
-      // a schedule that changes V in this step: starting a ramp at a finite rate asks the
-      // fluid around for a jump in velocity, which takes the pressure many iterations to reach
+      // a schedule that changes V in this step: growing particles that must set a deep or heavy
+      // fluid in motion need a pressure over the whole layer, which the iterations build slowly
       const std::string sched = (!schedules.empty() && vrate_step > 0.0)
-          ? fmt::format("; the volume schedule changes V by {:.3g} % in this step, and a ramp that starts or "
-                        "stops abruptly needs an impulsive pressure: ramp it in more gently or more slowly",
-                        100.0 * (exp(vrate_step) - 1.0))
+          ? fmt::format("; the volume schedule changes V by up to {:.3g} % (|ln(V'/V)|) in this step, below the "
+                        "rate warning, but particles that must move a deep or heavy fluid need a pressure over "
+                        "the whole layer that the iterations build slowly: ramp the schedule more slowly",
+                        100.0 * vrate_step)
           : "";
       const std::string under =
           (omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "") + overfull_hint() + sched;
