@@ -130,6 +130,22 @@ print("KE", L.get_thermo("ke"))
 """
 
 
+def test_import_lammps_keeps_mpi_symbols_local(tmp_path):
+    # the entry point loads the wheel's libmpi.so.12 for lammps.lammps() (vcsph._plugin), but
+    # locally: with RTLD_GLOBAL, `import lammps` put MPICH's MPI_Init into the process's global
+    # namespace, so an extension built against another MPI (an Open MPI mpi4py) called MPICH
+    # (a review measured MPI_Get_library_version switching from Open MPI to MPICH)
+    code = ("import ctypes, lammps\n"
+            "print('GLOBAL', hasattr(ctypes.CDLL(None), 'MPI_Init'))\n"
+            "L = lammps.lammps(cmdargs=['-log', 'none', '-screen', 'none', '-nocite'])\n"
+            "print('STYLE', L.has_style('fix', 'vcsph'))\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "LAMMPS_PLUGIN_PATH", "LD_LIBRARY_PATH")}
+    p = subprocess.run([str(BIN / "python"), "-c", code], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=120)
+    assert p.returncode == 0, p.stdout[-3000:]
+    assert "GLOBAL False" in p.stdout and "STYLE True" in p.stdout, p.stdout[-3000:]
+
+
 def test_python_module_loads_plugin_and_matches_lmp(tmp_path, atomic_run):
     # `import lammps` in a plain Python (no LAMMPS_PLUGIN_PATH, no LD_LIBRARY_PATH, no mpi4py,
     # no plugin load in the deck) finds the styles through the entry point, and the deck run through the library interface
