@@ -134,3 +134,34 @@ def test_contraction_relative_is_dt_independent(tmp_path):
     for err, half in (v1, v5):
         print(f"fill volume / target - 1 = {err:+.4f} (bound {0.02 + half:.4f})")
         assert abs(err) < 0.02 + half
+
+
+def test_restart_file_written_during_a_run_continues_schedule(tmp_path):
+    # A file of the `restart` command, written at step 300 of one 600-step run under a contraction
+    # ramp, read in a fresh deck and run 300 more steps, must end where the uninterrupted run ends.
+    # Such a file holds LAMMPS's atime as of the last time-step change (adapt: the first steps),
+    # and Integrate::init continues from it without the time since: the run went on at an earlier
+    # t, the schedule put V 18.3 % away from the file's (a WARNING) and the step blew the fluid
+    # apart (the run stopped with an ERROR; fuzz pass 10 saw 5-12 cm in a gentler scene). fix
+    # vcsph keeps the file's time and restores it (FixVCSPH::restore_time).
+    sched = [(0.0, 1.5), (0.02, 1.5), (0.3, 1.0)]
+    deck = scenes.bucket(dim=2, schedule=sched, t_end=10.0, thermo=50, dump=600)
+    deck = deck.replace("run             ${nsteps}", "restart         300 mid\nrun             600")
+    run_deck(deck, tmp_path / "ref")
+    lines = scenes.bucket(dim=2, schedule=sched, t_end=10.0, thermo=50, dump=300).splitlines()
+    start = lines.index(next(l for l in lines if l.startswith("pair_style")))
+    body = [l for l in lines[start:] if not l.startswith(("run", "timestep"))]
+    h = [l for l in lines if l.startswith("variable        h ")][0]
+    deck2 = (h + "\nvariable nsteps index 0\nvariable l equal 0.005\nread_restart ../ref/mid.300\n"
+             "group fluid type 1 3\ngroup wall type 2\n" + "\n".join(body) + "\nrun 300\n")
+    _, log2, out2 = run_deck(deck2, tmp_path / "b")
+    assert "faster than the solver follows" not in out2 and "away from where the last run ended" not in out2
+    fa = read_dump(next((tmp_path / "ref").glob("dump.*")))
+    fb = read_dump(next((tmp_path / "b").glob("dump.*")))
+    assert fa["_step"] == fb["_step"] == 600
+    th = read_thermo(log2)[-1]
+    assert th["Time"][0] > 0.1  # the run went on at the file's time
+    # volumes equal (from time) and positions equal to round-off, as test_restart_continues_schedule
+    assert np.abs(fa["c_sph[1]"] - fb["c_sph[1]"]).max() < 1e-12 * fa["c_sph[1]"].max()
+    assert np.abs(fa["x"] - fb["x"]).max() < 1e-8 * 0.005
+    assert np.abs(fa["y"] - fb["y"]).max() < 1e-8 * 0.005
