@@ -276,6 +276,11 @@ def schedule_expr(points):
     return f'"{_fmt(r0)}' + "".join(("" if t.startswith("-") else "+") + t for t in terms) + '"'
 
 
+def _words(extra):
+    """More fix vcsph keywords, appended after one space however the caller spaced them."""
+    return " " + " ".join(str(extra).split()) if str(extra).strip() else ""
+
+
 def bucket_x0(dim=2, l0=0.005, Wb=0.2, hfac=1.3, schedule=None):
     """x of the bucket's inner left face in scenes.bucket (its right face is x0 + Wb)."""
     r0 = (schedule or PAPER_BUCKET)[0][1]
@@ -413,7 +418,7 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
     name = name or f"column-collapse{'' if dim == 2 else '-3d'}"
     return _tank(name, dim, l, fluid, tank, hfac, kernel, 0.0,
                  tol, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_front", extra_cmds=extra,
-                 fix_extra=f" granular fluid {_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + extra_fix,
+                 fix_extra=f" granular fluid {_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + _words(extra_fix),
                  touch=("y",), comment=comment or f"granular column a={a} aspect={aspect} phi={phi} C={cohesion}")
 
 
@@ -493,7 +498,7 @@ def sand_pile(dim=2, H=0.09, theta0=60.0, l=0.003, phi=30.0, cohesion=0.0, rate=
     fix = f" granular fluid {_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + (" dpfit shear" if dpfit == "shear" else "")
     return _tank("sand-pile", dim, l, (xc - half, xc + half, 0, H), (L, 1.2 * H), hfac, "wendland", 0.0,
                  0.01, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_top", extra_cmds=extra,
-                 post_atoms=cut, fix_extra=fix + extra_fix,
+                 post_atoms=cut, fix_extra=fix + _words(extra_fix),
                  comment=f"heap H={H} flanks {theta0} deg, phi={phi} C={cohesion}")
 
 

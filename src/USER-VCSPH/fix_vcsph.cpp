@@ -321,7 +321,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     const double fmax = 3.0 * (2.0 / omega - 1.0) / (4.0 * dim);
     if (fmax <= 0.0)
       error->all(FLERR, "Fix vcsph: omega {} leaves granular material no stable stress factor; use omega < 2 (default 1)", omega);
-    const double fdef = MIN(0.3 / dim, 0.8 * fmax);
+    // 0.3/d written out: 0.3/3 is one ulp below the documented 0.1 (an explicit 0.1 differed)
+    const double fdef = MIN(dim == 2 ? 0.15 : 0.1, 0.8 * fmax);
     if (gstress < 0.0) gstress = fdef;
     if (gstress >= fmax)
       error->all(FLERR,
