@@ -74,21 +74,33 @@ def test_restart_continues_schedule(tmp_path):
     first = scenes.bucket(dim=2, schedule=sched, t_end=10.0, thermo=50, dump=0)
     first = first.replace("run             ${nsteps}", "run             300\nwrite_restart   half.restart")
     run_deck(first, tmp_path / "a")
+    run_deck(bucket_restart_deck(sched, "../a/half.restart"), tmp_path / "b")
+    fa = assert_same_end(tmp_path / "ref", tmp_path / "b")
+    assert fa["c_sph[1]"][fa["type"] == 1].mean() < 0.9 * 0.005**2  # mid-ramp: contracted
+
+
+def bucket_restart_deck(sched, restart):
+    """A deck that reads `restart` (of scenes.bucket with schedule sched), defines the groups and
+    the scene's styles again (no timestep command: adapt's growth cap goes on from the file)
+    and runs 300 more steps, with a dump at the end."""
     lines = scenes.bucket(dim=2, schedule=sched, t_end=10.0, thermo=50, dump=300).splitlines()
     start = lines.index(next(l for l in lines if l.startswith("pair_style")))
     body = [l for l in lines[start:] if not l.startswith(("run", "timestep"))]
     h = [l for l in lines if l.startswith("variable        h ")][0]
-    deck2 = (h + "\nvariable nsteps index 0\nvariable l equal 0.005\nread_restart ../a/half.restart\n"
-             "group fluid type 1 3\ngroup wall type 2\n" + "\n".join(body) + "\nrun 300\n")
-    _, log2, _ = run_deck(deck2, tmp_path / "b")
-    fa = read_dump(next((tmp_path / "ref").glob("dump.*")))
-    fb = read_dump(next((tmp_path / "b").glob("dump.*")))
+    return (h + f"\nvariable nsteps index 0\nvariable l equal 0.005\nread_restart {restart}\n"
+            "group fluid type 1 3\ngroup wall type 2\n" + "\n".join(body) + "\nrun 300\n")
+
+
+def assert_same_end(ref, other):
+    """The schedule went on: at step 600 the volumes are equal (from time) and the positions
+    equal to round-off (1e-8 of the spacing, as test_mpi_restart). Returns the ref frame."""
+    fa = read_dump(next(ref.glob("dump.*")))
+    fb = read_dump(next(other.glob("dump.*")))
     assert fa["_step"] == fb["_step"] == 600
-    # the schedule went on: volumes equal (from time) and positions equal to round-off
     assert np.abs(fa["c_sph[1]"] - fb["c_sph[1]"]).max() < 1e-12 * fa["c_sph[1]"].max()
-    assert fa["c_sph[1]"][fa["type"] == 1].mean() < 0.9 * 0.005**2  # mid-ramp: contracted
     assert np.abs(fa["x"] - fb["x"]).max() < 1e-8 * 0.005
     assert np.abs(fa["y"] - fb["y"]).max() < 1e-8 * 0.005
+    return fa
 
 
 def contraction_run(workdir, dt, surface):
@@ -148,20 +160,7 @@ def test_restart_file_written_during_a_run_continues_schedule(tmp_path):
     deck = scenes.bucket(dim=2, schedule=sched, t_end=10.0, thermo=50, dump=600)
     deck = deck.replace("run             ${nsteps}", "restart         300 mid\nrun             600")
     run_deck(deck, tmp_path / "ref")
-    lines = scenes.bucket(dim=2, schedule=sched, t_end=10.0, thermo=50, dump=300).splitlines()
-    start = lines.index(next(l for l in lines if l.startswith("pair_style")))
-    body = [l for l in lines[start:] if not l.startswith(("run", "timestep"))]
-    h = [l for l in lines if l.startswith("variable        h ")][0]
-    deck2 = (h + "\nvariable nsteps index 0\nvariable l equal 0.005\nread_restart ../ref/mid.300\n"
-             "group fluid type 1 3\ngroup wall type 2\n" + "\n".join(body) + "\nrun 300\n")
-    _, log2, out2 = run_deck(deck2, tmp_path / "b")
+    _, log2, out2 = run_deck(bucket_restart_deck(sched, "../ref/mid.300"), tmp_path / "b")
     assert "faster than the solver follows" not in out2 and "away from where the last run ended" not in out2
-    fa = read_dump(next((tmp_path / "ref").glob("dump.*")))
-    fb = read_dump(next((tmp_path / "b").glob("dump.*")))
-    assert fa["_step"] == fb["_step"] == 600
-    th = read_thermo(log2)[-1]
-    assert th["Time"][0] > 0.1  # the run went on at the file's time
-    # volumes equal (from time) and positions equal to round-off, as test_restart_continues_schedule
-    assert np.abs(fa["c_sph[1]"] - fb["c_sph[1]"]).max() < 1e-12 * fa["c_sph[1]"].max()
-    assert np.abs(fa["x"] - fb["x"]).max() < 1e-8 * 0.005
-    assert np.abs(fa["y"] - fb["y"]).max() < 1e-8 * 0.005
+    assert read_thermo(log2)[-1]["Time"][0] > 0.1  # the run went on at the file's time
+    assert_same_end(tmp_path / "ref", tmp_path / "b")
