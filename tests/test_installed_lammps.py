@@ -60,3 +60,39 @@ def test_build_and_run_against_installed_lammps(tmp_path):
             # (measured: equal at all 10 printed digits for these three decks, 2 ranks)
             x, y = a[c][ia], b[c][ib]
             assert np.allclose(x, y, rtol=1e-6, atol=1e-6 * np.abs(y).max()), (name, c)
+
+
+@pytest.mark.skipif(not PREFIX, reason="VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
+def test_restart_keeps_the_time_on_installed_lammps(tmp_path):
+    # LAMMPS 29Sep2021 keeps no time in restart files: a run read back from one starts at t = 0,
+    # so every schedule of `time` (and the dam break's halt on time) would start over. fix vcsph
+    # keeps the time in its own record and sets it when its fix command reads that record
+    # (FixVCSPH::restore_time): the reading run must start at the time the writing run ended
+    build = tmp_path / "build"
+    venv = str(Path(sys.executable).parent)
+    path = ":".join(p for p in os.environ["PATH"].split(":") if p != venv)
+    cenv = dict(os.environ, PATH=path)
+    cmake = shutil.which("cmake", path=path) or "cmake"
+    src = os.environ.get("VCSPH_LAMMPS_SRC")
+    extra = [f"-DLAMMPS_SOURCE_DIR={src}"] if src else []
+    subprocess.run([cmake, "-S", str(ROOT), "-B", str(build), f"-DLAMMPS_DIR={PREFIX}"] + extra, check=True, env=cenv)
+    subprocess.run([cmake, "--build", str(build), "-j2"], check=True, env=cenv)
+    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
+    load = f"plugin load {build / 'vcsphplugin.so'}\n"
+    text = (ROOT / "examples/dam-break/in.dam-break").read_text()
+    (tmp_path / "in.a").write_text(load + text.replace("run             ${nsteps}", "run 100\nwrite_restart half.rst"))
+    lines = text.splitlines()
+    start = lines.index(next(l for l in lines if l.startswith("pair_style")))
+    body = [l for l in lines[start:] if not l.startswith(("run", "timestep", "dump"))]
+    (tmp_path / "in.b").write_text(load + "variable l equal 0.005\nvariable h equal 0.006\nread_restart half.rst\n"
+                                   "group fluid type 1 3\ngroup wall type 2\n" + "\n".join(body) + "\nrun 0\n")
+    for name in ("a", "b"):
+        p = subprocess.run([f"{PREFIX}/bin/lmp", "-in", f"in.{name}", "-log", f"log.{name}"], cwd=tmp_path,
+                           env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        assert p.returncode == 0, p.stdout[-3000:]
+    ta, tb = read_thermo(tmp_path / "log.a")[-1], read_thermo(tmp_path / "log.b")[-1]
+    print("end of the writing run", ta["Step"][-1], ta["Time"][-1], "start of the reading run", tb["Step"][0], tb["Time"][0])
+    assert tb["Step"][0] == ta["Step"][-1] == 100
+    assert ta["Time"][-1] > 0.01
+    # thermo prints 10 digits (the deck's format): equal to them
+    assert tb["Time"][0] == pytest.approx(ta["Time"][-1], rel=1e-9)

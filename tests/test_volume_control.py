@@ -160,7 +160,15 @@ def test_restart_file_written_during_a_run_continues_schedule(tmp_path):
     deck = scenes.bucket(dim=2, schedule=sched, t_end=10.0, thermo=50, dump=600)
     deck = deck.replace("run             ${nsteps}", "restart         300 mid\nrun             600")
     run_deck(deck, tmp_path / "ref")
-    _, log2, out2 = run_deck(bucket_restart_deck(sched, "../ref/mid.300"), tmp_path / "b")
+    # also with a command between read_restart and the run that initialises LAMMPS (write_data:
+    # an earlier restore at init gave up there, fuzz pass 11)
+    deck2 = bucket_restart_deck(sched, "../ref/mid.300").replace("\nrun 300\n", "\nwrite_data b.data\nrun 300\n")
+    _, log2, out2 = run_deck(deck2, tmp_path / "b")
     assert "faster than the solver follows" not in out2 and "away from where the last run ended" not in out2
     assert read_thermo(log2)[-1]["Time"][0] > 0.1  # the run went on at the file's time
     assert_same_end(tmp_path / "ref", tmp_path / "b")
+    # a time the user sets on purpose stays: reset_timestep to the file's own step, time 0
+    deck3 = bucket_restart_deck(sched, "../ref/mid.300").replace(
+        "read_restart ../ref/mid.300\n", "read_restart ../ref/mid.300\nreset_timestep 300 time 0\n")
+    _, log3, _ = run_deck(deck3.replace("\nrun 300\n", "\nrun 0\n"), tmp_path / "c")
+    assert read_thermo(log3)[-1]["Time"][0] == 0.0

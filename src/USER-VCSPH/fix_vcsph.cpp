@@ -92,7 +92,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
     rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0), wall_movers(0), vel_sent(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), static_walls(0), boundary_new(0), stepped_file(0), time_pending(0), file_time(0.0), file_atime(0.0), file_step(-1), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0), wall_movers(0), vel_sent(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   dim = domain->dimension;
   tol = 0.01;
@@ -465,7 +465,6 @@ double FixVCSPH::mass_of(int i) const
 void FixVCSPH::init()
 {
   if (count_fix_by_style(modify, "vcsph") > 1) error->all(FLERR, "Only one fix vcsph may be defined");
-  restore_time();
   pair = dynamic_cast<PairVCSPH *>(force->pair_match("vcsph", 1));
   if (!pair) error->all(FLERR, "Fix vcsph requires pair_style vcsph (it defines the kernel and h)");
   // the pair's compute starts each step (volumes, density at x^n): skipping it left the delta
@@ -2126,15 +2125,15 @@ int FixVCSPH::maxsize_restart()
 void FixVCSPH::write_restart(FILE *fp)
 {
   // slot 4: vref_done + 2 dt_chosen + 4 stepped + 8 (slot 5 holds the table anchor) + 16
-  // (slots 6-8 hold the time, the step and the raw atime); older files lack the higher bits: 0
+  // (slots 6-7 hold the time and the step); older files lack the higher bits: 0
   // the anchor from the spacing, also before the first run (the reading deck may define no
   // lattice); one from h is taken again from the reading deck's h
   const double va = (vanchor > 0.0 && !vanchor_h) ? vanchor : (spacing > 0.0 ? pow(spacing, dim) : 0.0);
   const int bits = vref_done + 2 * dt_chosen + 4 * (stepped || stepped_file) + 8 * (va > 0.0) + 16;
   const double tnow = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  double list[9] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) bits, va,
-                    tnow,         (double) update->ntimestep, update->atime};
-  const int n = 9;
+  double list[8] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) bits, va, tnow,
+                    (double) update->ntimestep};
+  const int n = 8;
   if (comm->me == 0) {
     int size = n * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
@@ -2153,32 +2152,27 @@ void FixVCSPH::restart(char *buf)
   dt_chosen = (((int) list[4]) >> 1) & 1;
   stepped_file = (((int) list[4]) >> 2) & 1;
   if ((((int) list[4]) >> 3) & 1) vanchor = list[5], vanchor_h = 0;
-  if ((((int) list[4]) >> 4) & 1) {
-    file_time = list[6];
-    file_step = (bigint) list[7];
-    file_atime = list[8];
-    time_pending = 1;
-  }
+  if ((((int) list[4]) >> 4) & 1) restore_time(list[6], (bigint) list[7]);
 }
 
-// A file written during a run (the restart command) holds update->atime as of the last time-step
-// change; LAMMPS's Integrate::init then sets atimestep to the current step without adding the
-// time since, so the run would go on at an earlier t and every schedule of `time` would jump.
-// At the first init after reading, while step and atime are still the file's, take its time.
-void FixVCSPH::restore_time()
+// The time LAMMPS keeps in a restart file is update->atime as of the last time-step change
+// with its step (22Jul2025; a file of the restart command written during a run has the time
+// since still to add), or nothing (29Sep2021); the next run's Integrate::init sets atimestep to
+// the current step without adding that time, so the run would go on at an earlier t and every
+// schedule of `time` would jump. Called as the fix reads its record (its fix command after
+// read_restart): while LAMMPS's step is the file's and its time not yet folded to it (no
+// reset_timestep since, which folds or sets both), take the file's time.
+void FixVCSPH::restore_time(double file_time, bigint file_step)
 {
-  if (!time_pending) return;
-  time_pending = 0;
-  if (update->ntimestep != file_step || update->atime != file_atime) return;    // reset_timestep
-  const double tnow = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  if (tnow == file_time) return;
+  if (update->ntimestep != file_step || update->atimestep == update->ntimestep) return;
+  const double lost = update->atime;    // what the run would start from
   update->atime = file_time;
   update->atimestep = update->ntimestep;
-  if (comm->me == 0)
-    utils::logmesg(lmp, fmt::format("Fix vcsph: the restart file was written during a run at step {}, t = {:.10g}; "
-                                    "LAMMPS would continue it at t = {:.10g} (the time since the last time-step "
-                                    "change is not kept for such files), so fix vcsph sets t = {:.10g}\n",
-                                    file_step, file_time, tnow, file_time));
+  if (lost != file_time && comm->me == 0)
+    utils::logmesg(lmp, fmt::format("Fix vcsph: the restart file holds step {} at t = {:.10g}; LAMMPS would "
+                                    "continue it at t = {:.10g} (a file written during a run, or by LAMMPS "
+                                    "29Sep2021), so fix vcsph sets t = {:.10g}\n",
+                                    file_step, file_time, lost, file_time));
 }
 
 int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int pbc_flag, int *pbc)

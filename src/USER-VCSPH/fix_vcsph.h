@@ -151,11 +151,7 @@ class FixVCSPH : public Fix {
   int static_walls;    // some boundary atom (on any rank) that nothing moves
   int boundary_new;    // a boundary atom was created on this rank since the last V_b
   int stepped_file;    // read from a restart file written after steps of the writing fix
-  // time of a restart file (restore_time): its t, step and raw update->atime
-  int time_pending;
-  double file_time, file_atime;
-  bigint file_step;
-  void restore_time();
+  void restore_time(double file_time, bigint file_step);    // of a restart file
   int warned_start;    // the start density check ran (once per fix)
   int created_since;   // a fluid atom was created since the last volume update
   double **xlist;      // owned positions at the last neighbour build (the list's reach)
