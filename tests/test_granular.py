@@ -142,7 +142,7 @@ def test_column_collapse_stops_and_runout_grows_with_aspect(tmp_path):
     # friction on the predictions) 1.8 / 3.7. The laws (Lube et al. 2005, Lajeunesse et al.
     # 2005) give 1.2 a below a ~ 1.7-3 and ~ a^(2/3) above. Asserted: the runout grows with a
     # and stays within a factor 2 of 1.2 a. Not asserted, a known deficiency: from a = 1 to 2
-    # it grows by 2.27x, more than the linear law's 2x (bench/column_collapse_runout.md)
+    # it grows by 2.17x, more than the linear law's 2x (bench/column_collapse_runout.md)
     print("runout", runout)
     assert runout[1.0] < runout[2.0]
     for a, r in runout.items():
