@@ -84,15 +84,20 @@ def test_restart_keeps_the_time_on_installed_lammps(tmp_path):
     lines = text.splitlines()
     start = lines.index(next(l for l in lines if l.startswith("pair_style")))
     body = [l for l in lines[start:] if not l.startswith(("run", "timestep", "dump"))]
-    (tmp_path / "in.b").write_text(load + "variable l equal 0.005\nvariable h equal 0.006\nread_restart half.rst\n"
-                                   "group fluid type 1 3\ngroup wall type 2\n" + "\n".join(body) + "\nrun 0\n")
-    for name in ("a", "b"):
+    reading = (load + "variable l equal 0.005\nvariable h equal 0.006\nread_restart half.rst\nRESET"
+               "group fluid type 1 3\ngroup wall type 2\n" + "\n".join(body) + "\nrun 0\n")
+    (tmp_path / "in.b").write_text(reading.replace("RESET", ""))
+    # 29Sep2021's reset_timestep sets no time: one to the file's step before the fix command
+    # must not count as a time the user chose (it lost the time, review of restore_time)
+    (tmp_path / "in.c").write_text(reading.replace("RESET", "reset_timestep 100\n"))
+    for name in ("a", "b", "c"):
         p = subprocess.run([f"{PREFIX}/bin/lmp", "-in", f"in.{name}", "-log", f"log.{name}"], cwd=tmp_path,
                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         assert p.returncode == 0, p.stdout[-3000:]
-    ta, tb = read_thermo(tmp_path / "log.a")[-1], read_thermo(tmp_path / "log.b")[-1]
+    ta, tb, tc = (read_thermo(tmp_path / f"log.{n}")[-1] for n in ("a", "b", "c"))
     print("end of the writing run", ta["Step"][-1], ta["Time"][-1], "start of the reading run", tb["Step"][0], tb["Time"][0])
     assert tb["Step"][0] == ta["Step"][-1] == 100
     assert ta["Time"][-1] > 0.01
     # thermo prints 10 digits (the deck's format): equal to them
     assert tb["Time"][0] == pytest.approx(ta["Time"][-1], rel=1e-9)
+    assert tc["Time"][0] == pytest.approx(ta["Time"][-1], rel=1e-9)

@@ -2160,11 +2160,11 @@ void FixVCSPH::restart(char *buf)
 // since still to add), or nothing (29Sep2021); the next run's Integrate::init sets atimestep to
 // the current step without adding that time, so the run would go on at an earlier t and every
 // schedule of `time` would jump. Called as the fix reads its record (its fix command after
-// read_restart): while LAMMPS's step is the file's and its time not yet folded to it (no
-// reset_timestep since, which folds or sets both), take the file's time.
+// read_restart): while LAMMPS's step is the file's and its time not folded to it
+// (vcsph_compat.h restart_time_unfolded), take the file's time.
 void FixVCSPH::restore_time(double file_time, bigint file_step)
 {
-  if (update->ntimestep != file_step || update->atimestep == update->ntimestep) return;
+  if (!restart_time_unfolded(update, file_step)) return;
   const double lost = update->atime;    // what the run would start from
   update->atime = file_time;
   update->atimestep = update->ntimestep;

@@ -10,6 +10,7 @@
 #include "error.h"
 #include "lammps.h"
 #include "modify.h"
+#include "update.h"
 #include "utils.h"
 
 #include <string>
@@ -56,6 +57,21 @@ inline int count_fix_by_style(LAMMPS_NS::Modify *modify, const std::string &styl
   for (int i = 0; i < modify->nfix; i++)
     if (style == modify->fix[i]->style) n++;
   return n;
+}
+
+// true while LAMMPS still holds a restart file's step without its time folded to it, so that
+// the next run would start from an earlier t (FixVCSPH::restore_time). 22Jul2025 keeps the
+// time of the last dt change with its step (atimestep), and reset_timestep (with or without
+// `time`) sets atimestep to the step; 29Sep2021 keeps no time (atime 0 after read_restart) and
+// its reset_timestep sets no time, so there a zero time at the file's step is always the loss.
+inline bool restart_time_unfolded(LAMMPS_NS::Update *update, LAMMPS_NS::bigint file_step)
+{
+  if (update->ntimestep != file_step) return false;
+#if defined(VCSPH_LAMMPS_2021)
+  return update->atime == 0.0;
+#else
+  return update->atimestep != update->ntimestep;
+#endif
 }
 
 }    // namespace VCSPH
