@@ -22,9 +22,12 @@ from vcsph.analysis import read_thermo
 PREFIX = os.environ.get("VCSPH_LAMMPS_DIR")
 
 
-@pytest.mark.skipif(not PREFIX, reason="VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
-def test_build_and_run_against_installed_lammps(tmp_path):
-    build = tmp_path / "build"
+@pytest.fixture(scope="module")
+def build(tmp_path_factory):
+    """vcsphplugin.so built with -DLAMMPS_DIR against that LAMMPS, once for this module."""
+    if not PREFIX:
+        pytest.skip("VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
+    build = tmp_path_factory.mktemp("installed") / "build"
     # configure as a user of that LAMMPS would: its MPI first on PATH, not the venv's MPICH
     venv = str(Path(sys.executable).parent)
     path = ":".join(p for p in os.environ["PATH"].split(":") if p != venv)
@@ -34,6 +37,11 @@ def test_build_and_run_against_installed_lammps(tmp_path):
     extra = [f"-DLAMMPS_SOURCE_DIR={src}"] if src else []
     subprocess.run([cmake, "-S", str(ROOT), "-B", str(build), f"-DLAMMPS_DIR={PREFIX}"] + extra, check=True, env=cenv)
     subprocess.run([cmake, "--build", str(build), "-j2"], check=True, env=cenv)
+    return build
+
+
+@pytest.mark.skipif(not PREFIX, reason="VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
+def test_build_and_run_against_installed_lammps(tmp_path, build):
     env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
     # that LAMMPS's own launcher (the venv's MPICH mpirun cannot start an Open MPI binary)
     mpirun = os.environ.get("VCSPH_MPIRUN")
@@ -63,20 +71,11 @@ def test_build_and_run_against_installed_lammps(tmp_path):
 
 
 @pytest.mark.skipif(not PREFIX, reason="VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
-def test_restart_keeps_the_time_on_installed_lammps(tmp_path):
+def test_restart_keeps_the_time_on_installed_lammps(tmp_path, build):
     # LAMMPS 29Sep2021 keeps no time in restart files: a run read back from one starts at t = 0,
     # so every schedule of `time` (and the dam break's halt on time) would start over. fix vcsph
     # keeps the time in its own record and sets it when its fix command reads that record
     # (FixVCSPH::restore_time): the reading run must start at the time the writing run ended
-    build = tmp_path / "build"
-    venv = str(Path(sys.executable).parent)
-    path = ":".join(p for p in os.environ["PATH"].split(":") if p != venv)
-    cenv = dict(os.environ, PATH=path)
-    cmake = shutil.which("cmake", path=path) or "cmake"
-    src = os.environ.get("VCSPH_LAMMPS_SRC")
-    extra = [f"-DLAMMPS_SOURCE_DIR={src}"] if src else []
-    subprocess.run([cmake, "-S", str(ROOT), "-B", str(build), f"-DLAMMPS_DIR={PREFIX}"] + extra, check=True, env=cenv)
-    subprocess.run([cmake, "--build", str(build), "-j2"], check=True, env=cenv)
     env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
     load = f"plugin load {build / 'vcsphplugin.so'}\n"
     text = (ROOT / "examples/dam-break/in.dam-break").read_text()
