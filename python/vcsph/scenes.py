@@ -248,7 +248,7 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
     deck = _tank(f"dam-break{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, kernel, mu,
                  tol, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_front",
                  extra_cmds=extra, comment=comment, inner_walls=walls,
-                 touch=("y",), fix_extra=f" {fix_extra}" if fix_extra else "", post_gap=post)
+                 touch=("y",), fix_extra=_words(fix_extra), post_gap=post)
     # the plate's kinetic energy (26 J at 4 m/s) would swamp the flow's in thermo's ke
     return deck.replace("custom step time ke ", "custom step time c_kefluid ") if gate is not None else deck
 

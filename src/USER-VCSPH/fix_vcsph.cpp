@@ -1295,6 +1295,7 @@ void FixVCSPH::stress_update(double dt, int first_iter)
 {
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
+  const double dtinv2 = 1.0 / (dt * dt);
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & ggroupbit)) continue;
     double L[3][3] = {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};
@@ -1305,7 +1306,7 @@ void FixVCSPH::stress_update(double dt, int first_iter)
       velocity_gradient_pair(L, vol[j], vstar[i], vstar[j], &cache_g[3 * c]);
     }
     const double Dinv = stress_factor(gstress, dim, rhorest[i], dhat[i], dt);
-    const double tiny = roundoff_stress(dhat[i], 1.0 / (dt * dt), rhorest[i]);
+    const double tiny = roundoff_stress(dhat[i], dtinv2, rhorest[i]);
     double ds[6];
     deviatoric_strain_rate(L, dim, ds);
     double *si = sgr[i];

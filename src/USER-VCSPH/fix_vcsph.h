@@ -151,7 +151,6 @@ class FixVCSPH : public Fix {
   int static_walls;    // some boundary atom (on any rank) that nothing moves
   int boundary_new;    // a boundary atom was created on this rank since the last V_b
   int stepped_file;    // read from a restart file written after steps of the writing fix
-  void restore_time(double file_time, bigint file_step);    // of a restart file
   int warned_start;    // the start density check ran (once per fix)
   int created_since;   // a fluid atom was created since the last volume update
   double **xlist;      // owned positions at the last neighbour build (the list's reach)
@@ -182,6 +181,7 @@ class FixVCSPH : public Fix {
   // a boundary atom that another fix moves (predicted at x + dt v)
   bool moved_wall(int i) const;
   void check_orphans();
+  void restore_time(double file_time, bigint file_step);    // of a restart file
   void check_exclusions();
   void box_shape(double *b) const;
   double box_moved() const;

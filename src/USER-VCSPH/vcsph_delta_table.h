@@ -125,7 +125,7 @@ struct DeltaTableView {
 class DeltaTable {
  public:
   int nsample = 0;
-  double lnva = 0.0, dlnv = 1.0, kfirst = 0.0, lnv0 = 0.0;    // lnv0: ln V of the first node
+  double lnva = 0.0, dlnv = 1.0, kfirst = 0.0;    // node i at ln V = lnv(i)
   std::vector<double> ln_delta, ln_sigma, ln_S;
 
   // samples_per_doubling: 16 keeps the interpolation error near 0.35 % in 2D.
@@ -141,13 +141,12 @@ class DeltaTable {
     const long k0 = (long) std::floor((std::log(vmin) - lnva) / dlnv) - 1;
     const long k1 = (long) std::ceil((std::log(vmax) - lnva) / dlnv) + 1;
     kfirst = (double) k0;
-    lnv0 = lnva + kfirst * dlnv;
     nsample = (int) std::max(2L, k1 - k0 + 1);
     ln_delta.resize(nsample);
     ln_sigma.resize(nsample);
     ln_S.resize(nsample);
     for (int i = 0; i < nsample; i++) {
-      const double V = std::exp(lnva + (kfirst + i) * dlnv);
+      const double V = std::exp(lnv(i));
       const LatticeSums s = lattice_sums(k, V, kgrid);
       ln_delta[i] = std::log(deltahat_from_sums(s, V, omega));
       ln_sigma[i] = std::log(s.sigma_lat);
@@ -160,8 +159,9 @@ class DeltaTable {
     return DeltaTableView{nsample, lnva, dlnv, kfirst, ln_delta.data(), ln_sigma.data(), ln_S.data()};
   }
 
-  double vmin() const { return std::exp(lnv0); }
-  double vmax() const { return std::exp(lnva + (kfirst + nsample - 1) * dlnv); }
+  double lnv(int i) const { return lnva + (kfirst + i) * dlnv; }
+  double vmin() const { return std::exp(lnv(0)); }
+  double vmax() const { return std::exp(lnv(nsample - 1)); }
   bool covers(double V) const { return V >= vmin() * (1.0 - 1e-12) && V <= vmax() * (1.0 + 1e-12); }
   void lookup(double V, double &deltahat, double &sigma_lat) const { view().lookup(V, deltahat, sigma_lat); }
   double S(double V) const { return view().S(V); }

@@ -313,13 +313,13 @@ int main(int argc, char **argv)
     DeltaTable t;
     t.build(k, atof(argv[5]), atof(argv[6]), atoi(argv[7]), 1.0, atoi(argv[8]));
     for (int i = 0; i < t.nsample; i++) {
-      const double V = exp(t.lnv0 + i * t.dlnv);
+      const double V = exp(t.lnv(i));
       double dh, sl;
       t.lookup(V, dh, sl);
       printf("N %.15g %.15g %.15g %.15g\n", V, dh, sl, t.S(V));
     }
     for (int i = 0; i + 1 < t.nsample; i++) {
-      const double V = exp(t.lnv0 + (i + 0.5) * t.dlnv);
+      const double V = exp(t.lnv(i) + 0.5 * t.dlnv);
       double dh, sl;
       t.lookup(V, dh, sl);
       printf("M %.15g %.15g %.15g %.15g\n", V, dh, sl, t.S(V));
