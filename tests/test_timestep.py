@@ -115,3 +115,27 @@ def test_a_step_too_long_for_the_skin_is_warned_but_a_drift_is_not(workdir):
     drift = fast.replace("velocity b set -6 0 0", "velocity b set 6 0 0")
     _, _, out = run_deck(drift, workdir / "drift", variables={"skin": 0.01})
     assert "skin closer" not in out
+
+
+def test_dump_every_time_follows_the_adaptive_step(tmp_path):
+    # dump_modify every/time (LAMMPS 2022 and later) turns the next frame's time into a step
+    # count with the current dt, and adapt changes dt: the fix tells LAMMPS's output as fix
+    # dt/reset does. Seeded with 1e-12 s, the frame after step 0 was scheduled 5e9 steps away
+    # and none came (measured); each frame must be the first step at or past k * 0.005 s
+    every = 0.005
+    # dtmax 2e-3 s: the depth and speed limits set dt, which then changes from step to step
+    deck = _deck("timestep 1e-12").replace("adapt 0.0005 0.25", "adapt 0.002 0.25").replace(
+        "run             ${nsteps}",
+        f"dump d all custom 1 dump.t id\ndump_modify d every/time {every} time yes\nrun ${{nsteps}}")
+    _, log, _ = run_deck(deck, tmp_path, variables={"nsteps": 120})
+    th = read_thermo(log)[-1]
+    step, time = th["Step"].astype(int), th["Time"]
+    assert len(np.unique(th["f_sph[4]"][1:])) > 10  # dt does change
+    lines = (tmp_path / "dump.t").read_text().splitlines()
+    frames = [int(lines[i + 1]) for i, l in enumerate(lines) if l == "ITEM: TIMESTEP"]
+    want = [0]
+    for k in range(1, int(time[-1] / every) + 1):
+        # LAMMPS's own rule: the first step whose time reaches k*every (to 1e-6 dt, its EPSDT)
+        first = step[np.argmax(time >= k * every - 1e-6 * th["f_sph[4]"])]
+        want.append(int(first))
+    assert frames == want
