@@ -194,6 +194,12 @@ CASES = {
     "fix adapt of mu below 0": (deck(h="0.012 viscosity standard 0").replace(
                                 "fix sph fluid", "variable m equal -1\nfix ad all adapt 1 pair vcsph mu * * v_m\nfix sph fluid"),
                                 "fix adapt set the viscosity mu to -1"),
+    # review: fix vcsph takes a = f/m (no force->ftm2v), so metal units fell at 1e-4 g; atom
+    # IDs off (every tag 0) merged atoms in the tag-keyed sums
+    "units metal": (deck().replace("units si", "units metal"), "units metal convert force/mass to acceleration"),
+    "units real": (deck().replace("units si", "units real"), "use units si, cgs, lj, micro or nano"),
+    "atom IDs off": (deck().replace("atom_style atomic\n", "atom_style atomic\natom_modify id no\n"),
+                     "Fix vcsph needs atom IDs: remove atom_modify id no"),
 }
 
 

@@ -1,7 +1,10 @@
 """Volume-schedule warnings and errors (ALGORITHM.md 1 and 2) fire when they should, and only then."""
+import os
+import subprocess
+
 import pytest
 
-from conftest import run_deck
+from conftest import BIN, run_deck
 from vcsph.analysis import read_thermo
 from test_errors import BASE
 
@@ -163,3 +166,39 @@ def test_impulsive_ramp_names_the_schedule_in_the_convergence_warning(tmp_path):
         assert RATE not in out
         assert ("PCISPH not converged" in out) == fails
         assert (hint in out) == fails
+
+
+RECOVER = r"""
+import lammps
+L = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+L.file("in.deck")                       # 20 steps at r = 1
+v0 = L.extract_fix("sph", 0, 1, 4)      # f_sph[5], the fluid's volume
+try:
+    L.command("run 20")                 # r = -1 from step 26: the run stops there
+    print("NOERROR")
+except Exception as e:
+    print("ERR", str(e).splitlines()[0])
+L.command("variable r delete")
+L.command("variable r equal 1.0")
+for k in range(2):
+    L.command("run 5")
+    print("V", v0, L.extract_fix("sph", 0, 1, 4))
+"""
+
+
+def test_run_after_a_failed_schedule_step_continues(tmp_path):
+    # a schedule that drives V <= 0 stops the run at that step with V left <= 0; a Python
+    # driver that catches the error and mends the variable runs on: setup takes V from V_ref
+    # again (the setup check read V <= 0 as "no volume, no spacing" and refused every later run)
+    (tmp_path / "in.deck").write_text(sched_deck("1-2*(step>25)", steps=20))
+    (tmp_path / "run.py").write_text(RECOVER)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "LAMMPS_PLUGIN_PATH")}
+    p = subprocess.run([str(BIN / "python"), "run.py"], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=120)
+    assert p.returncode == 0, p.stdout[-3000:]
+    assert "ERR" in p.stdout and "is not positive and finite at step 26" in p.stdout, p.stdout[-3000:]
+    rows = [l.split()[1:] for l in p.stdout.splitlines() if l.startswith("V ")]
+    assert len(rows) == 2
+    for v0, v in rows:
+        # r = 1 again: the volume of the first run, to the last bit (V = V_ref r)
+        assert float(v) == float(v0) > 0.0

@@ -472,6 +472,14 @@ void FixVCSPH::init()
   if (!force->pair->compute_flag || !pair->compute_flag)
     error->all(FLERR, "Fix vcsph: pair vcsph must be computed every step (it begins each step of the "
                "solver); remove pair_modify compute no{}", force->pair != pair ? " (or its pair vcsph form)" : "");
+  // the solver takes a = f/m and pressure = force/area: units where LAMMPS converts neither
+  if (force->ftm2v != 1.0 || force->nktv2p != 1.0)
+    error->all(FLERR, "Fix vcsph: units {} convert force/mass to acceleration or force/area to "
+               "pressure, which the solver does not; use units si, cgs, lj, micro or nano",
+               update->unit_style);
+  // messages, reach checks and the restart of positions name atoms by their IDs
+  if (!atom->tag_enable)
+    error->all(FLERR, "Fix vcsph needs atom IDs: remove atom_modify id no");
   if (!atom->rmass_flag && !atom->mass)
     error->all(FLERR, "Fix vcsph needs particle masses: use an atom style with per-type or per-atom mass");
   if (atom->ellipsoid_flag || atom->line_flag || atom->tri_flag || atom->body_flag)
@@ -519,7 +527,7 @@ void FixVCSPH::init()
 
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
-  bigint nover = 0, nfluid = 0;
+  bigint nover = 0, nfluid = 0, nnovol = 0;
   double vmin = std::numeric_limits<double>::max(), vmax = 0.0;
   tagint badmass = NO_ATOM, badvz = NO_ATOM;
   for (int i = 0; i < nlocal; i++) {
@@ -528,6 +536,8 @@ void FixVCSPH::init()
     if (mask[i] & bgroupbit) nover++;
     // joined the fluid group after it was created: V_ref = spacing^d like a new atom
     if (vref[i] == 0.0 && vref_var.empty() && spacing > 0.0) vref[i] = vol[i] = pow(spacing, dim);
+    // no volume at all; a schedule's failed step may leave V <= 0, which setup takes anew from V_ref
+    if (!(vol[i] > 0.0) && !(vref[i] > 0.0)) nnovol++;
     vmin = MIN(vmin, vol[i]);
     vmax = MAX(vmax, vol[i]);
     const double m = mass_of(i);
@@ -654,7 +664,8 @@ void FixVCSPH::init()
       MPI_Allreduce(&vmax, &gmax, 1, MPI_DOUBLE, MPI_MAX, world);
       check_resolution(gmin, gmax);
     }
-    if (!(gmin > 0.0))
+    MPI_Allreduce(&nnovol, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    if (all || (schedules.empty() && !(gmin > 0.0)))
       error->all(FLERR, "Fix vcsph: fluid particles without a volume: the particle spacing is unknown; "
                  "define a lattice or use keyword spacing (or vref). After read_restart, define fix "
                  "vcsph with the ID it had when the restart file was written: that fix restores the volumes");
@@ -985,11 +996,19 @@ void FixVCSPH::ensure_table(double vmin, double vmax, int setup)
   // later runs or of a restarted run interpolate alike. Without a known spacing h^d, taken
   // again at each setup (pair_style may set another h between runs; a restart has the same h)
   if (vanchor <= 0.0 || vanchor_h) {
-    vanchor_h = !(spacing > 0.0);
-    vanchor = pow(vanchor_h ? pair->h : spacing, dim);
+    const double va = spacing_anchor();
+    vanchor_h = !(va > 0.0);
+    vanchor = vanchor_h ? pow(pair->h, dim) : va;
   }
   table.build(pair->kernel, lo, hi, samples, omega, kgrid, vanchor);
   table_ready = 1;
+}
+
+// the anchor kept (from the spacing or a restart file), else l^d of a known spacing, else 0
+double FixVCSPH::spacing_anchor() const
+{
+  if (vanchor > 0.0 && !vanchor_h) return vanchor;
+  return spacing > 0.0 ? pow(spacing, dim) : 0.0;
 }
 
 // boundary volumes V_b at setup (the walls are frozen), ALGORITHM.md 6
@@ -1444,6 +1463,7 @@ void FixVCSPH::choose_dt()
   if (force->pair) force->pair->reset_dt();
   for (int i = 0; i < modify->nfix; i++)
     if (modify->fix[i] != this) modify->fix[i]->reset_dt();
+  reset_output_dt(output, update);
 
   // walls that another fix moved in this step's initial_integrate went dt_moved v: carry them
   // on to where this step's dt takes them (owned and ghost alike; positions_n then takes them
@@ -2129,7 +2149,7 @@ void FixVCSPH::write_restart(FILE *fp)
   // (slots 6-7 hold the time and the step); older files lack the higher bits: 0
   // the anchor from the spacing, also before the first run (the reading deck may define no
   // lattice); one from h is taken again from the reading deck's h
-  const double va = (vanchor > 0.0 && !vanchor_h) ? vanchor : (spacing > 0.0 ? pow(spacing, dim) : 0.0);
+  const double va = spacing_anchor();
   const int bits = vref_done + 2 * dt_chosen + 4 * (stepped || stepped_file) + 8 * (va > 0.0) + 16;
   const double tnow = update->atime + (update->ntimestep - update->atimestep) * update->dt;
   double list[8] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) bits, va, tnow,

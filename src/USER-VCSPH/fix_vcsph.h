@@ -165,6 +165,7 @@ class FixVCSPH : public Fix {
   void update_volumes(int setup);
   void check_resolution(double vmin, double vmax);
   void ensure_table(double vmin, double vmax, int setup);
+  double spacing_anchor() const;    // the table's anchor from the spacing; 0 without one
   double eval_ratio(const Schedule &);
   void store_accel_stats(double amx, const double *asum);
   void boundary_volumes();
