@@ -326,6 +326,21 @@ def test_vref_on_a_restart_with_an_empty_rank_does_not_hang(workdir):
     ("scenes.instant_snow(phi=90)", "phi (friction angle, degrees) must be in (0, 90), got 90"),
     ("scenes.sand_pile(cohesion=-5)", "cohesion must be a finite number >= 0, got -5"),
     ("scenes.column_collapse(rate=float('nan'))", "rate must be a finite number >= 0, got nan"),
+    # Python user pass: accepted, then refused by LAMMPS obscurely, run silently with the fluid
+    # above the rim, or named another builder
+    ("scenes.hydrostatic(nsteps=-5)", "nsteps must be an integer >= 0, got -5"),
+    ("scenes.hydrostatic(nsteps=2.5)", "nsteps must be an integer >= 0, got 2.5"),
+    ("scenes.dam_break(dump=-1)", "dump must be an integer >= 0, got -1"),
+    ("scenes.dam_break(adapt=(5e-4, 2.0))", "adapt's cfl must be in (0, 1]"),
+    ("scenes.two_layer_column(H1=0.5, H=0.4)", "two_layer_column: H1 must be below H"),
+    ("scenes.rayleigh_taylor(H1=0.3)", "rayleigh_taylor: H1 must be below H"),
+    ("scenes.bucket(H150=0.2)", "bucket: H150 must be below Hb"),
+    ("scenes.hydrostatic(dim=2.0)", "dim must be the integer 2 or 3, got 2.0"),
+    ("scenes.cohesive_cut(cohesion=0)", "cohesive_cut: cohesion must be a finite number > 0, got 0"),
+    ("scenes.cohesive_cut(height=-1)", "cohesive_cut: height must be a finite number > 0"),
+    ("scenes.critical_height(-1, 30)", "critical_height: cohesion must be a finite number >= 0"),
+    ("scenes.bucket_x0(l0=-1)", "bucket_x0: l0 must be a finite number > 0"),
+    ("scenes.schedule_expr([(0, 1.5), (True, 1.0)])", "points must be (time, ratio) pairs"),
 ])
 def test_scene_builders_reject_bad_arguments(call, msg):
     # they used to write decks that LAMMPS refused obscurely, divide by zero, or allocate GiB
@@ -666,3 +681,18 @@ def test_scenes_command_line_has_help_and_writes_under_its_root(tmp_path):
     p = subprocess.run([sys.executable, "-m", "vcsph.scenes", "out"], cwd=tmp_path, env=env,
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
     assert p.returncode == 0 and (tmp_path / "out/examples/dam-break/in.dam-break").is_file(), p.stdout[-1000:]
+
+
+def test_log_helpers_take_a_path_or_the_text(tmp_path):
+    # read_thermo took both, loop_time silently gave None and group_count "no line" for a path
+    text = ("  12 atoms in group wall\nStep Time\n 0 0\n 5 0.1\n"
+            "Loop time of 0.25 on 2 procs for 5 steps with 30 atoms\n")
+    log = tmp_path / "log.lammps"
+    log.write_text(text)
+    for src in (text, log, str(log)):
+        assert analysis.loop_time(src) == (0.25, 2, 5, 30)
+        assert analysis.group_count(src, "wall") == 12
+        assert list(analysis.read_thermo(src)[-1]["Time"]) == [0.0, 0.1]
+    assert analysis.loop_time("") is None  # a run that printed nothing
+    with pytest.raises(FileNotFoundError, match="loop_time: no log file"):
+        analysis.loop_time(tmp_path / "missing")

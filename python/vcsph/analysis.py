@@ -14,11 +14,21 @@ def _need(cond, what, msg):
         raise ValueError(f"{what}: {msg}")
 
 
+def _log_text(name, path_or_text):
+    """The text of a log given by its path or as the text itself."""
+    if os.path.exists(str(path_or_text)):
+        return Path(path_or_text).read_text()
+    text = str(path_or_text)
+    if text and "\n" not in text:
+        raise FileNotFoundError(f"{name}: no log file {path_or_text!r} (and not a log's text)")
+    return text
+
+
 def read_thermo(path_or_text):
-    """All thermo blocks of a LAMMPS log as a list of dicts column -> np.array."""
-    text = Path(path_or_text).read_text() if os.path.exists(str(path_or_text)) else str(path_or_text)
-    if "\n" not in text and not os.path.exists(str(path_or_text)):
-        raise FileNotFoundError(f"read_thermo: no log file {path_or_text!r} (and not a log's text)")
+    """All thermo blocks of a LAMMPS log (a path or the text) as a list of dicts column -> np.array."""
+    if not str(path_or_text):
+        raise FileNotFoundError("read_thermo: empty log")
+    text = _log_text("read_thermo", path_or_text)
     blocks, cur, cols = [], None, None
     for line in text.splitlines():
         parts = line.split()
@@ -44,9 +54,10 @@ def read_thermo(path_or_text):
     return blocks
 
 
-def loop_time(text):
-    """(wall s, ranks, steps, atoms) of the last run in a LAMMPS log or screen output
-    (its "Loop time of ..." line), or None if no run finished."""
+def loop_time(path_or_text):
+    """(wall s, ranks, steps, atoms) of the last run in a LAMMPS log or screen output (a path or
+    the text; its "Loop time of ..." line), or None if no run finished."""
+    text = _log_text("loop_time", path_or_text)
     m = re.findall(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms", text, re.M)
     if not m:
         return None
@@ -54,8 +65,10 @@ def loop_time(text):
     return float(w), int(n), int(st), int(na)
 
 
-def group_count(text, group):
-    """Atoms in `group` from the "N atoms in group G" line of a LAMMPS log or screen output."""
+def group_count(path_or_text, group):
+    """Atoms in `group` from the "N atoms in group G" line of a LAMMPS log or screen output (a
+    path or the text)."""
+    text = _log_text("group_count", path_or_text)
     m = re.search(rf"(\d+) atoms in group {re.escape(group)}\b", text)
     if not m:
         raise ValueError(f"group_count: no 'N atoms in group {group}' line in this output")

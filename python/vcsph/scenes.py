@@ -47,12 +47,31 @@ def _choice(name, key, value, allowed):
 
 def _common(name, dim, adapt=None, **values):
     """Checks shared by the builders: dim, the positive sizes and times, adapt's pair."""
+    if isinstance(dim, bool) or not isinstance(dim, numbers.Integral):
+        raise ValueError(f"{name}: dim must be the integer 2 or 3, got {dim!r}")
     _choice(name, "dim", dim, (2, 3))
     _positive(name, **values)
     if adapt:
         if not (isinstance(adapt, (tuple, list)) and len(adapt) == 2):
             raise ValueError(f"{name}: adapt is (dtmax, cfl) or None, got {adapt!r}")
         _positive(name, adapt_dtmax=adapt[0], adapt_cfl=adapt[1])
+        if adapt[1] > 1:
+            raise ValueError(f"{name}: adapt's cfl must be in (0, 1] (fix vcsph refuses more), got {adapt[1]!r}")
+
+
+def _below(name, lower, upper, **values):
+    """ValueError unless values[lower] < values[upper] (a layer inside its column, fluid below a rim)."""
+    if not values[lower] < values[upper]:
+        raise ValueError(f"{name}: {lower} must be below {upper}, got {lower}={values[lower]!r}, "
+                         f"{upper}={values[upper]!r}")
+
+
+def _counts(name, **values):
+    """ValueError unless each value is an int (not a bool) >= 0 (run 0, thermo 0 and dump 0
+    mean setup only, first and last step only, and no dump)."""
+    for key, v in values.items():
+        if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 0:
+            raise ValueError(f"{name}: {key} must be an integer >= 0, got {v!r}")
 
 
 def _granular(name, phi, cohesion, rate):
@@ -74,6 +93,7 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
     mass: per-particle mass expression (default rho l^d); post_gap: deck lines after the
     fluid has moved to its wall standoff."""
     _common(name, dim, adapt, l=l, dt=dt, hfac=hfac if h is None else None, h=h)
+    _counts(name, nsteps=nsteps, thermo=thermo, dump=dump)
     if any(not (math.isfinite(x) and x > 0) for x in tank):
         raise ValueError(f"{name}: tank sizes must be finite and > 0, got {tank}")
     h = h if h is not None else hfac * l
@@ -258,10 +278,8 @@ def schedule_expr(points):
     points [(t0, r0), (t1, r1), ...], constant before t0 and after the last point."""
     if not points:
         raise ValueError("schedule_expr: no points")
-    num = (int, float)
     if isinstance(points, str) or not all(
-            isinstance(p, (tuple, list)) and len(p) == 2 and all(isinstance(v, num) and math.isfinite(v) for v in p)
-            for p in points):
+            isinstance(p, (tuple, list)) and len(p) == 2 and all(_finite(v) for v in p) for p in points):
         raise ValueError(f"schedule_expr: points must be (time, ratio) pairs of finite numbers, got {points!r}")
     if any(tb <= ta for (ta, _), (tb, _) in zip(points, points[1:])):
         raise ValueError(f"schedule_expr: the times must increase, got {[t for t, _ in points]}")
@@ -283,6 +301,8 @@ def _words(extra):
 
 def bucket_x0(dim=2, l0=0.005, Wb=0.2, hfac=1.3, schedule=None):
     """x of the bucket's inner left face in scenes.bucket (its right face is x0 + Wb)."""
+    _choice("bucket_x0", "dim", dim, (2, 3))
+    _positive("bucket_x0", l0=l0, Wb=Wb, hfac=hfac)
     r0 = (schedule or PAPER_BUCKET)[0][1]
     h = hfac * l0 / r0 ** (1.0 / dim)
     nb = math.ceil(2.0 * h / l0 - 1e-9) * l0
@@ -299,6 +319,7 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
     expands to 200 % and overflows. l0 is the spacing at the start (r = schedule[0]);
     V_ref = l0^d / r0, h = hfac * V_ref^(1/d); masses rho V_ref."""
     _common("bucket", dim, adapt, l0=l0, Wb=Wb, H150=H150, Hb=Hb, hfac=hfac, dt=dt, t_end=t_end, D=D)
+    _below("bucket", "H150", "Hb", H150=H150, Hb=Hb)
     schedule_expr(schedule)    # checks the points
     r0 = schedule[0][1]
     h = hfac * l0 / r0 ** (1.0 / dim)
@@ -339,6 +360,7 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
     surface: fix vcsph keyword `surface` (relative: no pairing of zero-pressure surface
     particles where the rising layer reaches the free surface; doc/fix_vcsph.md)."""
     _common("rayleigh_taylor", dim, adapt, l=l, W=W, H1=H1, H=H, ratio=ratio, hfac=hfac, t_end=t_end, dt=dt, D=D)
+    _below("rayleigh_taylor", "H1", "H", H1=H1, H=H)
     _choice("rayleigh_taylor", "density", density, ("weighted", "unweighted"))
     _choice("rayleigh_taylor", "surface", surface, ("floor", "relative", "bilateral"))
     up = "y" if dim == 2 else "z"
@@ -377,6 +399,7 @@ def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.6, kernel="wend
     if dim != 2:
         raise ValueError("two_layer_column: 2D only")
     _common("two_layer_column", dim, l=l, W=W, H1=H1, H=H, hfac=hfac, dt=dt)
+    _below("two_layer_column", "H1", "H", H1=H1, H=H)
     _choice("two_layer_column", "density", density, ("weighted", "unweighted"))
     l2 = l * 2.0 ** (1.0 / dim)
     oy = (H1 / l2 + 0.5) % 1.0
@@ -424,6 +447,8 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
 
 def critical_height(cohesion, phi, rho=RHO_WATER):
     """Mohr-Coulomb critical height of a vertical cut, H_c = 4 c / (rho g) tan(45 + phi/2) (m)."""
+    _granular("critical_height", phi, cohesion, 0.0)
+    _positive("critical_height", rho=rho)
     return 4.0 * cohesion / (rho * G) * math.tan(math.radians(45.0 + 0.5 * phi))
 
 
@@ -433,6 +458,7 @@ def cohesive_cut(height=0.5, a=0.05, phi=30.0, cohesion=200.0, memory=True, t_en
     Mohr-Coulomb critical height high, a wide, at the back wall, released at t = 0 (2D).
     memory: `pressurememory yes`, with which a cut below H_c stands (doc/fix_vcsph.md).
     No cohesion loss (rate 0), so the cut keeps its strength while it deforms."""
+    _positive("cohesive_cut", height=height, a=a, cohesion=cohesion)
     Hc = critical_height(cohesion, phi)
     return column_collapse(a=a, aspect=height * Hc / a, phi=phi, cohesion=cohesion, rate=0.0, t_end=t_end,
                            dump=dump, name=name, extra_fix=" pressurememory yes" if memory else "",
