@@ -198,6 +198,8 @@ CASES = {
     # IDs off (every tag 0) merged atoms in the tag-keyed sums
     "units metal": (deck().replace("units si", "units metal"), "units metal convert force/mass to acceleration"),
     "units real": (deck().replace("units si", "units real"), "use units si, cgs, lj, micro or nano"),
+    "fix atom/swap": (deck(extra="fix sw all atom/swap 10 1 12345 300.0 types 1 2\n"),
+                      "fix sw (atom/swap) evaluates pair energies by calling the pair style outside the time step"),
     "atom IDs off": (deck().replace("atom_style atomic\n", "atom_style atomic\natom_modify id no\n"),
                      "Fix vcsph needs atom IDs: remove atom_modify id no"),
 }

@@ -578,6 +578,15 @@ void FixVCSPH::init()
       error->all(FLERR, "Fix vcsph: keyword adapt changes the time step, which fix {} ({}) does not "
                  "allow; drop adapt, or for walls at constant velocity use velocity + fix nve + "
                  "fix setforce 0 0 0 instead of fix move", other->id, other->style);
+    // these call the pair's compute outside the time step to measure energies; there it begins
+    // a step of the solver (schedules, adapt's dt, the density at x^n), and the SPH has no energy
+    // (utils::strmatch has no alternation: one pattern each)
+    for (const char *e : {"^gcmc", "^widom", "^atom/swap", "^mol/swap", "^charge/regulation", "^sgcmc", "^numdiff",
+                          "^polarize"})
+      if (utils::strmatch(other->style, e))
+        error->all(FLERR, "Fix vcsph: fix {} ({}) evaluates pair energies by calling the pair style outside the "
+                   "time step, which pair vcsph (the start of each solver step, no energy) does not support; "
+                   "remove it", other->id, other->style);
     if (adaptive && utils::strmatch(other->style, "^dt/reset"))
       error->all(FLERR, "Fix vcsph: keyword adapt sets the time step, and so does fix {} ({}); use one "
                  "of them", other->id, other->style);
