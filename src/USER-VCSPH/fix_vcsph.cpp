@@ -1268,6 +1268,10 @@ void FixVCSPH::grow_gradient_cache(const VCSPH::FluidRows &list)
     if (cand) memory->grow(cand_num, maxlocal_cache, "vcsph:cand_num");
   }
   const bigint total = list.npairs();
+  // the cache is indexed by int (3 entries per pair in cache_g): 1.2 total + 16 must stay far from INT_MAX
+  if (total > MAXSMALLINT / 4)
+    error->one(FLERR, "Fix vcsph: {} pairs on one rank overflow the pair cache's int indices; run on more MPI ranks",
+               total);
   if (total > ncache_max) {
     ncache_max = (int) (1.2 * total) + 16;
     memory->grow(cache_j, ncache_max, "vcsph:cache_j");
@@ -1485,8 +1489,6 @@ void FixVCSPH::choose_dt()
       for (int d = 0; d < dim; d++) x[i][d] += (dt - dt_moved) * v[i][d];
   dt_moved = dt;
 }
-
-void FixVCSPH::reset_dt() {}
 
 // global max |a| and mean a_np (count in asum[3]) that steer the next adaptive dt
 void FixVCSPH::store_accel_stats(double amx, const double *asum)
@@ -2267,7 +2269,8 @@ double FixVCSPH::memory_usage()
   double bytes = (double) atom->nmax * nperatom() * sizeof(double);
   bytes += (double) nmax_scratch * (22 + (granular && gmemory ? 6 : 0) + (surface_floor == 2 ? 1 : 0)) * sizeof(double) + 2.0 * nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
-  bytes += (double) nmax_xwn * 3 * sizeof(double);
+  bytes += (double) nmax_xwn * 3 * sizeof(double) + (double) maxxlist * 3 * sizeof(double);
+  bytes += 2.0 * maxlocal_cache * sizeof(int);    // cache_first, cache_num
   if (kmax > 1) bytes += (double) ncache_max * sizeof(int) + 2.0 * maxlocal_cache * sizeof(int);    // candidates
   bytes += rows.memory_usage();
   return bytes;

@@ -39,7 +39,6 @@ class FixVCSPH : public Fix {
   void setup_post_neighbor() override;
   void post_neighbor() override;
   void pre_exchange() override;
-  void reset_dt() override;
   double compute_vector(int) override;
 
   void grow_arrays(int) override;

@@ -5,6 +5,8 @@
 #include "vcsph_lammpsplugin.h"
 
 #include "compute_vcsph_atom.h"
+#include "error.h"
+#include "vcsph_compat.h"
 #include "fix_vcsph.h"
 #include "lammps.h"
 #include "pair_vcsph.h"
@@ -29,9 +31,19 @@ static Compute *compute_vcsph_atom_creator(LAMMPS *lmp, int argc, char **argv)
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   auto reg = (lammpsplugin_regfunc) regfunc;
+  auto lammps = (LAMMPS *) lmp;
+  // the plugin is built for one side of the 2Jun2022 API change (vcsph_compat.h); on the other
+  // side its calls would crash, so it registers nothing there (LAMMPS's own version check is
+  // off: the wheel ships no version.h, so plugin.version is the running LAMMPS's). The class
+  // layout up to num_ver is the same in both
+  if (!VCSPH::api_matches(lammps)) {
+    lammps->error->warning(FLERR, std::string("vcsphplugin.so was built for LAMMPS ") + VCSPH::API_BUILT +
+                                      ", not for this LAMMPS (" + lammps->version +
+                                      "): its styles are not loaded; rebuild it against this LAMMPS");
+    return;
+  }
   lammpsplugin_t plugin;
-  // the wheel ships no version.h: the running LAMMPS tells its version
-  plugin.version = ((LAMMPS *) lmp)->version;
+  plugin.version = lammps->version;
   plugin.author = "VCSPH developers";
   plugin.handle = handle;
 
