@@ -26,9 +26,7 @@ ComputeVCSPHAtom::ComputeVCSPHAtom(LAMMPS *lmp, int narg, char **arg) :
 }
 
 ComputeVCSPHAtom::~ComputeVCSPHAtom()
-{
-  memory->destroy(values);
-}
+{ memory->destroy(values); }
 
 void ComputeVCSPHAtom::find_fix()
 {
@@ -37,9 +35,7 @@ void ComputeVCSPHAtom::find_fix()
 }
 
 void ComputeVCSPHAtom::init()
-{
-  find_fix();
-}
+{ find_fix(); }
 
 void ComputeVCSPHAtom::compute_peratom()
 {
@@ -78,6 +74,4 @@ void ComputeVCSPHAtom::compute_peratom()
 }
 
 double ComputeVCSPHAtom::memory_usage()
-{
-  return (double) nmax * NCOL * sizeof(double);
-}
+{ return (double) nmax * NCOL * sizeof(double); }

@@ -10,12 +10,12 @@
 #include "error.h"
 #include "force.h"
 #include "group.h"
+#include "input.h"
 #include "lattice.h"
 #include "memory.h"
 #include "modify.h"
 #include "neighbor.h"
 #include "pair_vcsph.h"
-#include "input.h"
 #include "update.h"
 #include "utils.h"
 #include "variable.h"
@@ -46,9 +46,7 @@ static constexpr tagint NO_ATOM = std::numeric_limits<tagint>::max();
 // the pressure update divides by dt^2 (ALGORITHM.md 7): dt > 0 with 1/dt^2 finite (not only dt^2
 // > 0: a subnormal dt^2 near 1e-320 has an infinite inverse)
 static bool usable_dt(double dt)
-{
-  return dt > 0.0 && std::isfinite(dt) && std::isfinite(1.0 / (dt * dt));
-}
+{ return dt > 0.0 && std::isfinite(dt) && std::isfinite(1.0 / (dt * dt)); }
 
 /* ---------------------------------------------------------------------- */
 
@@ -87,12 +85,15 @@ template <class Ball> static double ball_spread(MPI_Comm world, int n, int zero,
 
 FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vref(nullptr), vol(nullptr), press(nullptr), vphi(nullptr), err(nullptr),
-    sgr(nullptr), beta(nullptr), yld(nullptr), gfac(nullptr),
-    bgroupbit(0), pair(nullptr), bgroup_id(nullptr), nmax_scratch(0), vstar(nullptr),
-    xstar(nullptr), anp(nullptr), ap(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr),
-    rhorest(nullptr), efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
-    cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0), wall_movers(0), vel_sent(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    sgr(nullptr), beta(nullptr), yld(nullptr), gfac(nullptr), bgroupbit(0), pair(nullptr),
+    bgroup_id(nullptr), nmax_scratch(0), vstar(nullptr), xstar(nullptr), anp(nullptr), ap(nullptr),
+    vphistar(nullptr), dhat(nullptr), siglat(nullptr), rhorest(nullptr), efloor(nullptr),
+    vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
+    cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr), cand_j(nullptr),
+    cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0), wall_movers(0), vel_sent(0),
+    dt_moved(0.0), xwn(nullptr), nmax_xwn(0), static_walls(0), boundary_new(0), stepped_file(0),
+    warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0),
+    warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   dim = domain->dimension;
   tol = 0.01;
@@ -131,7 +132,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   int iarg = 3, granular_kw = 0;    // a keyword that needs `granular` was given
   while (iarg < narg) {
     auto need = [&](int n) {
-      if (iarg + n >= narg) error->all(FLERR, "Fix vcsph: keyword {} needs {} value(s)", arg[iarg], n);
+      if (iarg + n >= narg)
+        error->all(FLERR, "Fix vcsph: keyword {} needs {} value(s)", arg[iarg], n);
     };
     // a keyword with one word as value: its index in words, or an ERROR that lists them
     auto choice = [&](std::initializer_list<const char *> words) {
@@ -150,20 +152,23 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       need(1);
       tol = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (!(tol > 0.0 && tol < 1.0))
-        error->all(FLERR, "Fix vcsph: tol must be in (0,1) (a relative density error, e.g. 0.01), got {}",
+        error->all(FLERR,
+                   "Fix vcsph: tol must be in (0,1) (a relative density error, e.g. 0.01), got {}",
                    arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "tolmax") == 0) {
       need(1);
       tolmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      if (tolmax < 0.0) error->all(FLERR, "Fix vcsph: tolmax must be >= 0 (0 turns it off), got {}", arg[iarg + 1]);
+      if (tolmax < 0.0)
+        error->all(FLERR, "Fix vcsph: tolmax must be >= 0 (0 turns it off), got {}", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "iter") == 0) {
       need(2);
       kmin = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
       kmax = utils::inumeric(FLERR, arg[iarg + 2], false, lmp);
       if (kmin < 1 || kmax < kmin)
-        error->all(FLERR, "Fix vcsph: iter needs 1 <= min <= max, got {} {}", arg[iarg + 1], arg[iarg + 2]);
+        error->all(FLERR, "Fix vcsph: iter needs 1 <= min <= max, got {} {}", arg[iarg + 1],
+                   arg[iarg + 2]);
       iarg += 3;
     } else if (strcmp(arg[iarg], "boundary") == 0) {
       need(1);
@@ -173,19 +178,23 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "spacing") == 0) {
       need(1);
       spacing = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      if (!(spacing > 0.0)) error->all(FLERR, "Fix vcsph: spacing must be > 0, got {}", arg[iarg + 1]);
+      if (!(spacing > 0.0))
+        error->all(FLERR, "Fix vcsph: spacing must be > 0, got {}", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "omega") == 0) {
       need(1);
       omega = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (!(omega > 0.0 && omega <= 2.0))
-        error->all(FLERR, "Fix vcsph: omega must be in (0,2] (1 is the stable default), got {}", arg[iarg + 1]);
+        error->all(FLERR, "Fix vcsph: omega must be in (0,2] (1 is the stable default), got {}",
+                   arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "samples") == 0) {
       need(1);
       samples = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
       if (samples < 2 || samples > 256)
-        error->all(FLERR, "Fix vcsph: samples (per doubling of V) must be in [2, 256] (16 is the default), got {}",
+        error->all(FLERR,
+                   "Fix vcsph: samples (per doubling of V) must be in [2, 256] (16 is the "
+                   "default), got {}",
                    arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "kgrid") == 0) {
@@ -195,8 +204,11 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       // the 3D default's cost, some seconds per table build)
       const int kgmax = (domain->dimension == 3) ? 41 : 101;
       if (kgrid < 5 || kgrid > kgmax)
-        error->all(FLERR, "Fix vcsph: kgrid must be in [5, {}] in {}D (the delta table costs kgrid^{} lattice "
-                   "sums per sample), got {}", kgmax, domain->dimension, domain->dimension, arg[iarg + 1]);
+        error->all(
+            FLERR,
+            "Fix vcsph: kgrid must be in [5, {}] in {}D (the delta table costs kgrid^{} lattice "
+            "sums per sample), got {}",
+            kgmax, domain->dimension, domain->dimension, arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "surface") == 0) {
       static const int mode[] = {1, 2, 0};    // surface_floor of floor, relative, bilateral
@@ -208,15 +220,18 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       dtmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       cfl = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
       if (!usable_dt(dtmax))
-        error->all(FLERR, "Fix vcsph: adapt dtmax must be > 0, finite, and 1/dtmax^2 finite (the pressure "
+        error->all(FLERR,
+                   "Fix vcsph: adapt dtmax must be > 0, finite, and 1/dtmax^2 finite (the pressure "
                    "update divides by dt^2), got {}",
                    arg[iarg + 1]);
-      if (!(cfl > 0.0 && cfl <= 1.0)) error->all(FLERR, "Fix vcsph: adapt cfl must be in (0,1], got {}", arg[iarg + 2]);
+      if (!(cfl > 0.0 && cfl <= 1.0))
+        error->all(FLERR, "Fix vcsph: adapt cfl must be in (0,1], got {}", arg[iarg + 2]);
       iarg += 3;
     } else if (strcmp(arg[iarg], "volume") == 0) {
       need(2);
       if (strncmp(arg[iarg + 2], "v_", 2) != 0)
-        error->all(FLERR, "Fix vcsph: volume {} needs a variable v_name, got {}", arg[iarg + 1], arg[iarg + 2]);
+        error->all(FLERR, "Fix vcsph: volume {} needs a variable v_name, got {}", arg[iarg + 1],
+                   arg[iarg + 2]);
       schedules.push_back({arg[iarg + 1], arg[iarg + 2] + 2, 0, -1, -1, 0});
       iarg += 3;
     } else if (strcmp(arg[iarg], "vref") == 0) {
@@ -244,9 +259,13 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       gcoh = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
       grate = utils::numeric(FLERR, arg[iarg + 4], false, lmp);
       if (!(gphi > 0.0 && gphi < 90.0))
-        error->all(FLERR, "Fix vcsph: granular friction angle must be in (0,90) degrees, got {}", arg[iarg + 2]);
-      if (gcoh < 0.0) error->all(FLERR, "Fix vcsph: granular cohesion must be >= 0 (Pa), got {}", arg[iarg + 3]);
-      if (grate < 0.0) error->all(FLERR, "Fix vcsph: granular beta rate must be >= 0 (1/s), got {}", arg[iarg + 4]);
+        error->all(FLERR, "Fix vcsph: granular friction angle must be in (0,90) degrees, got {}",
+                   arg[iarg + 2]);
+      if (gcoh < 0.0)
+        error->all(FLERR, "Fix vcsph: granular cohesion must be >= 0 (Pa), got {}", arg[iarg + 3]);
+      if (grate < 0.0)
+        error->all(FLERR, "Fix vcsph: granular beta rate must be >= 0 (1/s), got {}",
+                   arg[iarg + 4]);
       iarg += 5;
     } else if (strcmp(arg[iarg], "stressfactor") == 0) {
       need(1);
@@ -273,7 +292,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       need(1);
       gmu_wall = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       granular_kw = 1;
-      if (gmu_wall < 0.0) error->all(FLERR, "Fix vcsph: wallfriction must be >= 0, got {}", arg[iarg + 1]);
+      if (gmu_wall < 0.0)
+        error->all(FLERR, "Fix vcsph: wallfriction must be >= 0, got {}", arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "maxfail") == 0) {
       need(1);
@@ -292,8 +312,10 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     spacing = VCSPH::lattice_spacing(domain->lattice, dim);
   const double vspacing = pow(spacing, dim);
   if (spacing > 0.0 && !(vspacing > 0.0 && std::isfinite(vspacing)))
-    error->all(FLERR, "Fix vcsph: spacing {} gives the volume l^{} = {}, which is not a positive finite "
-               "number; use other length units", spacing, dim, vspacing);
+    error->all(FLERR,
+               "Fix vcsph: spacing {} gives the volume l^{} = {}, which is not a positive finite "
+               "number; use other length units",
+               spacing, dim, vspacing);
 
   time_integrate = 1;
   create_attribute = 1;
@@ -308,9 +330,13 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   restart_global = 1;
   restart_peratom = 1;
   if (!granular && granular_kw)
-    error->all(FLERR, "Fix vcsph: keywords wallfriction, stressfactor, stressmemory, pressurememory and dpfit need keyword granular");
+    error->all(FLERR,
+               "Fix vcsph: keywords wallfriction, stressfactor, stressmemory, pressurememory and "
+               "dpfit need keyword granular");
   if (gpmemory && !gmemory)
-    error->all(FLERR, "Fix vcsph: pressurememory yes keeps p beside a kept stress; it needs stressmemory yes");
+    error->all(
+        FLERR,
+        "Fix vcsph: pressurememory yes keeps p beside a kept stress; it needs stressmemory yes");
   comm_forward = granular ? 6 : 3;
   maxexchange = nperatom();
   if (granular) {
@@ -320,16 +346,20 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     // -0.4 in 2D and 3D, and f must stay below the bound where it reaches -1
     const double fmax = 3.0 * (2.0 / omega - 1.0) / (4.0 * dim);
     if (fmax <= 0.0)
-      error->all(FLERR, "Fix vcsph: omega {} leaves granular material no stable stress factor; use omega < 2 (default 1)", omega);
+      error->all(FLERR,
+                 "Fix vcsph: omega {} leaves granular material no stable stress factor; use omega "
+                 "< 2 (default 1)",
+                 omega);
     // 0.3/d written out: 0.3/3 is one ulp below the documented 0.1 (an explicit 0.1 differed)
     const double fdef = MIN(dim == 2 ? 0.15 : 0.1, 0.8 * fmax);
     if (gstress < 0.0) gstress = fdef;
     if (gstress >= fmax)
-      error->all(FLERR,
-                 "Fix vcsph: stressfactor {} makes the coupled pressure-stress iteration diverge "
-                 "(limit 3 (2/omega - 1)/(4 d) = {:.4g} at omega {} in {}D); use a stressfactor below "
-                 "that limit (the default here is {:.3g}, 0.8 of it at most)",
-                 gstress, fmax, omega, dim, fdef);
+      error->all(
+          FLERR,
+          "Fix vcsph: stressfactor {} makes the coupled pressure-stress iteration diverge "
+          "(limit 3 (2/omega - 1)/(4 d) = {:.4g} at omega {} in {}D); use a stressfactor below "
+          "that limit (the default here is {:.3g}, 0.8 of it at most)",
+          gstress, fmax, omega, dim, fdef);
     dp.setup(gphi * VCSPH_PI / 180.0, gshear);
     if (gmu_wall < 0.0) gmu_wall = tan(gphi * VCSPH_PI / 180.0);
   }
@@ -396,15 +426,11 @@ FixVCSPH::~FixVCSPH()
 }
 
 int FixVCSPH::setmask()
-{
-  return FINAL_INTEGRATE | PRE_EXCHANGE | POST_NEIGHBOR;
-}
+{ return FINAL_INTEGRATE | PRE_EXCHANGE | POST_NEIGHBOR; }
 
 // inline: it is asked of every atom in each prediction of the PCISPH loop
 inline bool FixVCSPH::moved_wall(int i) const
-{
-  return wall_movers && (atom->mask[i] & bgroupbit) && (atom->mask[i] & wall_movers);
-}
+{ return wall_movers && (atom->mask[i] & bgroupbit) && (atom->mask[i] & wall_movers); }
 
 // neigh_modify exclude (like special_bonds) acts on LAMMPS lists only: say so when it names
 // pairs that the SPH sums hold (fluid-fluid, fluid-boundary)
@@ -414,23 +440,26 @@ void FixVCSPH::check_exclusions()
   if (neighbor->nex_type + neighbor->nex_group + neighbor->nex_mol == 0) return;
   const int ntypes = atom->ntypes;
   const int *mask = atom->mask, *type = atom->type;
-  std::vector<int> has(2 * (ntypes + 1), 0), all(2 * (ntypes + 1));    // [fluid | boundary] per type
+  std::vector<int> has(2 * (ntypes + 1), 0),
+      all(2 * (ntypes + 1));    // [fluid | boundary] per type
   for (int i = 0; i < atom->nlocal; i++) {
     if (mask[i] & groupbit) has[type[i]] = 1;
     if (mask[i] & bgroupbit) has[ntypes + 1 + type[i]] = 1;
   }
   MPI_Allreduce(has.data(), all.data(), 2 * (ntypes + 1), MPI_INT, MPI_MAX, world);
-  auto sph = [&](int t) { return all[t] || all[ntypes + 1 + t]; };
+  auto sph = [&](int t) {
+    return all[t] || all[ntypes + 1 + t];
+  };
   int bad = 0;
   for (int k = 0; k < neighbor->nex_type; k++) {
     const int a = neighbor->ex1_type[k], b = neighbor->ex2_type[k];
-    if ((all[a] && sph(b)) || (all[b] && sph(a)))
-      bad = 1;
+    if ((all[a] && sph(b)) || (all[b] && sph(a))) bad = 1;
   }
   const int sphbit = groupbit | bgroupbit;
   for (int k = 0; k < neighbor->nex_group; k++) {
     // group bits from the group indices (Neighbor::init sets ex1_bit, ex2_bit later)
-    const int b1 = group->bitmask[neighbor->ex1_group[k]], b2 = group->bitmask[neighbor->ex2_group[k]];
+    const int b1 = group->bitmask[neighbor->ex1_group[k]],
+              b2 = group->bitmask[neighbor->ex2_group[k]];
     int f1 = 0, f2 = 0, s1 = 0, s2 = 0;
     for (int i = 0; i < atom->nlocal; i++) {
       if ((mask[i] & b1) && (mask[i] & groupbit)) f1 = 1;
@@ -450,78 +479,101 @@ void FixVCSPH::check_exclusions()
     if (g) bad = 1;
   }
   if (bad && comm->me == 0)
-    error->warning(FLERR, "Fix vcsph: neigh_modify exclude names pairs of fluid and fluid or boundary "
-                   "atoms; it does not apply to the SPH sums, whose neighbour rows fix vcsph builds "
-                   "itself, only to the lists of other styles");
+    error->warning(
+        FLERR,
+        "Fix vcsph: neigh_modify exclude names pairs of fluid and fluid or boundary "
+        "atoms; it does not apply to the SPH sums, whose neighbour rows fix vcsph builds "
+        "itself, only to the lists of other styles");
 }
 
 double FixVCSPH::mass_of(int i) const
-{
-  return atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]];
-}
+{ return atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]]; }
 
 /* ---------------------------------------------------------------------- */
 
 void FixVCSPH::init()
 {
-  if (count_fix_by_style(modify, "vcsph") > 1) error->all(FLERR, "Only one fix vcsph may be defined");
+  if (count_fix_by_style(modify, "vcsph") > 1)
+    error->all(FLERR, "Only one fix vcsph may be defined");
   pair = dynamic_cast<PairVCSPH *>(force->pair_match("vcsph", 1));
   if (!pair) error->all(FLERR, "Fix vcsph requires pair_style vcsph (it defines the kernel and h)");
   // the pair's compute starts each step (volumes, density at x^n): skipping it left the delta
   // table unbuilt (a crash at setup) or the state stale
   if (!force->pair->compute_flag || !pair->compute_flag)
-    error->all(FLERR, "Fix vcsph: pair vcsph must be computed every step (it begins each step of the "
-               "solver); remove pair_modify compute no{}", force->pair != pair ? " (or its pair vcsph form)" : "");
+    error->all(FLERR,
+               "Fix vcsph: pair vcsph must be computed every step (it begins each step of the "
+               "solver); remove pair_modify compute no{}",
+               force->pair != pair ? " (or its pair vcsph form)" : "");
   // the solver takes a = f/m and pressure = force/area: units where LAMMPS converts neither
   if (force->ftm2v != 1.0 || force->nktv2p != 1.0)
-    error->all(FLERR, "Fix vcsph: units {} convert force/mass to acceleration or force/area to "
+    error->all(FLERR,
+               "Fix vcsph: units {} convert force/mass to acceleration or force/area to "
                "pressure, which the solver does not; use units si, cgs, lj, micro or nano",
                update->unit_style);
   // messages, reach checks and the restart of positions name atoms by their IDs
-  if (!atom->tag_enable)
-    error->all(FLERR, "Fix vcsph needs atom IDs: remove atom_modify id no");
+  if (!atom->tag_enable) error->all(FLERR, "Fix vcsph needs atom IDs: remove atom_modify id no");
   if (!atom->rmass_flag && !atom->mass)
-    error->all(FLERR, "Fix vcsph needs particle masses: use an atom style with per-type or per-atom mass");
+    error->all(FLERR,
+               "Fix vcsph needs particle masses: use an atom style with per-type or per-atom mass");
   if (atom->ellipsoid_flag || atom->line_flag || atom->tri_flag || atom->body_flag)
-    error->all(FLERR, "Fix vcsph: atom style {} gives particles an orientation (ellipsoid, line, tri or "
-               "body) that SPH particles do not have and fix vcsph would not integrate; use atom_style "
-               "atomic, sph or sphere", atom->atom_style);
-  if (dim != domain->dimension) error->all(FLERR, "Fix vcsph: the dimension changed since the fix was defined");
+    error->all(
+        FLERR,
+        "Fix vcsph: atom style {} gives particles an orientation (ellipsoid, line, tri or "
+        "body) that SPH particles do not have and fix vcsph would not integrate; use atom_style "
+        "atomic, sph or sphere",
+        atom->atom_style);
+  if (dim != domain->dimension)
+    error->all(FLERR, "Fix vcsph: the dimension changed since the fix was defined");
   warned_rate = warned_band_lo = warned_band_hi = 0;
   if (group->dynamic[igroup])
-    error->all(FLERR, "Fix vcsph: fluid group {} is dynamic; fix vcsph needs a static fluid group (its "
-               "per-atom volumes follow a fixed set of atoms)", group->names[igroup]);
+    error->all(FLERR,
+               "Fix vcsph: fluid group {} is dynamic; fix vcsph needs a static fluid group (its "
+               "per-atom volumes follow a fixed set of atoms)",
+               group->names[igroup]);
   if (utils::strmatch(update->integrate_style, "^verlet/split"))
-    error->all(FLERR, "Fix vcsph does not support run_style verlet/split (it skips the post-neighbor "
-               "step, where fix vcsph builds its neighbour rows and records the positions its reach "
-               "checks measure from); use run_style verlet");
+    error->all(
+        FLERR,
+        "Fix vcsph does not support run_style verlet/split (it skips the post-neighbor "
+        "step, where fix vcsph builds its neighbour rows and records the positions its reach "
+        "checks measure from); use run_style verlet");
   if (utils::strmatch(update->integrate_style, "^respa"))
-    error->all(FLERR, "Fix vcsph does not support run_style respa (one force evaluation per step "
+    error->all(FLERR,
+               "Fix vcsph does not support run_style respa (one force evaluation per step "
                "feeds its PCISPH loop); use run_style verlet");
   if (update->whichflag == 2)
-    error->all(FLERR, "Fix vcsph does not support minimize: incompressibility is a constraint that its "
-               "PCISPH time integration enforces, with no energy to minimize; to settle a scene, run it "
-               "(e.g. with fix viscous)");
+    error->all(
+        FLERR,
+        "Fix vcsph does not support minimize: incompressibility is a constraint that its "
+        "PCISPH time integration enforces, with no energy to minimize; to settle a scene, run it "
+        "(e.g. with fix viscous)");
   if (!adaptive && !usable_dt(update->dt))
-    error->all(FLERR, "Fix vcsph: the time step must be > 0 with 1/dt^2 finite (the pressure update "
-               "divides by dt^2), got timestep {}", update->dt);
+    error->all(FLERR,
+               "Fix vcsph: the time step must be > 0 with 1/dt^2 finite (the pressure update "
+               "divides by dt^2), got timestep {}",
+               update->dt);
   // adapt: a timestep command between runs sets the step the ramp grows from; one that is not
   // usable (0, negative) cannot, so the next step takes the estimate as the fix's first did
   if (adaptive && !usable_dt(update->dt)) dt_chosen = 0;
   if (!(neighbor->skin > 0.0))
-    error->all(FLERR, "Fix vcsph needs a neighbor skin > 0: its predictions x* = x + dt v* move atoms "
-               "within a step (neighbor {} bin is a good choice)", spacing > 0.0 ? spacing : pair->h);
+    error->all(FLERR,
+               "Fix vcsph needs a neighbor skin > 0: its predictions x* = x + dt v* move atoms "
+               "within a step (neighbor {} bin is a good choice)",
+               spacing > 0.0 ? spacing : pair->h);
   bgroupbit = 0;
   if (bgroup_id) {
     const int ig = group->find(bgroup_id);
     if (ig < 0) error->all(FLERR, "Fix vcsph: boundary group {} does not exist", bgroup_id);
     bgroupbit = group->bitmask[ig];
     if (group->dynamic[ig])
-      error->all(FLERR, "Fix vcsph: boundary group {} is dynamic; the boundary volumes are computed "
-                 "once per run for a fixed set of atoms: use a static group", bgroup_id);
-    if (bgroupbit == groupbit) error->all(FLERR, "Fix vcsph: the boundary group must differ from the fluid group");
+      error->all(FLERR,
+                 "Fix vcsph: boundary group {} is dynamic; the boundary volumes are computed "
+                 "once per run for a fixed set of atoms: use a static group",
+                 bgroup_id);
+    if (bgroupbit == groupbit)
+      error->all(FLERR, "Fix vcsph: the boundary group must differ from the fluid group");
     if (group->count(ig) == 0 && comm->me == 0)
-      error->warning(FLERR, "Fix vcsph: boundary group {} has no atoms: the fluid has no walls", bgroup_id);
+      error->warning(FLERR, "Fix vcsph: boundary group {} has no atoms: the fluid has no walls",
+                     bgroup_id);
   }
   check_exclusions();
 
@@ -541,22 +593,29 @@ void FixVCSPH::init()
     vmin = MIN(vmin, vol[i]);
     vmax = MAX(vmax, vol[i]);
     const double m = mass_of(i);
-    if (!(m > 0.0) || !std::isfinite(m) || !std::isfinite(1.0 / m)) badmass = MIN(badmass, atom->tag[i]);
+    if (!(m > 0.0) || !std::isfinite(m) || !std::isfinite(1.0 / m))
+      badmass = MIN(badmass, atom->tag[i]);
     if (dim == 2 && atom->v[i][2] != 0.0) badvz = MIN(badvz, atom->tag[i]);
   }
   badmass = lowest_tag(badmass);
   if (badmass != NO_ATOM)
-    error->all(FLERR, "Fix vcsph: fluid atom {} has a mass that is not positive and finite; SPH "
-               "particles need one (mass or set ... mass)", badmass);
+    error->all(FLERR,
+               "Fix vcsph: fluid atom {} has a mass that is not positive and finite; SPH "
+               "particles need one (mass or set ... mass)",
+               badmass);
   badvz = lowest_tag(badvz);
   if (badvz != NO_ATOM)
-    error->all(FLERR, "Fix vcsph: 2D run, but fluid atom {} has a z velocity; a 2D fluid moves in x and "
-               "y only: set vz 0 (set group ... vz 0.0)", badvz);
+    error->all(FLERR,
+               "Fix vcsph: 2D run, but fluid atom {} has a z velocity; a 2D fluid moves in x and "
+               "y only: set vz 0 (set group ... vz 0.0)",
+               badvz);
   bigint all;
   MPI_Allreduce(&nover, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   if (all)
-    error->all(FLERR, "Fix vcsph: {} atoms are in both the fluid group {} and the boundary group {}; "
-               "the groups must not overlap", all, group->names[igroup], bgroup_id);
+    error->all(FLERR,
+               "Fix vcsph: {} atoms are in both the fluid group {} and the boundary group {}; "
+               "the groups must not overlap",
+               all, group->names[igroup], bgroup_id);
   MPI_Allreduce(&nfluid, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   if (all == 0) error->all(FLERR, "Fix vcsph: fluid group {} has no atoms", group->names[igroup]);
 
@@ -575,27 +634,38 @@ void FixVCSPH::init()
     if (adaptive &&
         (utils::strmatch(other->style, "^move$") || utils::strmatch(other->style, "^meso/move$") ||
          utils::strmatch(other->style, "^pour$") || utils::strmatch(other->style, "^plumed$")))
-      error->all(FLERR, "Fix vcsph: keyword adapt changes the time step, which fix {} ({}) does not "
+      error->all(FLERR,
+                 "Fix vcsph: keyword adapt changes the time step, which fix {} ({}) does not "
                  "allow; drop adapt, or for walls at constant velocity use velocity + fix nve + "
-                 "fix setforce 0 0 0 instead of fix move", other->id, other->style);
+                 "fix setforce 0 0 0 instead of fix move",
+                 other->id, other->style);
     // these call the pair's compute outside the time step to measure energies; there it begins
     // a step of the solver (schedules, adapt's dt, the density at x^n), and the SPH has no energy
     // (utils::strmatch has no alternation: one pattern each)
-    for (const char *e : {"^gcmc", "^widom", "^atom/swap", "^mol/swap", "^charge/regulation", "^sgcmc", "^numdiff",
-                          "^polarize"})
+    for (const char *e : {"^gcmc", "^widom", "^atom/swap", "^mol/swap", "^charge/regulation",
+                          "^sgcmc", "^numdiff", "^polarize"})
       if (utils::strmatch(other->style, e))
-        error->all(FLERR, "Fix vcsph: fix {} ({}) evaluates pair energies by calling the pair style outside the "
-                   "time step, which pair vcsph (the start of each solver step, no energy) does not support; "
-                   "remove it", other->id, other->style);
+        error->all(
+            FLERR,
+            "Fix vcsph: fix {} ({}) evaluates pair energies by calling the pair style outside the "
+            "time step, which pair vcsph (the start of each solver step, no energy) does not "
+            "support; "
+            "remove it",
+            other->id, other->style);
     if (adaptive && utils::strmatch(other->style, "^dt/reset"))
-      error->all(FLERR, "Fix vcsph: keyword adapt sets the time step, and so does fix {} ({}); use one "
-                 "of them", other->id, other->style);
+      error->all(FLERR,
+                 "Fix vcsph: keyword adapt sets the time step, and so does fix {} ({}); use one "
+                 "of them",
+                 other->id, other->style);
     // fix deform takes the box along its path by step count with the run's first dt: under a
     // changing dt its rates (and remap v's box velocity) no longer match the elapsed time
     if (adaptive && utils::strmatch(other->style, "^deform"))
-      error->all(FLERR, "Fix vcsph: keyword adapt changes the time step, but fix {} ({}) moves the box "
-                 "by step count with the time step of the run's start, so its rates would not match the "
-                 "time; drop adapt (a fixed timestep) for a deforming box", other->id, other->style);
+      error->all(
+          FLERR,
+          "Fix vcsph: keyword adapt changes the time step, but fix {} ({}) moves the box "
+          "by step count with the time step of the run's start, so its rates would not match the "
+          "time; drop adapt (a fixed timestep) for a deforming box",
+          other->id, other->style);
     if (!other->time_integrate) continue;
     bigint mine[3] = {0, 0, 0}, both[3];
     for (int i = 0; i < atom->nlocal; i++) {
@@ -606,27 +676,36 @@ void FixVCSPH::init()
     }
     MPI_Allreduce(mine, both, 3, MPI_LMP_BIGINT, MPI_SUM, world);
     if (both[0])
-      error->all(FLERR, "Fix vcsph: fix {} ({}) also integrates {} atoms of the fluid group {}; fix vcsph "
+      error->all(FLERR,
+                 "Fix vcsph: fix {} ({}) also integrates {} atoms of the fluid group {}; fix vcsph "
                  "is their time integrator: apply the other fix to a group without fluid atoms",
                  other->id, other->style, both[0], group->names[igroup]);
     if (both[1]) wall_movers |= other->groupbit;
     // adapt changes dt after that fix moved the walls in this step: choose_dt carries them on
     // in atom->x, which a rigid body's own position state overwrites at its next step
     if (adaptive && both[1] && utils::strmatch(other->style, "^rigid"))
-      error->all(FLERR, "Fix vcsph: keyword adapt changes the time step inside a step, after fix {} ({}) "
-                 "has moved its {} boundary atoms in that step, and a rigid body keeps its own positions, so these walls "
-                 "would fall behind the fluid; drop adapt, or for walls at constant velocity use velocity "
-                 "+ fix nve + fix setforce 0 0 0", other->id, other->style, both[1]);
+      error->all(
+          FLERR,
+          "Fix vcsph: keyword adapt changes the time step inside a step, after fix {} ({}) "
+          "has moved its {} boundary atoms in that step, and a rigid body keeps its own positions, "
+          "so these walls "
+          "would fall behind the fluid; drop adapt, or for walls at constant velocity use velocity "
+          "+ fix nve + fix setforce 0 0 0",
+          other->id, other->style, both[1]);
     // boundary atoms that move by their forces (fix rigid, fix nve alone): this build gives
     // frozen boundaries (ALGORITHM.md 6) no reaction, so they would not feel the fluid at all.
     // Any fix setforce on them counts as prescribing (it does not expose its components)
-    const int prescribed = utils::strmatch(other->style, "^move$") || utils::strmatch(other->style, "^meso/move$") ||
+    const int prescribed = utils::strmatch(other->style, "^move$") ||
+        utils::strmatch(other->style, "^meso/move$") ||
         utils::strmatch(other->style, "^nve/noforce$");
     if (both[2] && !prescribed && comm->me == 0)
-      error->warning(FLERR, "Fix vcsph: fix {} ({}) moves {} boundary atoms by the forces on them, but the "
-                     "fluid's pressure acts on the fluid only (no reaction force on boundary particles), so "
-                     "they will not feel the fluid; prescribe their motion (fix move, or velocity + fix nve "
-                     "+ fix setforce 0 0 0) or leave them frozen", other->id, other->style, both[2]);
+      error->warning(
+          FLERR,
+          "Fix vcsph: fix {} ({}) moves {} boundary atoms by the forces on them, but the "
+          "fluid's pressure acts on the fluid only (no reaction force on boundary particles), so "
+          "they will not feel the fluid; prescribe their motion (fix move, or velocity + fix nve "
+          "+ fix setforce 0 0 0) or leave them frozen",
+          other->id, other->style, both[2]);
   }
 
   if (granular) {
@@ -640,10 +719,12 @@ void FixVCSPH::init()
       if ((mask[i] & ggroupbit) && !(mask[i] & groupbit)) nout++;
     MPI_Allreduce(&nout, &ball, 1, MPI_LMP_BIGINT, MPI_SUM, world);
     if (ball)
-      error->all(FLERR, "Fix vcsph: {} atoms of granular group {} are not in the fix group {}", ball,
-                 ggroup_id, group->names[igroup]);
+      error->all(FLERR, "Fix vcsph: {} atoms of granular group {} are not in the fix group {}",
+                 ball, ggroup_id, group->names[igroup]);
     if (group->count(ig) == 0 && comm->me == 0)
-      error->warning(FLERR, "Fix vcsph: granular group {} has no atoms: the whole fluid is a liquid", ggroup_id);
+      error->warning(FLERR,
+                     "Fix vcsph: granular group {} has no atoms: the whole fluid is a liquid",
+                     ggroup_id);
   }
 
   // schedules: groups inside the fluid group, equal- or atom-style variables
@@ -675,9 +756,12 @@ void FixVCSPH::init()
     }
     MPI_Allreduce(&nnovol, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
     if (all || (schedules.empty() && !(gmin > 0.0)))
-      error->all(FLERR, "Fix vcsph: fluid particles without a volume: the particle spacing is unknown; "
-                 "define a lattice or use keyword spacing (or vref). After read_restart, define fix "
-                 "vcsph with the ID it had when the restart file was written: that fix restores the volumes");
+      error->all(
+          FLERR,
+          "Fix vcsph: fluid particles without a volume: the particle spacing is unknown; "
+          "define a lattice or use keyword spacing (or vref). After read_restart, define fix "
+          "vcsph with the ID it had when the restart file was written: that fix restores the "
+          "volumes");
   }
 
   // the delta table is (re)built at setup, once the volumes of this run are known
@@ -700,15 +784,18 @@ void FixVCSPH::check_orphans()
   bigint n = 0, all;
   tagint first = NO_ATOM;
   for (int i = 0; i < nlocal; i++)
-    if (!(mask[i] & (groupbit | bgroupbit)) && fluid[type[i]]) n++, first = MIN(first, atom->tag[i]);
+    if (!(mask[i] & (groupbit | bgroupbit)) && fluid[type[i]])
+      n++, first = MIN(first, atom->tag[i]);
   MPI_Allreduce(&n, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   if (all == 0) return;
   const tagint who = lowest_tag(first);
   if (comm->me == 0)
-    error->warning(FLERR, "Fix vcsph: {} atoms (the first: atom {}) have a type of the fluid group {} but are in "
-                   "neither it nor the boundary group, so they take no part in the SPH; atoms created after "
-                   "the group commands join a group only by another group command", all, who,
-                   group->names[igroup]);
+    error->warning(
+        FLERR,
+        "Fix vcsph: {} atoms (the first: atom {}) have a type of the fluid group {} but are in "
+        "neither it nor the boundary group, so they take no part in the SPH; atoms created after "
+        "the group commands join a group only by another group command",
+        all, who, group->names[igroup]);
 }
 
 void FixVCSPH::setup(int)
@@ -768,15 +855,19 @@ void FixVCSPH::setup(int)
   const double deficit = all[3] / MAX(all[1], 1.0);
   if (!stepped && !warned_start && comm->me == 0) {
     if (err_avg > far)
-      error->warning(FLERR, "Fix vcsph: at the start the mean density error is {:.3g} % (max {:.3g} %), far "
-                     "above tol: the particle volumes (vref, spacing or the lattice) do not match how closely "
-                     "the particles are placed; the first step will push them apart", 100.0 * err_avg,
-                     100.0 * err_max);
+      error->warning(
+          FLERR,
+          "Fix vcsph: at the start the mean density error is {:.3g} % (max {:.3g} %), far "
+          "above tol: the particle volumes (vref, spacing or the lattice) do not match how closely "
+          "the particles are placed; the first step will push them apart",
+          100.0 * err_avg, 100.0 * err_max);
     else if (deficit > far)
-      error->warning(FLERR, "Fix vcsph: at the start the mean density deficit is {:.3g} %, far above tol, and "
-                     "surface bilateral removes it by pulling the particles together: use surface floor for a "
-                     "free surface, or volumes that match how closely the particles are placed",
-                     100.0 * deficit);
+      error->warning(
+          FLERR,
+          "Fix vcsph: at the start the mean density deficit is {:.3g} %, far above tol, and "
+          "surface bilateral removes it by pulling the particles together: use surface floor for a "
+          "free surface, or volumes that match how closely the particles are placed",
+          100.0 * deficit);
   }
   if (!stepped) warned_start = 1;
 }
@@ -849,7 +940,8 @@ void FixVCSPH::update_volumes(int setup)
     memory->grow(vol_new, nmax_ratio, "vcsph:vol_new");
   }
   int vref_new = 0;    // atoms without V_ref yet: those that joined the fluid group since
-  if (setup && vref_ivar >= 0) {    // one decision for all ranks (a rank without atoms read no flag)
+  if (setup &&
+      vref_ivar >= 0) {    // one decision for all ranks (a rank without atoms read no flag)
     int mine[2] = {vref_done, 0}, any[2];
     for (int i = 0; i < nlocal && !mine[1]; i++) mine[1] = (mask[i] & groupbit) && vref[i] == 0.0;
     MPI_Allreduce(mine, any, 2, MPI_INT, MPI_MAX, world);
@@ -900,12 +992,15 @@ void FixVCSPH::update_volumes(int setup)
     mx[0] = MAX(mx[0], vol[i]);
     // at the setup of a later run: the jump from the last run's end (reset_timestep, a changed
     // variable), which the first step must absorb like a schedule step
-    if ((!setup || stepped || stepped_file) && vol_old[i] > 0.0) mx[1] = MAX(mx[1], fabs(log(vol[i] / vol_old[i])));
+    if ((!setup || stepped || stepped_file) && vol_old[i] > 0.0)
+      mx[1] = MAX(mx[1], fabs(log(vol[i] / vol_old[i])));
   }
   const tagint gbad = lowest_tag(bad);
   if (gbad != NO_ATOM)
-    error->all(FLERR, "Fix vcsph: the volume of atom {} is not positive and finite at step {}: "
-               "check the volume/vref variables (r must stay > 0)", gbad, update->ntimestep);
+    error->all(FLERR,
+               "Fix vcsph: the volume of atom {} is not positive and finite at step {}: "
+               "check the volume/vref variables (r must stay > 0)",
+               gbad, update->ntimestep);
   double gmn, gmx[2];
   MPI_Allreduce(&mn, &gmn, 1, MPI_DOUBLE, MPI_MIN, world);
   MPI_Allreduce(mx, gmx, 2, MPI_DOUBLE, MPI_MAX, world);
@@ -923,18 +1018,26 @@ void FixVCSPH::update_volumes(int setup)
     int created = 0;
     MPI_Allreduce(&created_since, &created, 1, MPI_INT, MPI_MAX, world);
     if (comm->me == 0 && setup)
-      error->warning(FLERR, "Fix vcsph: at the start of this run (step {}) the volume schedule puts V {:.3g} % "
-                     "away from where the last run ended (atom {}; reset_timestep, a changed variable, a restart "
-                     "file whose time differs, or atoms new to the fluid group, which start at V_ref?); the first "
-                     "step must absorb that jump (|ln(V'/V)| should stay below tol = {:.3g}): continue the "
-                     "schedule's time, or ramp the change over at least {} steps", update->ntimestep,
-                     100.0 * (exp(gmx[1]) - 1.0), who, tol, (int) ceil(gmx[1] / tol));
+      error->warning(
+          FLERR,
+          "Fix vcsph: at the start of this run (step {}) the volume schedule puts V {:.3g} % "
+          "away from where the last run ended (atom {}; reset_timestep, a changed variable, a "
+          "restart "
+          "file whose time differs, or atoms new to the fluid group, which start at V_ref?); the "
+          "first "
+          "step must absorb that jump (|ln(V'/V)| should stay below tol = {:.3g}): continue the "
+          "schedule's time, or ramp the change over at least {} steps",
+          update->ntimestep, 100.0 * (exp(gmx[1]) - 1.0), who, tol, (int) ceil(gmx[1] / tol));
     else if (comm->me == 0)
-      error->warning(FLERR, "Fix vcsph: the volume schedule changes V by {:.3g} % in one step at step {} "
-                     "(atom {}{}), faster than the solver follows (|ln(V'/V)| should stay below tol = {:.3g}): "
-                     "a doubling needs at least {} steps", 100.0 * (exp(gmx[1]) - 1.0), update->ntimestep, who,
-                     created ? "; atoms were created in this step, and a new atom starts at V_ref" : "", tol,
-                     (int) ceil(log(2.0) / tol));
+      error->warning(FLERR,
+                     "Fix vcsph: the volume schedule changes V by {:.3g} % in one step at step {} "
+                     "(atom {}{}), faster than the solver follows (|ln(V'/V)| should stay below "
+                     "tol = {:.3g}): "
+                     "a doubling needs at least {} steps",
+                     100.0 * (exp(gmx[1]) - 1.0), update->ntimestep, who,
+                     created ? "; atoms were created in this step, and a new atom starts at V_ref"
+                             : "",
+                     tol, (int) ceil(log(2.0) / tol));
   }
   created_since = 0;
   check_resolution(gmn, gmx[0]);
@@ -953,24 +1056,29 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
                "(1.2 l is a good default)",
                update->ntimestep, hl_min, vmax, 0.85 * lmax);
   if (hl_max > HL_MAX)
-    error->all(FLERR,
-               "Fix vcsph: h too large for the spacing at step {}: h/l = {:.6g} > {} (V = {:.4g}) puts "
-               "about {:.3g} particles in the support (2h) of each; use h <= {} l = {:.4g} (1.2 l is a "
-               "good default)", update->ntimestep, hl_max, HL_MAX, vmin,
-               (dim == 3 ? 4.0 / 3.0 * VCSPH_PI * 8.0 : VCSPH_PI * 4.0) * pow(hl_max, dim), HL_MAX,
-               HL_MAX * lmin);
+    error->all(
+        FLERR,
+        "Fix vcsph: h too large for the spacing at step {}: h/l = {:.6g} > {} (V = {:.4g}) puts "
+        "about {:.3g} particles in the support (2h) of each; use h <= {} l = {:.4g} (1.2 l is a "
+        "good default)",
+        update->ntimestep, hl_max, HL_MAX, vmin,
+        (dim == 3 ? 4.0 / 3.0 * VCSPH_PI * 8.0 : VCSPH_PI * 4.0) * pow(hl_max, dim), HL_MAX,
+        HL_MAX * lmin);
   if (comm->me != 0) return;
   if (hl_min < 0.85 && !warned_band_lo) {
     warned_band_lo = 1;
-    error->warning(FLERR, "Fix vcsph: h/l = {:.4g} at step {} is below the safe band (>= 0.85): the "
+    error->warning(FLERR,
+                   "Fix vcsph: h/l = {:.4g} at step {} is below the safe band (>= 0.85): the "
                    "lattice sum departs from 1 and the fluid may not reach its volume; h >= {:.4g} "
-                   "is needed for V = {:.4g}", hl_min, update->ntimestep, 0.85 * lmax, vmax);
+                   "is needed for V = {:.4g}",
+                   hl_min, update->ntimestep, 0.85 * lmax, vmax);
   }
   if (pair->kernel_type == KERNEL_CUBIC && hl_max > 1.3 && !warned_band_hi) {
     warned_band_hi = 1;
-    error->warning(FLERR, "Fix vcsph: h/l = {:.4g} > 1.3 at step {} with the cubic spline: particles "
-                   "will pair up; use kernel wendland or h <= {:.4g}", hl_max, update->ntimestep,
-                   1.3 * lmin);
+    error->warning(FLERR,
+                   "Fix vcsph: h/l = {:.4g} > 1.3 at step {} with the cubic spline: particles "
+                   "will pair up; use kernel wendland or h <= {:.4g}",
+                   hl_max, update->ntimestep, 1.3 * lmin);
   }
 }
 
@@ -989,16 +1097,18 @@ void FixVCSPH::ensure_table(double vmin, double vmax, int setup)
     hi = MAX(hi, vrange_hi * g[1]);
     const double hl = pair->h / pow(lo, 1.0 / dim);
     if (hl > HL_MAX || !(lo > 0.0))
-      error->all(FLERR, "Fix vcsph: vrange {} {} asks for the delta table down to V = {:.4g}, where h/l "
-                 "= {:.4g} > {}; raise rmin", vrange_lo, vrange_hi, lo, hl, HL_MAX);
+      error->all(FLERR,
+                 "Fix vcsph: vrange {} {} asks for the delta table down to V = {:.4g}, where h/l "
+                 "= {:.4g} > {}; raise rmin",
+                 vrange_lo, vrange_hi, lo, hl, HL_MAX);
   }
   if (table_ready) {
     // extend by a quarter doubling beyond the new volume so that a ramp rebuilds rarely
     lo = MIN(lo / pow(2.0, 0.25), table.vmin());
     hi = MAX(hi * pow(2.0, 0.25), table.vmax());
     if (comm->me == 0 && !setup)
-      utils::logmesg(lmp, "Fix vcsph: delta table extended to V in [{:.4g}, {:.4g}] at step {}\n", lo,
-                     hi, update->ntimestep);
+      utils::logmesg(lmp, "Fix vcsph: delta table extended to V in [{:.4g}, {:.4g}] at step {}\n",
+                     lo, hi, update->ntimestep);
   }
   // nodes anchored at the scene's l^d, chosen once for the fix's life and kept by restart
   // files (read_restart restores no lattice): the default volume is a node, and tables of
@@ -1049,14 +1159,20 @@ void FixVCSPH::boundary_volumes()
   double ncells = 1.0;
   for (int d = 0; d < dim; d++) ncells *= (hi[d] - lo[d]) / cell + 1.0;
   if (!(ncells <= 1e18))    // cell keys are 64-bit integers (and no NaN position)
-    error->one(FLERR, "Fix vcsph: the boundary particles span {:.3g} cells of 2h, too many for the "
-               "boundary-volume search; use fewer, closer boundary particles per rank (or is h = {:.4g} far too "
-               "small for the particle spacing?)", ncells, pair->h);
+    error->one(FLERR,
+               "Fix vcsph: the boundary particles span {:.3g} cells of 2h, too many for the "
+               "boundary-volume search; use fewer, closer boundary particles per rank (or is h = "
+               "{:.4g} far too "
+               "small for the particle spacing?)",
+               ncells, pair->h);
   for (int d = 0; d < dim; d++) n[d] = (bigint) ((hi[d] - lo[d]) / cell) + 1;
   auto cell_of = [&](const double *xi, bigint *c) {
-    for (int d = 0; d < 3; d++) c[d] = d < dim ? MIN(n[d] - 1, (bigint) ((xi[d] - lo[d]) / cell)) : 0;
+    for (int d = 0; d < 3; d++)
+      c[d] = d < dim ? MIN(n[d] - 1, (bigint) ((xi[d] - lo[d]) / cell)) : 0;
   };
-  auto key_of = [&](const bigint *c) { return (c[0] * n[1] + c[1]) * n[2] + c[2]; };
+  auto key_of = [&](const bigint *c) {
+    return (c[0] * n[1] + c[1]) * n[2] + c[2];
+  };
   std::vector<std::pair<bigint, int>> sorted;
   sorted.reserve(idx.size());
   for (int i : idx) {
@@ -1077,7 +1193,9 @@ void FixVCSPH::boundary_volumes()
       for (int oy = -1; oy <= 1; oy++)
         for (int oz = -zr; oz <= zr; oz++) {
           const bigint cc[3] = {c[0] + ox, c[1] + oy, c[2] + oz};
-          if (cc[0] < 0 || cc[1] < 0 || cc[2] < 0 || cc[0] >= n[0] || cc[1] >= n[1] || cc[2] >= n[2]) continue;
+          if (cc[0] < 0 || cc[1] < 0 || cc[2] < 0 || cc[0] >= n[0] || cc[1] >= n[1] ||
+              cc[2] >= n[2])
+            continue;
           const bigint key = key_of(cc);
           auto it = std::lower_bound(sorted.begin(), sorted.end(), std::make_pair(key, -1));
           for (; it != sorted.end() && it->first == key; ++it) {
@@ -1103,7 +1221,8 @@ void FixVCSPH::boundary_volumes()
 // forces of every PCISPH iteration reuse them (ALGORITHM.md 5, 7): the kernel is evaluated
 // once per step per row entry at x^n (a half-pair version measured slower, doc/architecture.md),
 // and once per pair in each prediction (density_half)
-void FixVCSPH::density(const VCSPH::FluidRows &list, double **pos, double *out, double *gout, int cand)
+void FixVCSPH::density(const VCSPH::FluidRows &list, double **pos, double *out, double *gout,
+                       int cand)
 {
   const int *mask = atom->mask;
   const double w0 = pair->kernel.W(0.0);
@@ -1120,7 +1239,8 @@ void FixVCSPH::density(const VCSPH::FluidRows &list, double **pos, double *out, 
 #define VOL_OF(i, j) ((weighted || !(mask[j] & groupbit)) ? vol[j] : vol[i])
 
 // density at x^n with the gradient cache and G: every pair of i's row, both directions
-void FixVCSPH::density_gradients(const VCSPH::FluidRows &list, double **pos, double *out, double *gout)
+void FixVCSPH::density_gradients(const VCSPH::FluidRows &list, double **pos, double *out,
+                                 double *gout)
 {
   grow_gradient_cache(list);
   int n = 0;
@@ -1211,9 +1331,7 @@ void FixVCSPH::density_half(const VCSPH::FluidRows &list, double **pos, double *
 #undef VOL_OF
 
 void FixVCSPH::comm_varphi()
-{
-  comm_ghosts(COMM_VPHI);
-}
+{ comm_ghosts(COMM_VPHI); }
 
 // positions at t^n for the density pass at x^n (ALGORITHM.md 7 step 1). Walls that another
 // fix moves are already at x^(n+1): that fix moved them by dt v in this step's
@@ -1250,7 +1368,10 @@ void FixVCSPH::comm_velocity()
 void FixVCSPH::comm_ghosts(int mode)
 {
   comm_mode = mode;
-  forward_comm(comm, this, (mode == COMM_STRESS) ? 6 : (mode == COMM_VSTAR || mode == COMM_VEL) ? 3 : 1);
+  forward_comm(comm, this,
+               (mode == COMM_STRESS)                          ? 6
+                   : (mode == COMM_VSTAR || mode == COMM_VEL) ? 3
+                                                              : 1);
 }
 
 // room for the gradient cache that the x^n density pass fills, and for the candidate pairs
@@ -1270,7 +1391,9 @@ void FixVCSPH::grow_gradient_cache(const VCSPH::FluidRows &list)
   const bigint total = list.npairs();
   // the cache is indexed by int (3 entries per pair in cache_g): 1.2 total + 16 must stay far from INT_MAX
   if (total > MAXSMALLINT / 4)
-    error->one(FLERR, "Fix vcsph: {} pairs on one rank overflow the pair cache's int indices; run on more MPI ranks",
+    error->one(FLERR,
+               "Fix vcsph: {} pairs on one rank overflow the pair cache's int indices; run on more "
+               "MPI ranks",
                total);
   if (total > ncache_max) {
     ncache_max = (int) (1.2 * total) + 16;
@@ -1371,7 +1494,8 @@ void FixVCSPH::friction_accel()
     for (int c = first; c < last; c++) {
       const int j = cache_j[c];
       if (!(mask[j] & groupbit)) continue;
-      friction_pair(sgr[i], vi2inv, sgr[j], 1.0 / (vphi[j] * vphi[j]), vol[i] * vol[j], &cache_g[3 * c], f);
+      friction_pair(sgr[i], vi2inv, sgr[j], 1.0 / (vphi[j] * vphi[j]), vol[i] * vol[j],
+                    &cache_g[3 * c], f);
     }
     const double minv = 1.0 / mass_of(i);
     for (int d = 0; d < 3; d++) ap[i][d] += f[d] * minv;
@@ -1380,9 +1504,7 @@ void FixVCSPH::friction_accel()
 
 // Coulomb friction against the walls (ALGORITHM.md 6), with the last wall force
 void FixVCSPH::wall_friction(int i, double *vel, double dt) const
-{
-  coulomb_wall(vel, fbnd[i], gmu_wall, dt, mass_of(i), dim);
-}
+{ coulomb_wall(vel, fbnd[i], gmu_wall, dt, mass_of(i), dim); }
 
 /* ----------------------------------------------------------------------
    time step control, ALGORITHM.md 9
@@ -1455,15 +1577,18 @@ void FixVCSPH::choose_dt()
   if (dtmotion < 1e-6 * dtscene) {
     tagint fastest = NO_ATOM;    // the same expression as for mx, so equal bits at the max
     for (int i = 0; i < nlocal; i++)
-      if ((mask[i] & groupbit) && v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2] == gmx[0])
+      if ((mask[i] & groupbit) &&
+          v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2] == gmx[0])
         fastest = MIN(fastest, atom->tag[i]);
     const tagint who = lowest_tag(fastest);
-    error->all(FLERR, "Fix vcsph: instability at step {}: speeds and accelerations ask for a time step "
-               "of {:.3g}, below 1e-6 of the {:.3g} that the cap, viscosity and depth allow (fastest "
-               "atom {} at {:.3g} velocity units, largest acceleration {:.3g}); {}",
-               update->ntimestep, dtmotion, dtscene, who, vmax, amax,
-               surface_floor ? "check the resolution and the forces"
-                             : "with a free surface use surface floor or relative");
+    error->all(
+        FLERR,
+        "Fix vcsph: instability at step {}: speeds and accelerations ask for a time step "
+        "of {:.3g}, below 1e-6 of the {:.3g} that the cap, viscosity and depth allow (fastest "
+        "atom {} at {:.3g} velocity units, largest acceleration {:.3g}); {}",
+        update->ntimestep, dtmotion, dtscene, who, vmax, amax,
+        surface_floor ? "check the resolution and the forces"
+                      : "with a free surface use surface floor or relative");
   }
   if (dt == update->dt) return;
 
@@ -1551,13 +1676,18 @@ void FixVCSPH::final_integrate()
   MPI_Allreduce(flags, anyflags, 2, MPI_INT, MPI_SUM, world);
   if (anyflags[1]) {
     const tagint who = lowest_tag(badforce);
-    error->all(FLERR, "Fix vcsph: the non-pressure force on atom {} (pair viscosity, fix gravity and other "
-               "fixes) is not finite at step {}, before the pressure solve: check the fixes that add forces "
-               "(e.g. fix gravity with a z component in 2D)", who, update->ntimestep);
+    error->all(
+        FLERR,
+        "Fix vcsph: the non-pressure force on atom {} (pair viscosity, fix gravity and other "
+        "fixes) is not finite at step {}, before the pressure solve: check the fixes that add "
+        "forces "
+        "(e.g. fix gravity with a z component in 2D)",
+        who, update->ntimestep);
   }
   const int anyout = anyflags[0];
   if (anyout)
-    error->all(FLERR, "Fix vcsph: {} particle volumes left the delta table [{:.4g}, {:.4g}] at step {}",
+    error->all(FLERR,
+               "Fix vcsph: {} particle volumes left the delta table [{:.4g}, {:.4g}] at step {}",
                anyout, table.vmin(), table.vmax(), update->ntimestep);
 
   // stressmemory: the first prediction already carries the friction of the kept stress (and
@@ -1627,7 +1757,8 @@ void FixVCSPH::final_integrate()
       double dmax2 = 0.0;
       for (int i = 0; i < nall; i++) {
         double dd = 0.0;
-        for (int d = 0; d < 3; d++) dd += (vstar[i][d] - vstar0[i][d]) * (vstar[i][d] - vstar0[i][d]);
+        for (int d = 0; d < 3; d++)
+          dd += (vstar[i][d] - vstar0[i][d]) * (vstar[i][d] - vstar0[i][d]);
         dmax2 = MAX(dmax2, dd);
       }
       const double lim = 0.25 * CAND_MARGIN * pair->kernel.support / dt;
@@ -1651,11 +1782,12 @@ void FixVCSPH::final_integrate()
       if (granular && (mask[i] & ggroupbit)) {
         // unilateral pressure, projected (ALGORITHM.md 8): it can undo an overshoot
         e = vphistar[i] / siglat[i] - 1.0;
-        press[i] = unilateral_pressure(press[i], pressure_increment(dhat[i], dtinv2, rhorest[i], e));
+        press[i] =
+            unilateral_pressure(press[i], pressure_increment(dhat[i], dtinv2, rhorest[i], e));
         e = MAX(e, 0.0);
       } else {
-        e = fluid_error(vphistar[i], siglat[i], surface_floor, surface_floor == SURFACE_RELATIVE ? edef[i] : 0.0,
-                        efloor[i]);
+        e = fluid_error(vphistar[i], siglat[i], surface_floor,
+                        surface_floor == SURFACE_RELATIVE ? edef[i] : 0.0, efloor[i]);
         press[i] += pressure_increment(dhat[i], dtinv2, rhorest[i], e);
       }
       err[i] = e;
@@ -1700,7 +1832,9 @@ void FixVCSPH::final_integrate()
     if (granular && (mask[i] & ggroupbit)) {
       wall_friction(i, v[i], dt);
       beta[i] = cohesion_intensity(beta[i], yld[i] > 0.0, grate * dt);
-      if (gpmemory) pkeep[i] = kept_pressure(press[i], iter, dhat[i], dtinv2, rhorest[i], vphi[i] / siglat[i] - 1.0);
+      if (gpmemory)
+        pkeep[i] =
+            kept_pressure(press[i], iter, dhat[i], dtinv2, rhorest[i], vphi[i] / siglat[i] - 1.0);
     }
     for (int d = 0; d < dim; d++) x[i][d] += dt * v[i][d];
     amx = MAX(amx, aa);
@@ -1711,10 +1845,12 @@ void FixVCSPH::final_integrate()
   if (reach_max > reach_half) {    // the same value on every rank
     next_reneighbor = update->ntimestep + 1;
     if (!warned_missed && comm->me == 0)
-      error->warning(FLERR, "Fix vcsph: at step {} the predictions x* brought atoms up to {:.3g} skin "
-                     "closer than at the neighbour list's build (beyond what the list holds), so pairs "
-                     "near 2h may have been missed in this step; the list is rebuilt at the next",
-                     update->ntimestep, 2.0 * reach_max / neighbor->skin);
+      error->warning(
+          FLERR,
+          "Fix vcsph: at step {} the predictions x* brought atoms up to {:.3g} skin "
+          "closer than at the neighbour list's build (beyond what the list holds), so pairs "
+          "near 2h may have been missed in this step; the list is rebuilt at the next",
+          update->ntimestep, 2.0 * reach_max / neighbor->skin);
     warned_missed = 1;
   }
   check_list_reach(dt, reach_half, xlist_ok);
@@ -1749,24 +1885,33 @@ void FixVCSPH::final_integrate()
       // a schedule that changes V in this step: growing particles that must set a deep or heavy
       // fluid in motion need a pressure over the whole layer, which the iterations build slowly
       const std::string sched = (!schedules.empty() && vrate_step > 0.0)
-          ? fmt::format("; the volume schedule changes V by up to {:.3g} % (|ln(V'/V)|) in this step, below the "
-                        "rate warning, but particles that must move a deep or heavy fluid need a pressure over "
-                        "the whole layer that the iterations build slowly: ramp the schedule more slowly",
-                        100.0 * vrate_step)
+          ? fmt::format(
+                "; the volume schedule changes V by up to {:.3g} % (|ln(V'/V)|) in this step, "
+                "below the "
+                "rate warning, but particles that must move a deep or heavy fluid need a pressure "
+                "over "
+                "the whole layer that the iterations build slowly: ramp the schedule more slowly",
+                100.0 * vrate_step)
           : "";
       const std::string under =
-          (omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "") + overfull_hint() + sched;
+          (omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "") +
+          overfull_hint() + sched;
       // which criterion failed: the mean against tol, or only the max against tolmax
       const std::string crit = (err_avg <= tol && tolmax > 0.0 && err_max > tolmax)
-          ? fmt::format("; only the max is above tolmax {:.3g} (the average meets tol {:.3g})", tolmax, tol)
+          ? fmt::format("; only the max is above tolmax {:.3g} (the average meets tol {:.3g})",
+                        tolmax, tol)
           : "";
       if (stop)
-        error->all(FLERR, "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
-                   "error {:.3g}, max {:.3g} at atom {}{}); the solver is unstable: reduce the time step{}",
+        error->all(FLERR,
+                   "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
+                   "error {:.3g}, max {:.3g} at atom {}{}); the solver is unstable: reduce the "
+                   "time step{}",
                    nfail_consec, update->ntimestep, err_avg, err_max, who, crit, under);
       if (comm->me == 0)
-        error->warning(FLERR, "Fix vcsph: PCISPH not converged in {} iterations at step {} (average error "
-                       "{:.3g}, max {:.3g} at atom {}, tol {:.3g}{}); reduce the time step or raise iter max{}",
+        error->warning(FLERR,
+                       "Fix vcsph: PCISPH not converged in {} iterations at step {} (average error "
+                       "{:.3g}, max {:.3g} at atom {}, tol {:.3g}{}); reduce the time step or "
+                       "raise iter max{}",
                        kmax, update->ntimestep, err_avg, err_max, who, tol, crit, under);
       warned_fail = 1;
     }
@@ -1798,15 +1943,19 @@ void FixVCSPH::build_rows()
   const int bad = rows.build(x, atom->mask, rows_nlocal, rows_nall, groupbit, groupbit | bgroupbit,
                              pair->kernel.support + neighbor->skin, dim);
   if (bad >= 0)
-    error->one(FLERR, "Fix vcsph: atom {} is at ({:.6g}, {:.6g}, {:.6g}) at the neighbour build of "
-               "step {}: the run went unstable; {}", atom->tag[bad], x[bad][0], x[bad][1], x[bad][2],
-               update->ntimestep, adaptive ? "lower the adapt cfl or dtmax" : "use a smaller time step or keyword adapt");
+    error->one(FLERR,
+               "Fix vcsph: atom {} is at ({:.6g}, {:.6g}, {:.6g}) at the neighbour build of "
+               "step {}: the run went unstable; {}",
+               atom->tag[bad], x[bad][0], x[bad][1], x[bad][2], update->ntimestep,
+               adaptive ? "lower the adapt cfl or dtmax"
+                        : "use a smaller time step or keyword adapt");
 }
 
 // the box's edge lengths and tilts, which set the ghosts' periodic image shifts
 void FixVCSPH::box_shape(double *b) const
 {
-  const double s[6] = {domain->xprd, domain->yprd, domain->zprd, domain->xy, domain->xz, domain->yz};
+  const double s[6] = {domain->xprd, domain->yprd, domain->zprd,
+                       domain->xy,   domain->xz,   domain->yz};
   for (int d = 0; d < 6; d++) b[d] = s[d];
 }
 
@@ -1880,17 +2029,25 @@ void FixVCSPH::check_list_reach(double dt, double half, int xlist_ok)
       cen[d] = (fresh ? 0.0 : x[i][d] - xlist[i][d]) + (d < dim ? along * dt * v[i][d] : 0.0);
     return r;
   };
-  const double R = ball_spread(world, nlocal, static_walls, [&](int i, double *cen) { return ball(i, cen, 0); });
+  const double R = ball_spread(world, nlocal, static_walls, [&](int i, double *cen) {
+    return ball(i, cen, 0);
+  });
   if (R > half) next_reneighbor = update->ntimestep + 1;
   // even a fresh list cannot hold the next predictions: the step is too long for the skin
   // (asked only when a build is due; right after one the two spreads are the same)
   if (warned_reach || R <= half) return;
-  const double R0 = ball_spread(world, nlocal, static_walls, [&](int i, double *cen) { return ball(i, cen, 1); });
+  const double R0 = ball_spread(world, nlocal, static_walls, [&](int i, double *cen) {
+    return ball(i, cen, 1);
+  });
   if (R0 > half && comm->me == 0)
-    error->warning(FLERR, "Fix vcsph: at step {} the next step's predictions x* = x + dt v* may bring two "
-                   "atoms {:.3g} skin closer even with a fresh neighbour list (more than the skin), so "
-                   "pairs near 2h can be missed; {}", update->ntimestep, 2.0 * R0 / neighbor->skin,
-                   adaptive ? "use a larger neighbor skin" : "use keyword adapt, a smaller timestep or a larger neighbor skin");
+    error->warning(
+        FLERR,
+        "Fix vcsph: at step {} the next step's predictions x* = x + dt v* may bring two "
+        "atoms {:.3g} skin closer even with a fresh neighbour list (more than the skin), so "
+        "pairs near 2h can be missed; {}",
+        update->ntimestep, 2.0 * R0 / neighbor->skin,
+        adaptive ? "use a larger neighbor skin"
+                 : "use keyword adapt, a smaller timestep or a larger neighbor skin");
   if (R0 > half) warned_reach = 1;
 }
 
@@ -1910,11 +2067,15 @@ void FixVCSPH::check_stability()
   }
   const tagint gbad = lowest_tag(bad);
   if (gbad != NO_ATOM)
-    error->all(FLERR, "Fix vcsph: instability at step {}: atom {} has a non-finite state or moved more "
-               "than h in one step; {}{}", update->ntimestep, gbad,
-               adaptive ? "the adaptive step did not hold it: lower the adapt cfl or dtmax, and check "
-                          "the scene (masses, volumes, viscosity, surface mode) for the cause"
-                        : "reduce the time step (or use keyword adapt)", overfull_hint());
+    error->all(FLERR,
+               "Fix vcsph: instability at step {}: atom {} has a non-finite state or moved more "
+               "than h in one step; {}{}",
+               update->ntimestep, gbad,
+               adaptive
+                   ? "the adaptive step did not hold it: lower the adapt cfl or dtmax, and check "
+                     "the scene (masses, volumes, viscosity, surface mode) for the cause"
+                   : "reduce the time step (or use keyword adapt)",
+               overfull_hint());
 }
 
 // no time step helps a fluid whose rest volume exceeds the box (fix deform, a volume schedule):
@@ -1926,8 +2087,10 @@ std::string FixVCSPH::overfull_hint() const
   if (domain->nonperiodic == 2) return "";
   const double box = domain->xprd * domain->yprd * (domain->dimension == 3 ? domain->zprd : 1.0);
   if (!(vol_total > box * (1.0 + 1e-8))) return "";
-  return fmt::format("; the fluid's volume {:.4g} is more than the box's {:.4g}, so it cannot fit at its "
-                     "rest density: give it a larger box or smaller volumes", vol_total, box);
+  return fmt::format(
+      "; the fluid's volume {:.4g} is more than the box's {:.4g}, so it cannot fit at its "
+      "rest density: give it a larger box or smaller volumes",
+      vol_total, box);
 }
 
 // right before LAMMPS exchanges atoms (reneighbouring steps, after the post_integrate fixes such
@@ -1937,7 +2100,8 @@ void FixVCSPH::pre_exchange()
 {
   if (lost_ignore) return;
   int fixed_face = 0;
-  for (int d = 0; d < dim; d++) fixed_face |= domain->boundary[d][0] == 1 || domain->boundary[d][1] == 1;
+  for (int d = 0; d < dim; d++)
+    fixed_face |= domain->boundary[d][0] == 1 || domain->boundary[d][1] == 1;
   if (!fixed_face) return;
   double **x = atom->x;
   const int *mask = atom->mask;
@@ -1949,12 +2113,15 @@ void FixVCSPH::pre_exchange()
   if (gout == NO_ATOM) return;
   double where[3] = {0.0, 0.0, 0.0}, all[3];
   for (int i = 0; i < atom->nlocal; i++)
-    if (tag[i] == gout && (mask[i] & groupbit)) where[0] = x[i][0], where[1] = x[i][1], where[2] = x[i][2];
+    if (tag[i] == gout && (mask[i] & groupbit))
+      where[0] = x[i][0], where[1] = x[i][1], where[2] = x[i][2];
   MPI_Allreduce(where, all, 3, MPI_DOUBLE, MPI_SUM, world);
-  error->all(FLERR, "Fix vcsph: atom {} left the box through a fixed (f) boundary by step {}, at ({:.6g}, "
+  error->all(FLERR,
+             "Fix vcsph: atom {} left the box through a fixed (f) boundary by step {}, at ({:.6g}, "
              "{:.6g}, {:.6g}), and LAMMPS would lose it now; close the container with boundary "
              "particles or a wall fix, or enlarge the box (to let particles leave: fix vcsph lost "
-             "ignore and thermo_modify lost ignore)", gout, update->ntimestep, all[0], all[1], all[2]);
+             "ignore and thermo_modify lost ignore)",
+             gout, update->ntimestep, all[0], all[1], all[2]);
 }
 
 // x beyond a face of the box whose boundary style is f (periodic, s and m faces never lose atoms)
@@ -2144,14 +2311,10 @@ void FixVCSPH::unpack_restart(int nlocal, int nth)
 }
 
 int FixVCSPH::size_restart(int)
-{
-  return granular ? 14 : 3;
-}
+{ return granular ? 14 : 3; }
 
 int FixVCSPH::maxsize_restart()
-{
-  return granular ? 14 : 3;
-}
+{ return granular ? 14 : 3; }
 
 // global state: the last step's accelerations steer the adaptive dt; vref was applied
 void FixVCSPH::write_restart(FILE *fp)
@@ -2163,8 +2326,8 @@ void FixVCSPH::write_restart(FILE *fp)
   const double va = spacing_anchor();
   const int bits = vref_done + 2 * dt_chosen + 4 * (stepped || stepped_file) + 8 * (va > 0.0) + 16;
   const double tnow = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  double list[8] = {acc_max_last, gmean[0], gmean[1], gmean[2], (double) bits, va, tnow,
-                    (double) update->ntimestep};
+  double list[8] = {acc_max_last,  gmean[0], gmean[1], gmean[2],
+                    (double) bits, va,       tnow,     (double) update->ntimestep};
   const int n = 8;
   if (comm->me == 0) {
     int size = n * sizeof(double);
@@ -2201,10 +2364,12 @@ void FixVCSPH::restore_time(double file_time, bigint file_step)
   update->atime = file_time;
   update->atimestep = update->ntimestep;
   if (lost != file_time && comm->me == 0)
-    utils::logmesg(lmp, fmt::format("Fix vcsph: the restart file holds step {} at t = {:.10g}; LAMMPS would "
-                                    "continue it at t = {:.10g} (a file written during a run, or by LAMMPS "
-                                    "29Sep2021), so fix vcsph sets t = {:.10g}\n",
-                                    file_step, file_time, lost, file_time));
+    utils::logmesg(
+        lmp,
+        fmt::format("Fix vcsph: the restart file holds step {} at t = {:.10g}; LAMMPS would "
+                    "continue it at t = {:.10g} (a file written during a run, or by LAMMPS "
+                    "29Sep2021), so fix vcsph sets t = {:.10g}\n",
+                    file_step, file_time, lost, file_time));
 }
 
 int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int pbc_flag, int *pbc)
@@ -2267,11 +2432,15 @@ void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
 double FixVCSPH::memory_usage()
 {
   double bytes = (double) atom->nmax * nperatom() * sizeof(double);
-  bytes += (double) nmax_scratch * (22 + (granular && gmemory ? 6 : 0) + (surface_floor == 2 ? 1 : 0)) * sizeof(double) + 2.0 * nmax_ratio * sizeof(double);
+  bytes += (double) nmax_scratch *
+          (22 + (granular && gmemory ? 6 : 0) + (surface_floor == 2 ? 1 : 0)) * sizeof(double) +
+      2.0 * nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   bytes += (double) nmax_xwn * 3 * sizeof(double) + (double) maxxlist * 3 * sizeof(double);
   bytes += 2.0 * maxlocal_cache * sizeof(int);    // cache_first, cache_num
-  if (kmax > 1) bytes += (double) ncache_max * sizeof(int) + 2.0 * maxlocal_cache * sizeof(int);    // candidates
+  if (kmax > 1)
+    bytes +=
+        (double) ncache_max * sizeof(int) + 2.0 * maxlocal_cache * sizeof(int);    // candidates
   bytes += rows.memory_usage();
   return bytes;
 }

@@ -65,7 +65,8 @@ class FixVCSPH : public Fix {
   static constexpr double CAND_MARGIN = 0.05;
   // largest h/l accepted: beyond it the sums and the delta table cost (2h/l)^d per particle
   static constexpr double HL_MAX = 4.0;
-  void density(const VCSPH::FluidRows &, double **pos, double *out, double *gout, int cand = CAND_NONE);
+  void density(const VCSPH::FluidRows &, double **pos, double *out, double *gout,
+               int cand = CAND_NONE);
   void density_gradients(const VCSPH::FluidRows &, double **pos, double *out, double *gout);
   void density_half(const VCSPH::FluidRows &, double **pos, double *out, int cand);
   void comm_varphi();
@@ -78,7 +79,7 @@ class FixVCSPH : public Fix {
   double **sgr, *beta, *yld;    // granular: deviatoric stress, cohesion intensity, yielded
   double **fbnd;    // granular: pressure force from boundary particles (Coulomb wall friction)
   double *pkeep;    // granular, pressurememory: the kept (velocity-level) part of p
-  double *gfac;    // gradient-consistency factor at x^n (scratch, for output)
+  double *gfac;     // gradient-consistency factor at x^n (scratch, for output)
   int bgroupbit;    // boundary group (0 if none)
 
  protected:
@@ -89,7 +90,8 @@ class FixVCSPH : public Fix {
 
   // parameters
   double tol, tolmax, omega, spacing;
-  int kmin, kmax, samples, kgrid, surface_floor, maxfail;    // surface_floor: 0 bilateral, 1 floor, 2 relative
+  int kmin, kmax, samples, kgrid, surface_floor,
+      maxfail;    // surface_floor: 0 bilateral, 1 floor, 2 relative
   int adaptive;
   double dtmax, cfl;
   char *bgroup_id;
@@ -100,8 +102,8 @@ class FixVCSPH : public Fix {
   std::string ggroup_id;
   int ggroupbit;
   double gphi, gcoh, grate, gmu_wall, gstress;
-  int gshear;    // dpfit shear (1) or bui (0)
-  int gmemory;    // stressmemory: s carries over between steps (ALGORITHM.md 8 leaves it open)
+  int gshear;      // dpfit shear (1) or bui (0)
+  int gmemory;     // stressmemory: s carries over between steps (ALGORITHM.md 8 leaves it open)
   int gpmemory;    // pressurememory: the velocity-level part of p carries over too
   VCSPH::DruckerPrager dp;
   double vrange_lo, vrange_hi;
@@ -114,7 +116,7 @@ class FixVCSPH : public Fix {
   std::vector<Schedule> schedules;
   std::string vref_var;
   int vref_ivar, vref_atomstyle, vref_done;
-  int dt_chosen;    // adapt has chosen a dt once: later choices grow by at most 1.2x
+  int dt_chosen;                   // adapt has chosen a dt once: later choices grow by at most 1.2x
   double *ratio_atom, *vol_new;    // an atom-style schedule's r; the step's new V
   int nmax_ratio;
   int warned_rate, warned_band_lo, warned_band_hi;
@@ -124,7 +126,7 @@ class FixVCSPH : public Fix {
   int nmax_scratch;
   double **vstar, **xstar, **anp, **ap;
   double *vphistar, *dhat, *siglat, *rhorest, *efloor, *vol_old;
-  double *edef;    // surface relative: the error deficit at x^n beyond the volume change
+  double *edef;       // surface relative: the error deficit at x^n beyond the volume change
   double **strial;    // granular, stressmemory: s^n plus this step's increments (the trial)
   int ncache_max;
   int *cache_j, *cache_first, *cache_num;    // gradW_ij at x^n, filled by density()
@@ -135,26 +137,26 @@ class FixVCSPH : public Fix {
 
   // statistics (global, reduced)
   int niter_last, nfail_consec, warned_fail;
-  int stepped;    // 1 once this fix has taken a step (a later run's setup keeps p, e)
+  int stepped;        // 1 once this fix has taken a step (a later run's setup keeps p, e)
   int lost_ignore;    // keyword lost: 1 leaves atoms beyond an f face to LAMMPS's lost-atom rule
   double err_avg, err_max, vol_total, acc_max_last, gmean[3];
   bigint nsteps_run, niter_run, nfail_run;
   int boundary_stale, table_ready;
-  double vanchor;    // a node volume of the delta table (its grid ln(V/vanchor) = k ln2/samples)
-  int vanchor_h;     // vanchor is h^d (no spacing known): chosen again at each setup
-  int wall_movers;     // group bits of other fixes that integrate boundary atoms (moving walls)
-  int vel_sent;        // ghost v sent in this force computation (comm_velocity)
-  double dt_moved;     // the dt with which they moved them in this step's initial_integrate
-  double **xwn;        // positions at t^n with those walls taken back (local + ghost)
+  double vanchor;     // a node volume of the delta table (its grid ln(V/vanchor) = k ln2/samples)
+  int vanchor_h;      // vanchor is h^d (no spacing known): chosen again at each setup
+  int wall_movers;    // group bits of other fixes that integrate boundary atoms (moving walls)
+  int vel_sent;       // ghost v sent in this force computation (comm_velocity)
+  double dt_moved;    // the dt with which they moved them in this step's initial_integrate
+  double **xwn;       // positions at t^n with those walls taken back (local + ghost)
   int nmax_xwn;
-  int static_walls;    // some boundary atom (on any rank) that nothing moves
-  int boundary_new;    // a boundary atom was created on this rank since the last V_b
-  int stepped_file;    // read from a restart file written after steps of the writing fix
-  int warned_start;    // the start density check ran (once per fix)
-  int created_since;   // a fluid atom was created since the last volume update
-  double **xlist;      // owned positions at the last neighbour build (the list's reach)
+  int static_walls;     // some boundary atom (on any rank) that nothing moves
+  int boundary_new;     // a boundary atom was created on this rank since the last V_b
+  int stepped_file;     // read from a restart file written after steps of the writing fix
+  int warned_start;     // the start density check ran (once per fix)
+  int created_since;    // a fluid atom was created since the last volume update
+  double **xlist;       // owned positions at the last neighbour build (the list's reach)
   int maxxlist, nxlist, warned_reach, warned_missed;
-  double boxlist[6];   // box at that build (ghost image shifts change with it)
+  double boxlist[6];        // box at that build (ghost image shifts change with it)
   VCSPH::FluidRows rows;    // neighbour rows of the owned fluid (2h + skin), built with the lists
   int rows_nlocal, rows_nall;    // atom counts and LAMMPS build step the rows were built for
   bigint rows_lastcall;

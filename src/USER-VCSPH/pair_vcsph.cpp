@@ -65,16 +65,21 @@ void PairVCSPH::settings(int narg, char **arg)
   int iarg = 0;
   if (narg > 0 && utils::is_double(arg[0])) {
     h = utils::numeric(FLERR, arg[0], false, lmp);
-    if (!(h > 0.0)) error->all(FLERR, "Pair style vcsph: smoothing length h must be > 0, got {}", arg[0]);
+    if (!(h > 0.0))
+      error->all(FLERR, "Pair style vcsph: smoothing length h must be > 0, got {}", arg[0]);
     iarg = 1;
   } else {
     if (narg > 0 && strcmp(arg[0], "kernel") != 0 && strcmp(arg[0], "viscosity") != 0)
-      error->all(FLERR, "Pair style vcsph: expected the smoothing length h (a number) or a keyword, got "
-                 "{}; pass a variable's value as ${{name}} or $(v_name)", arg[0]);
+      error->all(FLERR,
+                 "Pair style vcsph: expected the smoothing length h (a number) or a keyword, got "
+                 "{}; pass a variable's value as ${{name}} or $(v_name)",
+                 arg[0]);
     // default h/l = 1.2, inside both kernels' safe band (ALGORITHM.md 1)
     if (!domain->lattice || domain->lattice->style == Lattice::NONE)
-      error->all(FLERR, "Pair style vcsph: no smoothing length h given and no lattice defined to take "
-                 "the default h = 1.2 x spacing from; give h (distance units) or define the lattice first");
+      error->all(FLERR,
+                 "Pair style vcsph: no smoothing length h given and no lattice defined to take "
+                 "the default h = 1.2 x spacing from; give h (distance units) or define the "
+                 "lattice first");
     h = DEFAULT_H_OVER_L * VCSPH::lattice_spacing(domain->lattice, domain->dimension);
   }
   while (iarg < narg) {
@@ -85,7 +90,8 @@ void PairVCSPH::settings(int narg, char **arg)
       else if (strcmp(arg[iarg + 1], "cubic") == 0)
         kernel_type = KERNEL_CUBIC;
       else
-        error->all(FLERR, "Pair style vcsph: unknown kernel {}; use wendland or cubic", arg[iarg + 1]);
+        error->all(FLERR, "Pair style vcsph: unknown kernel {}; use wendland or cubic",
+                   arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "viscosity") == 0) {
       if (iarg + 2 > narg) error->all(FLERR, "Pair style vcsph: keyword viscosity needs a form");
@@ -100,13 +106,16 @@ void PairVCSPH::settings(int narg, char **arg)
       else if (strcmp(arg[iarg + 1], "laplacian") == 0)
         visc_form = VISC_LAPLACIAN;
       else
-        error->all(FLERR, "Pair style vcsph: unknown viscosity form {}; use standard, laplacian or none",
+        error->all(FLERR,
+                   "Pair style vcsph: unknown viscosity form {}; use standard, laplacian or none",
                    arg[iarg + 1]);
       if (iarg + 3 > narg)
-        error->all(FLERR, "Pair style vcsph: viscosity {} needs the dynamic viscosity mu", arg[iarg + 1]);
+        error->all(FLERR, "Pair style vcsph: viscosity {} needs the dynamic viscosity mu",
+                   arg[iarg + 1]);
       mu = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
       if (!(mu >= 0.0) || !std::isfinite(mu))
-        error->all(FLERR, "Pair style vcsph: viscosity mu must be >= 0 and finite, got {}", arg[iarg + 2]);
+        error->all(FLERR, "Pair style vcsph: viscosity mu must be >= 0 and finite, got {}",
+                   arg[iarg + 2]);
       iarg += 3;
     } else
       error->all(FLERR, "Pair style vcsph: unknown keyword {}", arg[iarg]);
@@ -118,7 +127,8 @@ void PairVCSPH::settings(int narg, char **arg)
 
 void PairVCSPH::coeff(int narg, char **)
 {
-  if (narg != 2) error->all(FLERR, "Pair style vcsph: pair_coeff takes only the two type ranges * *");
+  if (narg != 2)
+    error->all(FLERR, "Pair style vcsph: pair_coeff takes only the two type ranges * *");
   if (!allocated) allocate();
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) setflag[i][j] = 1;
@@ -128,16 +138,15 @@ void PairVCSPH::init_style()
 {
   const int nfix = count_fix_by_style(modify, "vcsph");
   if (nfix == 0)
-    error->all(FLERR, "Pair style vcsph requires fix vcsph (it owns the particle volumes and integrates)");
+    error->all(FLERR,
+               "Pair style vcsph requires fix vcsph (it owns the particle volumes and integrates)");
   fix = dynamic_cast<FixVCSPH *>(find_fix_by_style(modify, "vcsph"));
   kernel.setup(kernel_type, domain->dimension, h);
   // no LAMMPS neighbour list: fix vcsph builds the rows of the fluid atoms (vcsph_fluid_rows.h)
 }
 
 double PairVCSPH::init_one(int, int)
-{
-  return 2.0 * h;
-}
+{ return 2.0 * h; }
 
 /* ----------------------------------------------------------------------
    density at x^n (ALGORITHM.md 3, step 1 of 7), ghosts get varphi,
@@ -151,9 +160,12 @@ void PairVCSPH::compute(int eflag, int vflag)
   // gone, or the new one was never set up (a pointer compare only, once per force computation)
   Fix *now = VCSPH::find_fix_by_style(modify, "vcsph");
   if (!now || now != fix || fix->pair != this)
-    error->all(FLERR, "Pair style vcsph: {} since the last setup; run with `pre yes` (the default) "
-               "after unfix, a new fix vcsph or a new pair style", now ? "fix vcsph or the pair style was "
-               "redefined" : "fix vcsph was deleted");
+    error->all(FLERR,
+               "Pair style vcsph: {} since the last setup; run with `pre yes` (the default) "
+               "after unfix, a new fix vcsph or a new pair style",
+               now ? "fix vcsph or the pair style was "
+                     "redefined"
+                   : "fix vcsph was deleted");
   fix->begin_step();
   fix->density(fix->fluid_rows(), fix->positions_n(), fix->vphi, fix->gfac);
   fix->comm_varphi();
@@ -161,7 +173,9 @@ void PairVCSPH::compute(int eflag, int vflag)
   // fix adapt may change mu between steps (under pair hybrid only the hybrid's reinit runs,
   // not ours), so the form to compute is decided here, each step
   if (!(mu >= 0.0) || !std::isfinite(mu))
-    error->all(FLERR, "Pair style vcsph: fix adapt set the viscosity mu to {}; it must be >= 0 and finite", mu);
+    error->all(FLERR,
+               "Pair style vcsph: fix adapt set the viscosity mu to {}; it must be >= 0 and finite",
+               mu);
   const int visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
   double **x = atom->x;
   double **f = atom->f;
@@ -175,7 +189,8 @@ void PairVCSPH::compute(int eflag, int vflag)
   if (atom->rho) {
     const int nlocal = atom->nlocal;
     for (int i = 0; i < nlocal; i++)
-      if (atom->mask[i] & fix->groupbit) atom->rho[i] = fix->mass_of(i) * fix->vphi[i] / fix->vol[i];
+      if (atom->mask[i] & fix->groupbit)
+        atom->rho[i] = fix->mass_of(i) * fix->vphi[i] / fix->vol[i];
   }
 }
 
@@ -300,14 +315,16 @@ void *PairVCSPH::extract(const char *str, int &dim)
   if (strcmp(str, "mu") == 0) {
     if (visc_form != VISC_NONE) return (void *) &mu;
     if (comm->me == 0)
-      error->warning(FLERR, "Pair style vcsph: mu can change only with a viscosity form; give pair_style "
-                     "vcsph ... viscosity standard (or laplacian) and a starting mu, which may be 0");
+      error->warning(
+          FLERR,
+          "Pair style vcsph: mu can change only with a viscosity form; give pair_style "
+          "vcsph ... viscosity standard (or laplacian) and a starting mu, which may be 0");
     return nullptr;
   }
   if (strcmp(str, "h") == 0 && comm->me == 0)
-    error->warning(FLERR, "Pair style vcsph: h cannot change during a run (the neighbour rows, kernel and "
-                   "delta table are built for it); give a new pair_style vcsph between runs instead");
+    error->warning(
+        FLERR,
+        "Pair style vcsph: h cannot change during a run (the neighbour rows, kernel and "
+        "delta table are built for it); give a new pair_style vcsph between runs instead");
   return nullptr;
 }
-
-

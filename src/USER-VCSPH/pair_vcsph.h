@@ -36,7 +36,8 @@ class PairVCSPH : public Pair {
 
   VCSPH::Kernel kernel;    // shared with fix vcsph
   double h;
-  static constexpr double DEFAULT_H_OVER_L = 1.2;    // h without an h argument: 1.2 x lattice spacing
+  static constexpr double DEFAULT_H_OVER_L =
+      1.2;    // h without an h argument: 1.2 x lattice spacing
   int kernel_type;
   int visc_form;    // the form the pair_style command asked for (computed while mu > 0)
   double mu;

@@ -26,10 +26,12 @@ namespace VCSPH {
 // (its num_ver, at the same place in both class layouts) is on it
 #if defined(VCSPH_LAMMPS_2021)
 constexpr const char *API_BUILT = "before 2Jun2022";
-inline bool api_matches(LAMMPS_NS::LAMMPS *lmp) { return lmp->num_ver < 20220602; }
+inline bool api_matches(LAMMPS_NS::LAMMPS *lmp)
+{ return lmp->num_ver < 20220602; }
 #else
 constexpr const char *API_BUILT = "2Jun2022 or later";
-inline bool api_matches(LAMMPS_NS::LAMMPS *lmp) { return lmp->num_ver >= 20220602; }
+inline bool api_matches(LAMMPS_NS::LAMMPS *lmp)
+{ return lmp->num_ver >= 20220602; }
 #endif
 
 inline void forward_comm(LAMMPS_NS::Comm *comm, LAMMPS_NS::Fix *fix, int size)

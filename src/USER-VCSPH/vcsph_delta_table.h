@@ -19,10 +19,10 @@ namespace VCSPH {
 // Sums over a prototype particle in a filled square/cubic lattice of spacing
 // l = V^(1/d) (ALGORITHM.md 4).
 struct LatticeSums {
-  double S = 0.0;           // sum_j |gradW_0j|^2, j != 0
-  double sigma_lat = 0.0;   // sum_j V W_0j, self included
-  double lambda_max = 0.0;  // max_k |sum_j sin(k.r_j) gradW_0j|^2
-  int neighbors = 0;        // lattice points inside the support, self excluded
+  double S = 0.0;             // sum_j |gradW_0j|^2, j != 0
+  double sigma_lat = 0.0;     // sum_j V W_0j, self included
+  double lambda_max = 0.0;    // max_k |sum_j sin(k.r_j) gradW_0j|^2
+  int neighbors = 0;          // lattice points inside the support, self excluded
 };
 
 // kgrid: points per axis of the Brillouin-zone grid (41 in 2D, 17 in 3D give < 1 %)
@@ -156,14 +156,16 @@ class DeltaTable {
 
   DeltaTableView view() const
   {
-    return DeltaTableView{nsample, lnva, dlnv, kfirst, ln_delta.data(), ln_sigma.data(), ln_S.data()};
+    return DeltaTableView{nsample,         lnva,       dlnv, kfirst, ln_delta.data(),
+                          ln_sigma.data(), ln_S.data()};
   }
 
   double lnv(int i) const { return lnva + (kfirst + i) * dlnv; }
   double vmin() const { return std::exp(lnv(0)); }
   double vmax() const { return std::exp(lnv(nsample - 1)); }
   bool covers(double V) const { return V >= vmin() * (1.0 - 1e-12) && V <= vmax() * (1.0 + 1e-12); }
-  void lookup(double V, double &deltahat, double &sigma_lat) const { view().lookup(V, deltahat, sigma_lat); }
+  void lookup(double V, double &deltahat, double &sigma_lat) const
+  { view().lookup(V, deltahat, sigma_lat); }
   double S(double V) const { return view().S(V); }
 };
 

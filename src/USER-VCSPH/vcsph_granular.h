@@ -40,8 +40,8 @@ VCSPH_INLINE void deviator(double *s, int dim)
 }
 
 // one pair's part of the velocity gradient, ALGORITHM.md 8: L_i += V_j (v*_j - v*_i) (x) gradW_ij
-VCSPH_INLINE void velocity_gradient_pair(double L[3][3], double Vj, const double *vi, const double *vj,
-                                         const double *g)
+VCSPH_INLINE void velocity_gradient_pair(double L[3][3], double Vj, const double *vi,
+                                         const double *vj, const double *g)
 {
   for (int a = 0; a < 3; a++) {
     const double dv = Vj * (vj[a] - vi[a]);
@@ -65,9 +65,7 @@ VCSPH_INLINE void deviatoric_strain_rate(const double L[3][3], int dim, double *
 // stress correction factor Dinv(V) = 2 d rho_rest dt delta(V), delta = deltahat / dt^2
 // (ALGORITHM.md 8), times the deck's scale factor
 VCSPH_INLINE double stress_factor(double scale, int dim, double rho_rest, double dhat, double dt)
-{
-  return scale * 2.0 * dim * rho_rest * dhat / dt;
-}
+{ return scale * 2.0 * dim * rho_rest * dhat / dt; }
 
 // Jaumann rotation of a kept stress over one step (objective rate, Bui et al. 2008):
 // s += dt (W s - s W), W = (L - L^T)/2 the spin of L_ab = dv_a/dx_b. Without it a stress that
@@ -100,8 +98,8 @@ VCSPH_INLINE void jaumann_rotate(double *s, const double L[3][3], double dt)
 // yielded flag follows round-off in p or s (p = 0 exactly or 1e-10 Pa in a mirrored run)
 VCSPH_INLINE int dp_return(double *s, double p, double c, const DruckerPrager &dp, double tiny)
 {
-  const double J2 = 0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] +
-      s[5] * s[5];
+  const double J2 =
+      0.5 * (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) + s[3] * s[3] + s[4] * s[4] + s[5] * s[5];
   const double lim = dp.kfac * c + dp.alpha * 3.0 * p;
   const double r = std::sqrt(J2);
   if (lim <= tiny) {    // tension cut-off: nothing to carry shear
@@ -128,7 +126,8 @@ VCSPH_INLINE void friction_pair(const double *si, double vi2inv, const double *s
 // Coulomb friction against boundary particles (ALGORITHM.md 6): the wall's normal impulse
 // dt|F_b|/m removes at most mu times as much tangential velocity (Zhu & Bridson 2005 style);
 // fb: the boundary part of the pressure force on the particle
-VCSPH_INLINE void coulomb_wall(double *vel, const double *fb, double mu, double dt, double m, int dim)
+VCSPH_INLINE void coulomb_wall(double *vel, const double *fb, double mu, double dt, double m,
+                               int dim)
 {
   const double fn = std::sqrt(fb[0] * fb[0] + fb[1] * fb[1] + fb[2] * fb[2]);
   if (fn <= 0.0) return;

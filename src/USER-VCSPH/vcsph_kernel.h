@@ -26,10 +26,10 @@ struct Kernel {
   int dim = 3;
   double h = 1.0;
   double inv_h = 1.0;
-  double sigma = 1.0;       // normalisation of W
-  double support = 2.0;     // 2h
-  double support_sq = 4.0;  // (2h)^2
-  double lap_coeff = 1.0;   // Mueller 2003 viscosity-Laplacian prefactor
+  double sigma = 1.0;         // normalisation of W
+  double support = 2.0;       // 2h
+  double support_sq = 4.0;    // (2h)^2
+  double lap_coeff = 1.0;     // Mueller 2003 viscosity-Laplacian prefactor
 
   Kernel() = default;
   Kernel(int type_, int dim_, double h_) { setup(type_, dim_, h_); }
@@ -50,7 +50,8 @@ struct Kernel {
     // viscosity kernel Laplacian with support R = 2h: 45/(pi R^6) (R-r) in 3D,
     // 40/(pi R^5) (R-r) in 2D (Mueller et al. 2003; integral of r^2 lapW over the support is 2d).
     const double R = support;
-    lap_coeff = (dim == 3) ? 45.0 / (VCSPH_PI * std::pow(R, 6)) : 40.0 / (VCSPH_PI * std::pow(R, 5));
+    lap_coeff = (dim == 3) ? 45.0 / (VCSPH_PI * std::pow(R, 6))
+                           : 40.0 / (VCSPH_PI * std::pow(R, 5));
   }
 
   // W(r) for r >= 0
@@ -108,7 +109,8 @@ struct Kernel {
   }
 
   // Mueller 2003 viscosity-kernel Laplacian (ALGORITHM.md 5), support 2h
-  VCSPH_INLINE double lapW(double r) const { return (r < support) ? lap_coeff * (support - r) : 0.0; }
+  VCSPH_INLINE double lapW(double r) const
+  { return (r < support) ? lap_coeff * (support - r) : 0.0; }
 };
 
 }    // namespace VCSPH

@@ -7,8 +7,8 @@
 #define VCSPH_LAMMPSPLUGIN_H
 
 extern "C" {
-typedef void *(lammpsplugin_factory1)(void *);
-typedef void *(lammpsplugin_factory2)(void *, int, char **);
+typedef void *(lammpsplugin_factory1) (void *);
+typedef void *(lammpsplugin_factory2) (void *, int, char **);
 
 typedef struct {
   const char *version;

@@ -17,39 +17,29 @@ enum ViscosityType { VISC_NONE = 0, VISC_STANDARD = 1, VISC_LAPLACIAN = 2 };
 // F_i = - sum_j V_i V_j (p_i/varphi_i^2 + p_j/varphi_j^2) gradW_ij.
 // The bracket is symmetric in i and j, so F_ij = -F_ji bit for bit.
 VCSPH_INLINE double pressure_bracket(double pi, double vphi_i, double pj, double vphi_j)
-{
-  return pi / (vphi_i * vphi_i) + pj / (vphi_j * vphi_j);
-}
+{ return pi / (vphi_i * vphi_i) + pj / (vphi_j * vphi_j); }
 
 // Unweighted form (Solenthaler & Pajarola 2008, keyword density unweighted): with
 // phi = sum_j W_ij and varphi = V_i phi_i, F_i = - sum_j (V_i^2 p_i/varphi_i^2 + V_j^2 p_j/varphi_j^2) gradW_ij.
 // Still symmetric in i and j: momentum is conserved.
 VCSPH_INLINE double pressure_bracket_sp08(double Vi, double pi, double vphi_i, double Vj, double pj,
                                           double vphi_j)
-{
-  return Vi * Vi * pi / (vphi_i * vphi_i) + Vj * Vj * pj / (vphi_j * vphi_j);
-}
+{ return Vi * Vi * pi / (vphi_i * vphi_i) + Vj * Vj * pj / (vphi_j * vphi_j); }
 
 // Boundary term, ALGORITHM.md 6: one-term form F_i = -V_i V_b p_i/varphi_i^2 gradW_ib.
 VCSPH_INLINE double pressure_bracket_boundary(double pi, double vphi_i)
-{
-  return pi / (vphi_i * vphi_i);
-}
+{ return pi / (vphi_i * vphi_i); }
 
 // Standard SPH viscosity, ALGORITHM.md 5:
 // F_i = 2(d+2) mu sum_j V_i V_j [(v_i - v_j).x_ij / (|x_ij|^2 + 0.01 h^2)] gradW_ij.
 // Returns the scalar that multiplies V_i V_j gradW_ij (without the 2(d+2) mu factor).
 VCSPH_INLINE double visc_standard_scalar(double vdotx, double rsq, double hsq)
-{
-  return vdotx / (rsq + 0.01 * hsq);
-}
+{ return vdotx / (rsq + 0.01 * hsq); }
 
 // Mueller 2003 Laplacian form on the Eq. 8 density, ALGORITHM.md 5:
 // F_i = mu sum_j (v_j - v_i) lapW_ij / (phi_i phi_j), phi = varphi / V.
 VCSPH_INLINE double visc_laplacian_scalar(double lapw, double phi_i, double phi_j)
-{
-  return lapw / (phi_i * phi_j);
-}
+{ return lapw / (phi_i * phi_j); }
 
 }    // namespace VCSPH
 

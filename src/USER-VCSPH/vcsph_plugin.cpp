@@ -6,27 +6,21 @@
 
 #include "compute_vcsph_atom.h"
 #include "error.h"
-#include "vcsph_compat.h"
 #include "fix_vcsph.h"
 #include "lammps.h"
 #include "pair_vcsph.h"
+#include "vcsph_compat.h"
 
 using namespace LAMMPS_NS;
 
 static Pair *pair_vcsph_creator(LAMMPS *lmp)
-{
-  return new PairVCSPH(lmp);
-}
+{ return new PairVCSPH(lmp); }
 
 static Fix *fix_vcsph_creator(LAMMPS *lmp, int argc, char **argv)
-{
-  return new FixVCSPH(lmp, argc, argv);
-}
+{ return new FixVCSPH(lmp, argc, argv); }
 
 static Compute *compute_vcsph_atom_creator(LAMMPS *lmp, int argc, char **argv)
-{
-  return new ComputeVCSPHAtom(lmp, argc, argv);
-}
+{ return new ComputeVCSPHAtom(lmp, argc, argv); }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
@@ -37,9 +31,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   // off: the wheel ships no version.h, so plugin.version is the running LAMMPS's). The class
   // layout up to num_ver is the same in both
   if (!VCSPH::api_matches(lammps)) {
-    lammps->error->warning(FLERR, std::string("vcsphplugin.so was built for LAMMPS ") + VCSPH::API_BUILT +
-                                      ", not for this LAMMPS (" + lammps->version +
-                                      "): its styles are not loaded; rebuild it against this LAMMPS");
+    lammps->error->warning(FLERR,
+                           std::string("vcsphplugin.so was built for LAMMPS ") + VCSPH::API_BUILT +
+                               ", not for this LAMMPS (" + lammps->version +
+                               "): its styles are not loaded; rebuild it against this LAMMPS");
     return;
   }
   lammpsplugin_t plugin;

@@ -36,9 +36,7 @@
 using namespace VCSPH;
 
 static int ktype(const char *s)
-{
-  return strcmp(s, "cubic") == 0 ? KERNEL_CUBIC : KERNEL_WENDLAND;
-}
+{ return strcmp(s, "cubic") == 0 ? KERNEL_CUBIC : KERNEL_WENDLAND; }
 
 // exact rotation R(theta) about the unit axis n (Rodrigues), applied as R S R^T
 static void rotate_exact(const double *s0, const double *n, double th, double *out)
@@ -61,7 +59,8 @@ static void rotate_exact(const double *s0, const double *n, double th, double *o
         for (int q = 0; q < 3; q++) t += R[a][m] * S[m][q] * R[b][q];
       T[a][b] = t;
     }
-  out[0] = T[0][0], out[1] = T[1][1], out[2] = T[2][2], out[3] = T[0][1], out[4] = T[0][2], out[5] = T[1][2];
+  out[0] = T[0][0], out[1] = T[1][1], out[2] = T[2][2], out[3] = T[0][1], out[4] = T[0][2],
+  out[5] = T[1][2];
 }
 
 static double j2(const double *s)
@@ -77,7 +76,8 @@ static int rotate_probe(double wdt, int nsteps)
   double err = 0.0, dj2 = 0.0, tr = 0.0;
   for (const auto &n : axes) {
     // rigid rotation v = w n x x: L_ab = dv_a/dx_b = w eps_{a c b} n_c, with dt = 1
-    const double L[3][3] = {{0, -wdt * n[2], wdt * n[1]}, {wdt * n[2], 0, -wdt * n[0]}, {-wdt * n[1], wdt * n[0], 0}};
+    const double L[3][3] = {
+        {0, -wdt * n[2], wdt * n[1]}, {wdt * n[2], 0, -wdt * n[0]}, {-wdt * n[1], wdt * n[0], 0}};
     double s[6], ex[6];
     for (int k = 0; k < 6; k++) s[k] = s0[k];
     for (int i = 0; i < nsteps; i++) jaumann_rotate(s, L, 1.0);
@@ -138,12 +138,15 @@ static int rows_probe(int dim, int n, unsigned seed, double far)
       }
     pairs += (long long) want.size();
     std::vector<int> d1, d2;
-    std::set_difference(want.begin(), want.end(), got[i].begin(), got[i].end(), std::back_inserter(d1));
-    std::set_difference(got[i].begin(), got[i].end(), want.begin(), want.end(), std::back_inserter(d2));
+    std::set_difference(want.begin(), want.end(), got[i].begin(), got[i].end(),
+                        std::back_inserter(d1));
+    std::set_difference(got[i].begin(), got[i].end(), want.begin(), want.end(),
+                        std::back_inserter(d2));
     missing += (long long) d1.size();
     extra += (long long) d2.size();
     for (int j : got[i])    // owned fluid j must list i (density_half takes a pair in one row)
-      if (j < nlocal && (mask[j] & 1) && !std::binary_search(got[j].begin(), got[j].end(), i)) asym++;
+      if (j < nlocal && (mask[j] & 1) && !std::binary_search(got[j].begin(), got[j].end(), i))
+        asym++;
   }
   for (int ii = 1; ii < rows.inum; ii++)
     if (rows.ilist[ii] <= rows.ilist[ii - 1]) unsorted++;
@@ -215,8 +218,12 @@ static int strain_probe(int n, unsigned seed)
     deviatoric_strain_rate(L, 3, ds);
     deviatoric_strain_rate(A, 3, dA);
     const double m = (L[0][0] + L[1][1] + L[2][2]) / 3.0;
-    const double ref[6] = {L[0][0] - m, L[1][1] - m, L[2][2] - m, 0.5 * (L[0][1] + L[1][0]),
-                           0.5 * (L[0][2] + L[2][0]), 0.5 * (L[1][2] + L[2][1])};
+    const double ref[6] = {L[0][0] - m,
+                           L[1][1] - m,
+                           L[2][2] - m,
+                           0.5 * (L[0][1] + L[1][0]),
+                           0.5 * (L[0][2] + L[2][0]),
+                           0.5 * (L[1][2] + L[2][1])};
     tr = fmax(tr, fabs(ds[0] + ds[1] + ds[2]));
     for (int k = 0; k < 6; k++) {
       diff = fmax(diff, fabs(ds[k] - ref[k]));
@@ -231,8 +238,10 @@ int main(int argc, char **argv)
 {
   if (argc == 6 && strcmp(argv[1], "rows") == 0)
     return rows_probe(atoi(argv[2]), atoi(argv[3]), (unsigned) atoi(argv[4]), atof(argv[5]));
-  if (argc == 4 && strcmp(argv[1], "rotate") == 0) return rotate_probe(atof(argv[2]), atoi(argv[3]));
-  if (argc == 4 && strcmp(argv[1], "wall") == 0) return wall_probe(atoi(argv[2]), (unsigned) atoi(argv[3]));
+  if (argc == 4 && strcmp(argv[1], "rotate") == 0)
+    return rotate_probe(atof(argv[2]), atoi(argv[3]));
+  if (argc == 4 && strcmp(argv[1], "wall") == 0)
+    return wall_probe(atoi(argv[2]), (unsigned) atoi(argv[3]));
   if (argc == 4 && strcmp(argv[1], "strain") == 0)
     return strain_probe(atoi(argv[2]), (unsigned) atoi(argv[3]));
   if (argc < 5) return 2;
@@ -292,7 +301,8 @@ int main(int argc, char **argv)
     double dh, sl;
     t.lookup(va, dh, sl);
     const LatticeSums ref = lattice_sums(k, va, kg);
-    const double e_dh = fabs(dh / deltahat_from_sums(ref, va, 1.0) - 1.0), e_sl = fabs(sl / ref.sigma_lat - 1.0);
+    const double e_dh = fabs(dh / deltahat_from_sums(ref, va, 1.0) - 1.0),
+                 e_sl = fabs(sl / ref.sigma_lat - 1.0);
     double wdiff = 0.0, sdiff = 0.0, udiff = 0.0;
     for (int m = 0; m < 200; m++) {
       const double V = va * (0.7 + 0.8 * (m + 0.5) / 200.0);
