@@ -73,12 +73,7 @@ CASES = {
     # fix move would stop the run at adapt's first dt change with no word of fix vcsph
     "fix move with adapt": (deck(fix="adapt 1e-4 0.25", extra="fix mv wall move linear 0 0 0\n"),
                             "keyword adapt changes the time step, which fix mv (move) does not allow"),
-    # adapt changes dt mid-step: a rigid body's own positions would undo the walls' catch-up
-    # (their flow was off by 1.9 mm and 5-19 % in density error), fix deform's box path goes by
-    # steps at the first dt
-    "fix rigid walls with adapt": (deck(fix="adapt 1e-4 0.25",
-                                        extra="fix rg wall rigid single\nfix sf wall setforce 0 0 0\n"),
-                                   "after fix rg (rigid) has moved its 39 boundary atoms in that step, and a rigid body keeps"),
+    # fix deform's box path goes by steps at the first dt
     "fix deform with adapt": (deck(fix="adapt 1e-4 0.25", extra="fix df all deform 1 y scale 1.01 remap x\n"),
                               "fix df (deform) moves the box by step count"),
     "fix meso/move with adapt": (deck(style="sph", fix="adapt 1e-4 0.25", extra="fix mv wall meso/move linear 0 0 0\n"),

@@ -26,6 +26,8 @@ def tank_deck(U, mover, adapt):
     if U:
         move = {"nve": "velocity        wall set {U} 0 0 units box\n"
                        "fix             mvw wall nve\nfix             sfw wall setforce 0 0 0\n",
+                "rigid": "velocity        wall set {U} 0 0 units box\n"
+                         "fix             mvw wall rigid single\nfix             sfw wall setforce 0 0 0\n",
                 "move": "fix             mvw wall move linear {U} 0 0 units box\n"}[mover]
         top = f"velocity        fluid set {U} 0 0 units box\n" + move.format(U=U)
         deck = deck.replace("run             ", top + "run             ", 1)
@@ -61,3 +63,32 @@ def test_a_tank_moving_at_constant_velocity_gives_the_flow_at_rest(tmp_path, mov
     assert np.abs(b["x"] - U * tend - a["x"]).max() < 1e-9 * 0.005
     assert np.abs(b["y"] - a["y"]).max() < 1e-9 * 0.005
     assert np.abs(b["vx"] - U - a["vx"]).max() < 1e-7 and np.abs(b["vy"] - a["vy"]).max() < 1e-7
+
+
+def test_rigid_walls_keep_time_with_an_adaptive_step(tmp_path):
+    # adapt chooses each dt at the end of the step before (as fix dt/reset does), so every fix
+    # moves its atoms with the step's own dt: a tank that fix rigid carries (it keeps its own
+    # body positions) follows the same path as one that fix nve moves, also while the cfl limit
+    # changes dt every step. When dt changed inside the step, fix vcsph had to carry the walls
+    # on by (dt - dt_old) v, which fix rigid undid (1.9 mm off and 5-19 % in density error,
+    # measured), so rigid walls with adapt were refused
+    U = 0.2
+    th, fr = {}, {}
+    for mover in ("nve", "rigid"):
+        d = tmp_path / mover
+        deck = tank_deck(U, mover, True).replace(" adapt 0.0005 0.25", " adapt 0.0005 0.05")
+        _, log, _ = run_deck(deck, d)
+        th[mover] = read_thermo(log)[-1]
+        fr[mover] = read_dump(next(d.glob("dump.*")), -1)
+    a, b = th["nve"], th["rigid"]
+    assert len(np.unique(a["f_sph[4]"][1:])) > 3  # the cfl limit changes dt
+    # the walls' positions differ by the round-off of the rigid body's update (x_cm + offset
+    # against x + dt v); after 150 steps the atoms differ by 4e-15 m and the thermo columns not
+    # at all in their printed digits (measured): the bounds leave room for other compilers
+    for c in ("f_sph[4]", "f_sph[1]"):
+        assert np.array_equal(a[c], b[c]), c
+    for c in ("f_sph[2]", "f_sph[3]", "v_front"):
+        assert np.allclose(a[c], b[c], rtol=1e-8, atol=0), c
+    p, q = fr["nve"], fr["rigid"]
+    assert np.array_equal(p["id"], q["id"])
+    assert np.abs(p["x"] - q["x"]).max() < 1e-9 * 0.005 and np.abs(p["y"] - q["y"]).max() < 1e-9 * 0.005

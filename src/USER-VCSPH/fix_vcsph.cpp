@@ -372,6 +372,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   niter_last = nfail_consec = warned_fail = stepped = 0;
   err_avg = err_max = vol_total = acc_max_last = 0.0;
   dt_chosen = 0;
+  dt_last_chosen = dt_step = 0.0;
   vrate_step = 0.0;
   gmean[0] = gmean[1] = gmean[2] = 0.0;
   warned_rate = warned_band_lo = warned_band_hi = 0;
@@ -425,8 +426,9 @@ FixVCSPH::~FixVCSPH()
   delete[] bgroup_id;
 }
 
+// adapt chooses the next step's dt at the end of each step, as fix dt/reset does
 int FixVCSPH::setmask()
-{ return FINAL_INTEGRATE | PRE_EXCHANGE | POST_NEIGHBOR; }
+{ return FINAL_INTEGRATE | PRE_EXCHANGE | POST_NEIGHBOR | (adaptive ? END_OF_STEP : 0); }
 
 // inline: it is asked of every atom in each prediction of the PCISPH loop
 inline bool FixVCSPH::moved_wall(int i) const
@@ -681,17 +683,6 @@ void FixVCSPH::init()
                  "is their time integrator: apply the other fix to a group without fluid atoms",
                  other->id, other->style, both[0], group->names[igroup]);
     if (both[1]) wall_movers |= other->groupbit;
-    // adapt changes dt after that fix moved the walls in this step: choose_dt carries them on
-    // in atom->x, which a rigid body's own position state overwrites at its next step
-    if (adaptive && both[1] && utils::strmatch(other->style, "^rigid"))
-      error->all(
-          FLERR,
-          "Fix vcsph: keyword adapt changes the time step inside a step, after fix {} ({}) "
-          "has moved its {} boundary atoms in that step, and a rigid body keeps its own positions, "
-          "so these walls "
-          "would fall behind the fluid; drop adapt, or for walls at constant velocity use velocity "
-          "+ fix nve + fix setforce 0 0 0",
-          other->id, other->style, both[1]);
     // boundary atoms that move by their forces (fix rigid, fix nve alone): this build gives
     // frozen boundaries (ALGORITHM.md 6) no reaction, so they would not feel the fluid at all.
     // Any fix setforce on them counts as prescribing (it does not expose its components)
@@ -870,7 +861,13 @@ void FixVCSPH::setup(int)
           100.0 * deficit);
   }
   if (!stepped) warned_start = 1;
+  // adapt: the first choice of the fix's life, or again after a timestep command; else the
+  // last step's end_of_step chose this run's first dt (a split run is the uninterrupted one)
+  if (adaptive && (!dt_chosen || update->dt != dt_last_chosen)) choose_dt(1);
 }
+
+void FixVCSPH::end_of_step()
+{ choose_dt(0); }
 
 // lowest ID over the ranks of the atoms each rank flags (NO_ATOM where a rank flags none):
 // the atom an error message names, the same whatever the rank count
@@ -906,8 +903,9 @@ void FixVCSPH::begin_step()
   boundary_new = 0;
   // ALGORITHM.md 7 steps 3 and 2: choose dt, then V = V(t^(n+1)) for the whole step
   const int setup = update->setupflag;
-  dt_moved = update->dt;    // before adapt changes it: walls moved by another fix used this one
-  if (adaptive && !setup) choose_dt();
+  dt_moved = update->dt;    // walls that another fix moves went dt v in this step
+  if (!setup || dt_step == 0.0)
+    dt_step = update->dt;    // a later run's setup reports the last step's
   update_volumes(setup);
   comm_ghosts(COMM_VOL);
 }
@@ -1356,7 +1354,7 @@ double **FixVCSPH::positions_n()
   return xwn;
 }
 
-// ghost velocities (viscosity; moving walls in choose_dt and positions_n), unless comm_modify
+// ghost velocities (viscosity; moving walls in positions_n), unless comm_modify
 // vel yes already sends them; once per force computation, since v does not change within it
 void FixVCSPH::comm_velocity()
 {
@@ -1510,9 +1508,9 @@ void FixVCSPH::wall_friction(int i, double *vel, double dt) const
    time step control, ALGORITHM.md 9
 ------------------------------------------------------------------------- */
 
-void FixVCSPH::choose_dt()
+void FixVCSPH::choose_dt(int at_setup)
 {
-  // called at the start of a step, before forces: accelerations are those of the last step
+  // the next step's dt, from the state at the end of this step (or at a run's setup)
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   double **v = atom->v, **x = atom->x;
@@ -1590,29 +1588,18 @@ void FixVCSPH::choose_dt()
         surface_floor ? "check the resolution and the forces"
                       : "with a free surface use surface floor or relative");
   }
+  dt_last_chosen = dt;
   if (dt == update->dt) return;
 
-  // steps up to ntimestep-1 ran with the old dt (as fix dt/reset does)
-  const bigint last = update->ntimestep - 1;
-  update->atime += (last - update->atimestep) * update->dt;
-  update->atimestep = last;
+  // the steps so far ran with the old dt; the new one applies from the next step on, for every
+  // fix alike (as fix dt/reset does); output->setup follows a run's setup
+  update->update_time();
   update->dt = dt;
   update->dt_default = 0;
   if (force->pair) force->pair->reset_dt();
   for (int i = 0; i < modify->nfix; i++)
     if (modify->fix[i] != this) modify->fix[i]->reset_dt();
-  reset_output_dt(output, update);
-
-  // walls that another fix moved in this step's initial_integrate went dt_moved v: carry them
-  // on to where this step's dt takes them (owned and ghost alike; positions_n then takes them
-  // back by dt v), or a moving tank would trail its water by the change of dt
-  if (!wall_movers) return;
-  comm_velocity();
-  const int nall = nlocal + atom->nghost;
-  for (int i = 0; i < nall; i++)
-    if (moved_wall(i))
-      for (int d = 0; d < dim; d++) x[i][d] += (dt - dt_moved) * v[i][d];
-  dt_moved = dt;
+  if (!at_setup) reset_output_dt(output);
 }
 
 // global max |a| and mean a_np (count in asum[3]) that steer the next adaptive dt
@@ -2011,8 +1998,8 @@ void FixVCSPH::check_list_reach(double dt, double half, int xlist_ok)
     // shift of the centre along v (in units of dt v) and the ball's radius
     double along, r;
     if (wall) {
-      // the next step's x^n pass takes it back to here, its x* is x + dt' v (positions_n,
-      // choose_dt carries it on to the step's dt')
+      // the next step's x^n pass takes it back to here, its x* is x + dt' v (the other fix
+      // moves it by dt' v, positions_n takes it back)
       along = 0.5 * hi, r = 0.5 * hi * sv;
     } else if (reflect) {
       along = 0.0, r = (2.0 + hi) * sv + sa;
@@ -2151,7 +2138,7 @@ double FixVCSPH::compute_vector(int n)
     case 2:
       return err_max;
     case 3:
-      return update->dt;
+      return dt_step > 0.0 ? dt_step : update->dt;
     case 4:
       return vol_total;
     case 5:
@@ -2320,15 +2307,18 @@ int FixVCSPH::maxsize_restart()
 void FixVCSPH::write_restart(FILE *fp)
 {
   // slot 4: vref_done + 2 dt_chosen + 4 stepped + 8 (slot 5 holds the table anchor) + 16
-  // (slots 6-7 hold the time and the step); older files lack the higher bits: 0
+  // (slots 6-7 hold the time and the step) + 32 (slots 8-9: adapt's last choice, the last
+  // step's dt); older files lack the higher bits: 0
   // the anchor from the spacing, also before the first run (the reading deck may define no
   // lattice); one from h is taken again from the reading deck's h
   const double va = spacing_anchor();
-  const int bits = vref_done + 2 * dt_chosen + 4 * (stepped || stepped_file) + 8 * (va > 0.0) + 16;
+  const int bits =
+      vref_done + 2 * dt_chosen + 4 * (stepped || stepped_file) + 8 * (va > 0.0) + 16 + 32;
   const double tnow = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  double list[8] = {acc_max_last,  gmean[0], gmean[1], gmean[2],
-                    (double) bits, va,       tnow,     (double) update->ntimestep};
-  const int n = 8;
+  double list[10] = {acc_max_last,   gmean[0], gmean[1], gmean[2],
+                     (double) bits,  va,       tnow,     (double) update->ntimestep,
+                     dt_last_chosen, dt_step};
+  const int n = 10;
   if (comm->me == 0) {
     int size = n * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
@@ -2348,6 +2338,7 @@ void FixVCSPH::restart(char *buf)
   stepped_file = (((int) list[4]) >> 2) & 1;
   if ((((int) list[4]) >> 3) & 1) vanchor = list[5], vanchor_h = 0;
   if ((((int) list[4]) >> 4) & 1) restore_time(list[6], (bigint) list[7]);
+  if ((((int) list[4]) >> 5) & 1) dt_last_chosen = list[8], dt_step = list[9];
 }
 
 // The time LAMMPS keeps in a restart file is update->atime as of the last time-step change

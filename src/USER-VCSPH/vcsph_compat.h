@@ -88,15 +88,14 @@ inline bool restart_time_unfolded(LAMMPS_NS::Update *update, LAMMPS_NS::bigint f
 #endif
 }
 
-// a dt change inside step n, for the steps from n on: dumps of dump_modify every/time (2022 and
-// later; none in 29Sep2021) take their next step from the time step again, as after fix
-// dt/reset at the end of step n-1 (whose step and time update_time holds then)
-inline void reset_output_dt(LAMMPS_NS::Output *output, LAMMPS_NS::Update *update)
+// a dt change at the end of a step: dumps of dump_modify every/time (2022 and later; none in
+// 29Sep2021) take their next step from the time step again, as after fix dt/reset
+inline void reset_output_dt(LAMMPS_NS::Output *output)
 {
 #if !defined(VCSPH_LAMMPS_2021)
-  update->ntimestep--;
   output->reset_dt();
-  update->ntimestep++;
+#else
+  (void) output;
 #endif
 }
 
