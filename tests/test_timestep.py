@@ -139,3 +139,24 @@ def test_dump_every_time_follows_the_adaptive_step(tmp_path):
         first = step[np.argmax(time >= k * every - 1e-6 * th["f_sph[4]"])]
         want.append(int(first))
     assert frames == want
+
+
+def test_other_integrators_move_with_the_steps_dt(tmp_path):
+    # adapt sets each step's dt before the step (end_of_step of the one before, as fix
+    # dt/reset does), so a free atom under fix nve covers v t exactly while dt changes every
+    # step. When dt changed inside the step, fix nve had already moved it with the old dt:
+    # x - x0 - v t = v (dt_0 - dt_last), 5e-5 m here
+    u = 0.5
+    deck = _deck("timestep 0.0002").replace("adapt 0.0005 0.25", "adapt 0.0005 0.05").replace(
+        "run             ${nsteps}",
+        "create_atoms    2 single 0.3 0.3 0.0 units box\nvariable        n equal count(all)\n"
+        "group           tracer id ${n}\nvelocity        tracer set " + repr(u) + " 0 0 units box\n"
+        "fix             free tracer nve\nvariable        xt equal x[${n}]\n"
+        "thermo_style    custom step time f_sph[4] v_xt\nthermo_modify   format float %.15g\n"
+        "run             ${nsteps}")
+    _, log, out = run_deck(deck, tmp_path, variables={"nsteps": 150})
+    assert "WARNING: Fix vcsph" not in out, out[-2000:]
+    th = read_thermo(log)[-1]
+    assert len(np.unique(th["f_sph[4]"][1:])) > 20  # the cfl limit changes dt
+    # the free atom's path against the run's time, to round-off of the sums (1e-16 m per step)
+    assert np.allclose(th["v_xt"] - 0.3, u * th["Time"], rtol=0, atol=1e-12)
