@@ -423,13 +423,15 @@ def test_collapsing_adaptive_step_is_reported(workdir, np_):
     # run went on for 670 steps to KE 1e45 J before a non-finite state stopped it.
     from vcsph import scenes
 
-    text = scenes.dam_break(dim=2, a=0.1, t_end=0.05).replace(" adapt 0.0005 0.25", " adapt 0.0005 0.25 surface bilateral")
+    text = scenes.dam_break(dim=2, a=0.1, t_end=0.05, thermo=1).replace(" adapt 0.0005 0.25", " adapt 0.0005 0.25 surface bilateral")
     rc, log, out = run_deck(text, workdir, np=np_, check=False)
     assert rc != 0
     assert "ERROR: Fix vcsph: instability at step" in out and "ask for a time step of" in out
     assert "with a free surface use surface floor or relative" in out
     step = int(out.split("instability at step ")[1].split(":")[0])
     assert step < 50  # caught while the state is still finite
+    # found at the end of the step before, raised at this one: that step's output is written
+    assert read_thermo(log)[-1]["Step"][-1] == step - 1
     atom = int(re.search(r"fastest atom (\d+) at", out).group(1))
     assert 1 <= atom <= 800  # a fluid atom: the dam break creates its 800 fluid atoms first
 

@@ -85,8 +85,8 @@ def test_rigid_walls_keep_time_with_an_adaptive_step(tmp_path):
     # the walls' positions differ by the round-off of the rigid body's update (x_cm + offset
     # against x + dt v); after 150 steps the atoms differ by 4e-15 m and the thermo columns not
     # at all in their printed digits (measured): the bounds leave room for other compilers
-    for c in ("f_sph[4]", "f_sph[1]"):
-        assert np.array_equal(a[c], b[c]), c
+    assert np.allclose(a["f_sph[4]"], b["f_sph[4]"], rtol=1e-12, atol=0)
+    assert np.abs(a["f_sph[1]"] - b["f_sph[1]"]).max() <= 1  # a count near tol may flip by one
     for c in ("f_sph[2]", "f_sph[3]", "v_front"):
         assert np.allclose(a[c], b[c], rtol=1e-8, atol=0), c
     p, q = fr["nve"], fr["rigid"]

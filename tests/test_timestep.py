@@ -160,3 +160,64 @@ def test_other_integrators_move_with_the_steps_dt(tmp_path):
     assert len(np.unique(th["f_sph[4]"][1:])) > 20  # the cfl limit changes dt
     # the free atom's path against the run's time, to round-off of the sums (1e-16 m per step)
     assert np.allclose(th["v_xt"] - 0.3, u * th["Time"], rtol=0, atol=1e-12)
+
+
+def _dts(tmp_path, name, between, first=50, second=5, lines=()):
+    deck = _deck("timestep 0.0002").replace("run             ${nsteps}",
+                                             f"run {first}\n{between}run {second}\n")
+    for old, new in lines:
+        deck = deck.replace(old, new)
+    _, log, out = run_deck(deck, tmp_path / name)
+    blocks = read_thermo(log)
+    return blocks, out
+
+
+def test_each_run_chooses_its_first_step_from_the_state_then(tmp_path):
+    # a run's first dt is chosen at its setup from the state then: what changed between the
+    # runs counts (here the speed: 4 m/s asks for cfl l / v = 3.1e-4 s against the 5e-4 s cap).
+    # Taking the last step's end_of_step choice instead ran 8.3e-4 s and blew up (fuzz pass)
+    blocks, _ = _dts(tmp_path, "v", "velocity fluid set 4 0 0 units box\n")
+    assert blocks[0]["f_sph[4]"][-1] == 5e-4
+    assert blocks[1]["f_sph[4]"][1] <= 0.25 * 0.005 / 4.0 * (1 + 1e-12)
+    # unchanged state: the split run is the uninterrupted one, to the last digit
+    split, _ = _dts(tmp_path, "split", "")
+    whole, _ = _dts(tmp_path, "whole", "", first=55, second=0)
+    assert np.array_equal(split[1]["KinEng"][-1], whole[0]["KinEng"][-1])
+    assert np.array_equal(split[1]["f_sph[4]"], whole[0]["f_sph[4]"][-len(split[1]["f_sph[4]"]):])
+
+
+def test_run_0_leaves_the_first_choice_to_the_first_step(tmp_path):
+    # `run 0` takes no step, so a timestep command after it still only seeds adapt: the first
+    # step takes the estimate (5e-4 s, the cap) as without `run 0`; it grew from 2e-4 s by 1.2x
+    # per step when run 0 counted as the first choice (fuzz pass)
+    blocks, _ = _dts(tmp_path, "r0", "timestep 0.0002\n", first=0, second=5)
+    assert blocks[1]["f_sph[4]"][1] == 5e-4
+
+
+def test_a_timestep_command_between_runs_is_bounded_also_without_setup(tmp_path):
+    # `run pre no` skips the setup; the timestep command tells the fixes (reset_dt, LAMMPS 2022
+    # and later) and adapt bounds that dt at once: 8 x the 5e-4 s cap ran as given and blew up
+    # (fuzz pass). A small one is where the ramp grows from (1.2x per step)
+    blocks, out = _dts(tmp_path, "big", "timestep 0.004\n", second=3, lines=(("run 3\n", "run 3 pre no\n"),))
+    assert blocks[1]["f_sph[4]"][1] <= 5e-4 and "WARNING: Fix vcsph" not in out
+    blocks, out = _dts(tmp_path, "small", "timestep 0.0001\n", second=3, lines=(("run 3\n", "run 3 pre no\n"),))
+    assert np.allclose(blocks[1]["f_sph[4]"][1:], [1.2e-4, 1.44e-4, 1.728e-4], rtol=1e-12)
+
+
+def test_atoms_created_in_a_step_bound_its_dt(tmp_path):
+    # fix deposit creates atoms in the step's pre_exchange, after adapt chose the step's dt at
+    # the end of the step before: that dt shrinks to what they ask for (cfl l / |v| = 1.04e-4 s
+    # for a drop thrown at 12 m/s); with the choice made without them the run stopped at
+    # step 1 ("instability ... atom 1407", fuzz pass)
+    deck = _deck("timestep 0.0002").replace(
+        "run             ${nsteps}",
+        "region          top block 0.3 0.32 0.25 0.27 -0.001 0.001 units box\n"
+        "fix             dp fluid deposit 1 1 10 12345 region top vy -12 -12 units box\n"
+        "run             ${nsteps}")
+    _, log, out = run_deck(deck, tmp_path, variables={"nsteps": 12})
+    th = read_thermo(log)[-1]
+    assert "atoms created in step 1 (fix deposit or pour) ask for a time step" in out
+    dt = th["f_sph[4]"]
+    assert dt[1] <= 0.25 * 0.005 / 12.0 * (1 + 1e-9)
+    # the time is the sum of the steps' dt, the shrunk one included
+    assert np.isclose(th["Time"][-1], dt[1:].sum(), rtol=1e-12)

@@ -43,6 +43,10 @@ enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS, COMM_VEL, COMM_STRESS };
 // no atom flagged (see lowest_tag)
 static constexpr tagint NO_ATOM = std::numeric_limits<tagint>::max();
 
+// when adapt chooses: for the next step at a step's end or at a run's setup (or a timestep
+// command between runs); inside a step, for atoms created in it (the step's dt may only shrink)
+enum { DT_STEP_END, DT_SETUP, DT_COMMAND, DT_CREATED };
+
 // the pressure update divides by dt^2 (ALGORITHM.md 7): dt > 0 with 1/dt^2 finite (not only dt^2
 // > 0: a subnormal dt^2 near 1e-320 has an infinite inverse)
 static bool usable_dt(double dt)
@@ -372,7 +376,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   niter_last = nfail_consec = warned_fail = stepped = 0;
   err_avg = err_max = vol_total = acc_max_last = 0.0;
   dt_chosen = 0;
-  dt_last_chosen = dt_step = 0.0;
+  dt_last_chosen = dt_step = dt_grow_from = 0.0;
+  created_dt = warned_created = 0;
+  warned_dt_given = 0;
   vrate_step = 0.0;
   gmean[0] = gmean[1] = gmean[2] = 0.0;
   warned_rate = warned_band_lo = warned_band_hi = 0;
@@ -861,13 +867,13 @@ void FixVCSPH::setup(int)
           100.0 * deficit);
   }
   if (!stepped) warned_start = 1;
-  // adapt: the first choice of the fix's life, or again after a timestep command; else the
-  // last step's end_of_step chose this run's first dt (a split run is the uninterrupted one)
-  if (adaptive && (!dt_chosen || update->dt != dt_last_chosen)) choose_dt(1);
+  // adapt: this run's first dt from the state now; the same as the last step's end_of_step
+  // chose unless something changed between the runs (v, skin, mu, adapt's values, timestep)
+  if (adaptive) choose_dt(DT_SETUP);
 }
 
 void FixVCSPH::end_of_step()
-{ choose_dt(0); }
+{ choose_dt(DT_STEP_END); }
 
 // lowest ID over the ranks of the atoms each rank flags (NO_ATOM where a rank flags none):
 // the atom an error message names, the same whatever the rank count
@@ -903,9 +909,37 @@ void FixVCSPH::begin_step()
   boundary_new = 0;
   // ALGORITHM.md 7 steps 3 and 2: choose dt, then V = V(t^(n+1)) for the whole step
   const int setup = update->setupflag;
+  if (!unstable.empty()) {
+    // found at the end of the last step (choose_dt), raised here so that its output was written
+    const std::string msg = unstable;
+    unstable.clear();
+    error->all(FLERR, "Fix vcsph: instability at step {}: {}", update->ntimestep, msg);
+  }
   dt_moved = update->dt;    // walls that another fix moves went dt v in this step
   if (!setup || dt_step == 0.0)
     dt_step = update->dt;    // a later run's setup reports the last step's
+  if (adaptive && !setup) {
+    // atoms created in this step's pre_exchange (fix deposit, pour): the step's dt may shrink
+    if (neighbor->lastcall == update->ntimestep) {
+      int any;
+      MPI_Allreduce(&created_dt, &any, 1, MPI_INT, MPI_MAX, world);
+      if (any) {
+        choose_dt(DT_CREATED);
+        dt_moved = update->dt;
+      }
+    }
+    // a step run with adapt's choice: later choices grow from it by at most 1.2x
+    dt_chosen = 1;
+    dt_grow_from = update->dt;
+    // `run ... pre no` skips the setup: a timestep command's dt is then this step's, unbounded
+    if (update->dt != dt_last_chosen && !warned_dt_given && comm->me == 0)
+      error->warning(FLERR,
+                     "Fix vcsph: step {} runs with the time step {:.6g} of a timestep command, "
+                     "since `run ... pre no` skips the setup where adapt would bound it; adapt "
+                     "chooses the next ones",
+                     update->ntimestep, update->dt);
+    if (update->dt != dt_last_chosen) warned_dt_given = 1;
+  }
   update_volumes(setup);
   comm_ghosts(COMM_VOL);
 }
@@ -1508,9 +1542,9 @@ void FixVCSPH::wall_friction(int i, double *vel, double dt) const
    time step control, ALGORITHM.md 9
 ------------------------------------------------------------------------- */
 
-void FixVCSPH::choose_dt(int at_setup)
+void FixVCSPH::choose_dt(int when)
 {
-  // the next step's dt, from the state at the end of this step (or at a run's setup)
+  // from the state the next step starts from (or, DT_CREATED, this step's)
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   double **v = atom->v, **x = atom->x;
@@ -1567,8 +1601,11 @@ void FixVCSPH::choose_dt(int at_setup)
   // a restart or a second run continues the ramp) takes the estimate, since a deck's initial
   // timestep may be far below it (LAMMPS's SI default 1e-8 s) and PCISPH removes the initial
   // density error within that one step, whatever its length (ALGORITHM.md 9)
-  if (dt_chosen) dt = MIN(dt, 1.2 * update->dt);
-  dt_chosen = 1;
+  // the cap grows from the last step's dt, or from one that a timestep command has set since
+  // (29Sep2021's timestep command tells no fix: a dt that adapt did not choose)
+  if (update->dt != dt_last_chosen) dt_grow_from = update->dt;
+  if (dt_chosen && dt_grow_from > 0.0) dt = MIN(dt, 1.2 * dt_grow_from);
+  if (when == DT_CREATED) dt = MIN(dt, update->dt);
   // speeds or accelerations that ask for a step a million times below what the scene allows
   // (cap, viscosity, depth) belong to no flow of this resolution: an instability, which the
   // position check would see only once the state is no longer finite
@@ -1579,27 +1616,64 @@ void FixVCSPH::choose_dt(int at_setup)
           v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2] == gmx[0])
         fastest = MIN(fastest, atom->tag[i]);
     const tagint who = lowest_tag(fastest);
-    error->all(
-        FLERR,
-        "Fix vcsph: instability at step {}: speeds and accelerations ask for a time step "
+    const std::string msg = fmt::format(
+        "speeds and accelerations ask for a time step "
         "of {:.3g}, below 1e-6 of the {:.3g} that the cap, viscosity and depth allow (fastest "
         "atom {} at {:.3g} velocity units, largest acceleration {:.3g}); {}",
-        update->ntimestep, dtmotion, dtscene, who, vmax, amax,
+        dtmotion, dtscene, who, vmax, amax,
         surface_floor ? "check the resolution and the forces"
                       : "with a free surface use surface floor or relative");
+    // at a step's end: stop at the next step, after this one's output (or now at the run's end)
+    if (when != DT_STEP_END || update->ntimestep >= update->laststep)
+      error->all(FLERR, "Fix vcsph: instability at step {}: {}", update->ntimestep, msg);
+    unstable = msg;
+    return;
   }
   dt_last_chosen = dt;
+  created_dt = 0;
   if (dt == update->dt) return;
 
-  // the steps so far ran with the old dt; the new one applies from the next step on, for every
-  // fix alike (as fix dt/reset does); output->setup follows a run's setup
-  update->update_time();
+  const double dt_old = update->dt;
+  if (when == DT_CREATED) {
+    // this step runs with the smaller dt: the steps before it ran with the old one
+    update->atime += (update->ntimestep - 1 - update->atimestep) * dt_old;
+    update->atimestep = update->ntimestep - 1;
+    dt_step = dt_grow_from = dt;
+    if (!warned_created && comm->me == 0)
+      error->warning(FLERR,
+                     "Fix vcsph: atoms created in step {} (fix deposit or pour) ask for a time "
+                     "step of {:.4g} against the {:.4g} chosen at the end of the step before: this "
+                     "step takes {:.4g}, but atoms that other fixes integrate (moving walls) made "
+                     "this step's initial_integrate with {:.4g}",
+                     update->ntimestep, dt, dt_old, dt, dt_old);
+    warned_created = 1;
+  } else {
+    // the steps so far ran with the old dt; the new one applies from the next step on, for
+    // every fix alike (as fix dt/reset does)
+    update->update_time();
+  }
   update->dt = dt;
   update->dt_default = 0;
   if (force->pair) force->pair->reset_dt();
   for (int i = 0; i < modify->nfix; i++)
     if (modify->fix[i] != this) modify->fix[i]->reset_dt();
-  if (!at_setup) reset_output_dt(output);
+  // output->setup follows a run's setup; inside a step its next outputs count from step n-1
+  if (when == DT_CREATED)
+    reset_output_dt(output, update, 1);
+  else if (when != DT_SETUP)
+    reset_output_dt(output, update, 0);
+}
+
+// LAMMPS 2022 and later: the timestep command between runs tells every fix; adapt bounds that
+// dt at once (a `run ... pre no` has no setup), and later choices grow from it by 1.2x
+void FixVCSPH::reset_dt()
+{
+  if (!adaptive) return;
+  dt_grow_from = update->dt;
+  // only with the pair style and the table of the last setup (the deck may have replaced them)
+  if (!table_ready || !dt_chosen || force->pair_match("vcsph", 1) != pair || update->setupflag)
+    return;
+  choose_dt(DT_COMMAND);
 }
 
 // global max |a| and mean a_np (count in asum[3]) that steer the next adaptive dt
@@ -2208,7 +2282,7 @@ void FixVCSPH::copy_arrays(int i, int j, int)
 void FixVCSPH::set_arrays(int i)
 {
   if (atom->mask[i] & bgroupbit) boundary_new = 1;    // its V_b, and its neighbours', are due
-  if (atom->mask[i] & groupbit) created_since = 1;    // named by the schedule's rate warning
+  if (atom->mask[i] & groupbit) created_since = created_dt = 1;    // rate warning; adapt
   const double v0 = pow(spacing, dim);
   vref[i] = vol[i] = (atom->mask[i] & groupbit) ? v0 : 0.0;
   press[i] = err[i] = 0.0;
@@ -2307,18 +2381,18 @@ int FixVCSPH::maxsize_restart()
 void FixVCSPH::write_restart(FILE *fp)
 {
   // slot 4: vref_done + 2 dt_chosen + 4 stepped + 8 (slot 5 holds the table anchor) + 16
-  // (slots 6-7 hold the time and the step) + 32 (slots 8-9: adapt's last choice, the last
-  // step's dt); older files lack the higher bits: 0
+  // (slots 6-7 hold the time and the step) + 32 (slots 8-10: adapt's last choice, the last
+  // step's dt, the dt its cap grows from); older files lack the higher bits: 0
   // the anchor from the spacing, also before the first run (the reading deck may define no
   // lattice); one from h is taken again from the reading deck's h
   const double va = spacing_anchor();
   const int bits =
       vref_done + 2 * dt_chosen + 4 * (stepped || stepped_file) + 8 * (va > 0.0) + 16 + 32;
   const double tnow = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  double list[10] = {acc_max_last,   gmean[0], gmean[1], gmean[2],
-                     (double) bits,  va,       tnow,     (double) update->ntimestep,
-                     dt_last_chosen, dt_step};
-  const int n = 10;
+  double list[11] = {acc_max_last,   gmean[0], gmean[1],    gmean[2],
+                     (double) bits,  va,       tnow,        (double) update->ntimestep,
+                     dt_last_chosen, dt_step,  dt_grow_from};
+  const int n = 11;
   if (comm->me == 0) {
     int size = n * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
@@ -2338,7 +2412,8 @@ void FixVCSPH::restart(char *buf)
   stepped_file = (((int) list[4]) >> 2) & 1;
   if ((((int) list[4]) >> 3) & 1) vanchor = list[5], vanchor_h = 0;
   if ((((int) list[4]) >> 4) & 1) restore_time(list[6], (bigint) list[7]);
-  if ((((int) list[4]) >> 5) & 1) dt_last_chosen = list[8], dt_step = list[9];
+  if ((((int) list[4]) >> 5) & 1)
+    dt_last_chosen = list[8], dt_step = list[9], dt_grow_from = list[10];
 }
 
 // The time LAMMPS keeps in a restart file is update->atime as of the last time-step change

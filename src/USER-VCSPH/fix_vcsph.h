@@ -37,6 +37,7 @@ class FixVCSPH : public Fix {
   void setup(int) override;
   void final_integrate() override;
   void end_of_step() override;
+  void reset_dt() override;
   void setup_post_neighbor() override;
   void post_neighbor() override;
   void pre_exchange() override;
@@ -117,9 +118,14 @@ class FixVCSPH : public Fix {
   std::vector<Schedule> schedules;
   std::string vref_var;
   int vref_ivar, vref_atomstyle, vref_done;
-  int dt_chosen;                   // adapt has chosen a dt once: later choices grow by at most 1.2x
-  double dt_last_chosen;           // adapt's last choice (a timestep command since is chosen again)
-  double dt_step;                  // the dt of the last step, f_ID[4] (adapt sets the next one)
+  int dt_chosen;            // adapt has chosen a dt once: later choices grow by at most 1.2x
+  double dt_last_chosen;    // adapt's last choice (a timestep command since is chosen again)
+  double dt_step;           // the dt of the last step, f_ID[4] (adapt sets the next one)
+  std::string unstable;     // an instability adapt found at a step's end: the next step stops
+  int warned_dt_given;      // a pre-no run began with a timestep command's dt
+  double dt_grow_from;      // adapt's 1.2x cap: the last step's dt, or a timestep command's
+  int created_dt;           // a fluid atom was created since adapt's last choice
+  int warned_created;       // such atoms made a step shrink its dt
   double *ratio_atom, *vol_new;    // an atom-style schedule's r; the step's new V
   int nmax_ratio;
   int warned_rate, warned_band_lo, warned_band_hi;
@@ -173,7 +179,7 @@ class FixVCSPH : public Fix {
   double eval_ratio(const Schedule &);
   void store_accel_stats(double amx, const double *asum);
   void boundary_volumes();
-  void choose_dt(int at_setup);
+  void choose_dt(int when);
   void grow_gradient_cache(const VCSPH::FluidRows &);
   void pressure_accel();
   void stress_update(double dt, int first_iter);

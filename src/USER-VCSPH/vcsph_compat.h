@@ -88,14 +88,19 @@ inline bool restart_time_unfolded(LAMMPS_NS::Update *update, LAMMPS_NS::bigint f
 #endif
 }
 
-// a dt change at the end of a step: dumps of dump_modify every/time (2022 and later; none in
-// 29Sep2021) take their next step from the time step again, as after fix dt/reset
-inline void reset_output_dt(LAMMPS_NS::Output *output)
+// a dt change: dumps of dump_modify every/time (2022 and later; none in 29Sep2021) take their
+// next step from the time step again, as after fix dt/reset; one inside step n (inside = 1)
+// applies from step n on, as if made at the end of step n-1 (whose step and time LAMMPS holds)
+inline void reset_output_dt(LAMMPS_NS::Output *output, LAMMPS_NS::Update *update, int inside)
 {
 #if !defined(VCSPH_LAMMPS_2021)
+  update->ntimestep -= inside;
   output->reset_dt();
+  update->ntimestep += inside;
 #else
   (void) output;
+  (void) update;
+  (void) inside;
 #endif
 }
 
