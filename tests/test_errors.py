@@ -195,6 +195,9 @@ CASES = {
     "units real": (deck().replace("units si", "units real"), "use units si, cgs, lj, micro or nano"),
     "fix atom/swap": (deck(extra="fix sw all atom/swap 10 1 12345 300.0 types 1 2\n"),
                       "fix sw (atom/swap) evaluates pair energies by calling the pair style outside the time step"),
+    # found by a review: commands compute the pair outside the step too (no fix to name at init)
+    "dynamical_matrix": ((deck() + "dynamical_matrix all regular 1e-6\n").replace(
+        "atom_style atomic\n", "atom_style atomic\natom_modify map array\n"), "pair vcsph was computed a second time in step 2"),
     "atom IDs off": (deck().replace("atom_style atomic\n", "atom_style atomic\natom_modify id no\n"),
                      "Fix vcsph needs atom IDs: remove atom_modify id no"),
 }
@@ -693,5 +696,6 @@ def test_log_helpers_take_a_path_or_the_text(tmp_path):
         assert analysis.group_count(src, "wall") == 12
         assert list(analysis.read_thermo(src)[-1]["Time"]) == [0.0, 0.1]
     assert analysis.loop_time("") is None  # a run that printed nothing
+    assert analysis.loop_time(text.splitlines()[-1]) == (0.25, 2, 5, 30)  # one line of a log
     with pytest.raises(FileNotFoundError, match="loop_time: no log file"):
         analysis.loop_time(tmp_path / "missing")

@@ -19,7 +19,8 @@ def _log_text(name, path_or_text):
     if os.path.exists(str(path_or_text)):
         return Path(path_or_text).read_text()
     text = str(path_or_text)
-    if text and "\n" not in text:
+    # one word that is no file: a mistyped path (a log's text has lines, or at least spaces)
+    if text and "\n" not in text and not any(c.isspace() for c in text):
         raise FileNotFoundError(f"{name}: no log file {path_or_text!r} (and not a log's text)")
     return text
 

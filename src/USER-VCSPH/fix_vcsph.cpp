@@ -378,6 +378,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   dt_chosen = 0;
   dt_last_chosen = dt_step = dt_grow_from = 0.0;
   created_dt = warned_created = 0;
+  begun_step = -1;
   warned_dt_given = 0;
   vrate_step = 0.0;
   gmean[0] = gmean[1] = gmean[2] = 0.0;
@@ -501,6 +502,7 @@ double FixVCSPH::mass_of(int i) const
 
 void FixVCSPH::init()
 {
+  begun_step = -1;    // reset_timestep may take a new run back to a step begun before
   if (count_fix_by_style(modify, "vcsph") > 1)
     error->all(FLERR, "Only one fix vcsph may be defined");
   pair = dynamic_cast<PairVCSPH *>(force->pair_match("vcsph", 1));
@@ -909,6 +911,20 @@ void FixVCSPH::begin_step()
   boundary_new = 0;
   // ALGORITHM.md 7 steps 3 and 2: choose dt, then V = V(t^(n+1)) for the whole step
   const int setup = update->setupflag;
+  // one solver step per time step: a second pair compute in it comes from a command or style
+  // that evaluates pair energies outside the step (compute fep, dynamical_matrix, the MC fixes)
+  if (setup) {
+    begun_step = -1;
+  } else {
+    if (update->ntimestep == begun_step)
+      error->all(FLERR,
+                 "Fix vcsph: pair vcsph was computed a second time in step {}: a command, compute "
+                 "or fix evaluates pair energies outside the time step (compute fep, "
+                 "dynamical_matrix, third_order, fix gcmc, ...), which pair vcsph (the start of "
+                 "each solver step, no energy) does not support",
+                 update->ntimestep);
+    begun_step = update->ntimestep;
+  }
   if (!unstable.empty()) {
     // found at the end of the last step (choose_dt), raised here so that its output was written
     const std::string msg = unstable;

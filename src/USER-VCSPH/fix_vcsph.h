@@ -126,6 +126,7 @@ class FixVCSPH : public Fix {
   double dt_grow_from;      // adapt's 1.2x cap: the last step's dt, or a timestep command's
   int created_dt;           // a fluid atom was created since adapt's last choice
   int warned_created;       // such atoms made a step shrink its dt
+  bigint begun_step;        // the step whose solver step the pair's compute began
   double *ratio_atom, *vol_new;    // an atom-style schedule's r; the step's new V
   int nmax_ratio;
   int warned_rate, warned_band_lo, warned_band_hi;

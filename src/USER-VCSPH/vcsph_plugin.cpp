@@ -26,10 +26,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
   auto reg = (lammpsplugin_regfunc) regfunc;
   auto lammps = (LAMMPS *) lmp;
-  // the plugin is built for one side of the 2Jun2022 API change (vcsph_compat.h); on the other
-  // side its calls would crash, so it registers nothing there (LAMMPS's own version check is
-  // off: the wheel ships no version.h, so plugin.version is the running LAMMPS's). The class
-  // layout up to num_ver is the same in both
+  // the plugin is built for one side of the 2Jun2022 API change (vcsph_compat.h). Loading it
+  // into the other side's wheel or 29Sep2021 build already fails in dlopen (symbols, libmpi);
+  // a LAMMPS whose symbols do resolve, e.g. another source build, gets no styles and a
+  // WARNING here (LAMMPS's own version check is off: the wheel ships no version.h, so
+  // plugin.version is the running LAMMPS's). The class layout up to num_ver is the same in both
   if (!VCSPH::api_matches(lammps)) {
     lammps->error->warning(FLERR,
                            std::string("vcsphplugin.so was built for LAMMPS ") + VCSPH::API_BUILT +
