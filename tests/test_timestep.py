@@ -192,6 +192,7 @@ def test_run_0_leaves_the_first_choice_to_the_first_step(tmp_path):
     # per step when run 0 counted as the first choice (fuzz pass)
     blocks, _ = _dts(tmp_path, "r0", "timestep 0.0002\n", first=0, second=5)
     assert blocks[1]["f_sph[4]"][1] == 5e-4
+    assert blocks[1]["f_sph[4]"][0] == 2e-4  # the setup row shows the deck's dt, as without run 0
 
 
 def test_a_timestep_command_between_runs_is_bounded_also_without_setup(tmp_path):
@@ -217,6 +218,7 @@ def test_atoms_created_in_a_step_bound_its_dt(tmp_path):
     _, log, out = run_deck(deck, tmp_path, variables={"nsteps": 12})
     th = read_thermo(log)[-1]
     assert "atoms created in step 1 (fix deposit or pour) ask for a time step" in out
+    assert "walls that other fixes move" not in out  # none do here
     dt = th["f_sph[4]"]
     assert dt[1] <= 0.25 * 0.005 / 12.0 * (1 + 1e-9)
     # the time is the sum of the steps' dt, the shrunk one included

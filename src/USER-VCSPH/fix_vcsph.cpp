@@ -932,8 +932,8 @@ void FixVCSPH::begin_step()
     error->all(FLERR, "Fix vcsph: instability at step {}: {}", update->ntimestep, msg);
   }
   dt_moved = update->dt;    // walls that another fix moves went dt v in this step
-  if (!setup || dt_step == 0.0)
-    dt_step = update->dt;    // a later run's setup reports the last step's
+  // a later run's setup reports the last step's (before any step, e.g. after run 0, the deck's)
+  if (!setup || dt_step == 0.0 || (!stepped && !stepped_file)) dt_step = update->dt;
   if (adaptive && !setup) {
     // atoms created in this step's pre_exchange (fix deposit, pour): the step's dt may shrink
     if (neighbor->lastcall == update->ntimestep) {
@@ -1658,10 +1658,13 @@ void FixVCSPH::choose_dt(int when)
     if (!warned_created && comm->me == 0)
       error->warning(FLERR,
                      "Fix vcsph: atoms created in step {} (fix deposit or pour) ask for a time "
-                     "step of {:.4g} against the {:.4g} chosen at the end of the step before: this "
-                     "step takes {:.4g}, but atoms that other fixes integrate (moving walls) made "
-                     "this step's initial_integrate with {:.4g}",
-                     update->ntimestep, dt, dt_old, dt, dt_old);
+                     "step of {:.4g} against the {:.4g} chosen at the end of the step before: such "
+                     "steps take the smaller one (said once){}",
+                     update->ntimestep, dt, dt_old,
+                     wall_movers ? fmt::format(", but the walls that other fixes move made this "
+                                               "step's initial_integrate with {:.4g}",
+                                               dt_old)
+                                 : std::string());
     warned_created = 1;
   } else {
     // the steps so far ran with the old dt; the new one applies from the next step on, for
