@@ -100,3 +100,25 @@ def test_restart_keeps_the_time_on_installed_lammps(tmp_path, build):
     # thermo prints 10 digits (the deck's format): equal to them
     assert tb["Time"][0] == pytest.approx(ta["Time"][-1], rel=1e-9)
     assert tc["Time"][0] == pytest.approx(ta["Time"][-1], rel=1e-9)
+
+
+@pytest.mark.skipif(not PREFIX, reason="VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
+def test_timestep_command_before_a_pre_no_run_on_installed_lammps(tmp_path, build):
+    # adapt bounds a timestep command through reset_dt, which LAMMPS 2022 and later call from
+    # that command; 29Sep2021's calls no fix, so a `run ... pre no` (no setup) takes the dt as
+    # given for its first step and fix vcsph says so (vcsph_compat.h has no other way there)
+    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
+    text = (ROOT / "examples/dam-break/in.dam-break").read_text()
+    text = text.replace("thermo          ", "thermo          1\n#", 1).replace(
+        "run             ${nsteps}", "run 20\ntimestep 0.0001\nrun 3 pre no")
+    (tmp_path / "in.t").write_text(f"plugin load {build / 'vcsphplugin.so'}\n" + text)
+    p = subprocess.run([f"{PREFIX}/bin/lmp", "-in", "in.t", "-log", "log.t"], cwd=tmp_path, env=env,
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert p.returncode == 0, p.stdout[-3000:]
+    dt = read_thermo(tmp_path / "log.t")[-1]["f_sph[4]"]
+    warned = "runs with the time step 0.0001 of a timestep command" in p.stdout
+    if "LAMMPS (29 Sep 2021" in p.stdout:
+        assert warned and dt[1] == 1e-4
+    else:
+        assert not warned and dt[1] == pytest.approx(1.2e-4, rel=1e-12)
+    assert dt[2] == pytest.approx(1.2 * dt[1], rel=1e-12)  # then the ramp, 1.2x per step
