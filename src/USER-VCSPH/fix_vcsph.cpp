@@ -932,29 +932,29 @@ void FixVCSPH::begin_step()
     error->all(FLERR, "Fix vcsph: instability at step {}: {}", update->ntimestep, msg);
   }
   dt_moved = update->dt;    // walls that another fix moves went dt v in this step
+  // atoms created in this step's pre_exchange (fix deposit, pour): the step's dt may shrink
+  // (the walls keep dt_moved: they moved before)
+  if (adaptive && !setup && neighbor->lastcall == update->ntimestep) {
+    int any;
+    MPI_Allreduce(&created_dt, &any, 1, MPI_INT, MPI_MAX, world);
+    if (any) choose_dt(DT_CREATED);
+  }
   // a later run's setup reports the last step's (before any step, e.g. after run 0, the deck's)
   if (!setup || dt_step == 0.0 || (!stepped && !stepped_file)) dt_step = update->dt;
   if (adaptive && !setup) {
-    // atoms created in this step's pre_exchange (fix deposit, pour): the step's dt may shrink
-    if (neighbor->lastcall == update->ntimestep) {
-      int any;
-      MPI_Allreduce(&created_dt, &any, 1, MPI_INT, MPI_MAX, world);
-      if (any) {
-        choose_dt(DT_CREATED);
-        dt_moved = update->dt;
-      }
-    }
     // a step run with adapt's choice: later choices grow from it by at most 1.2x
     dt_chosen = 1;
     dt_grow_from = update->dt;
     // `run ... pre no` skips the setup: a timestep command's dt is then this step's, unbounded
-    if (update->dt != dt_last_chosen && !warned_dt_given && comm->me == 0)
-      error->warning(FLERR,
-                     "Fix vcsph: step {} runs with the time step {:.6g} of a timestep command, "
-                     "since `run ... pre no` skips the setup where adapt would bound it; adapt "
-                     "chooses the next ones",
-                     update->ntimestep, update->dt);
-    if (update->dt != dt_last_chosen) warned_dt_given = 1;
+    if (update->dt != dt_last_chosen && !warned_dt_given) {
+      warned_dt_given = 1;
+      if (comm->me == 0)
+        error->warning(FLERR,
+                       "Fix vcsph: step {} runs with the time step {:.6g} of a timestep command, "
+                       "since `run ... pre no` skips the setup where adapt would bound it; adapt "
+                       "chooses the next ones",
+                       update->ntimestep, update->dt);
+    }
   }
   update_volumes(setup);
   comm_ghosts(COMM_VOL);
@@ -1654,7 +1654,6 @@ void FixVCSPH::choose_dt(int when)
     // this step runs with the smaller dt: the steps before it ran with the old one
     update->atime += (update->ntimestep - 1 - update->atimestep) * dt_old;
     update->atimestep = update->ntimestep - 1;
-    dt_step = dt_grow_from = dt;
     if (!warned_created && comm->me == 0)
       error->warning(FLERR,
                      "Fix vcsph: atoms created in step {} (fix deposit or pour) ask for a time "
@@ -1688,7 +1687,7 @@ void FixVCSPH::choose_dt(int when)
 void FixVCSPH::reset_dt()
 {
   if (!adaptive) return;
-  dt_grow_from = update->dt;
+  dt_grow_from = update->dt;    // also when it equals adapt's last choice
   // only with the pair style and the table of the last setup (the deck may have replaced them)
   if (!table_ready || !dt_chosen || force->pair_match("vcsph", 1) != pair || update->setupflag)
     return;
