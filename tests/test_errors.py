@@ -47,6 +47,10 @@ CASES = {
     "compute extra argument": (deck(extra="compute c all vcsph/atom 3\n"),
                                "Illegal compute vcsph/atom command: it takes no arguments beyond the group"),
     "zero tolerance": (deck(fix="tol 0"), "tol must be in (0,1)"),
+    # V up to 100 l^2, where h/l = 0.12: below h/l = 0.5 the lattice sums vanish and the table
+    # held deltahat = inf (no run reached those nodes: h/l < 0.7 stops it first)
+    "vrange beyond the resolution": (deck(fix="vrange 0.5 100"),
+                                     "asks for the delta table up to V = 0.01, where h/l = 0.12 < 0.7; lower rmax"),
     "negative tolerance": (deck(fix="tol -0.01"), "tol must be in (0,1)"),
     "unknown fix keyword": (deck(fix="colour blue"), "Unknown fix vcsph keyword: colour"),
     "unknown pair keyword": (BASE.format(style="atomic") + "pair_style vcsph 0.012 smooth yes\n",
@@ -717,3 +721,73 @@ def test_log_helpers_take_a_path_or_the_text(tmp_path):
     assert analysis.loop_time(text.splitlines()[-1]) == (0.25, 2, 5, 30)  # one line of a log
     with pytest.raises(FileNotFoundError, match="loop_time: no log file"):
         analysis.loop_time(tmp_path / "missing")
+
+
+@pytest.mark.parametrize("np_", [1, 2])
+def test_atoms_at_one_place_are_an_error_and_a_crowded_start_warns(workdir, np_):
+    # an atom created on top of a fluid atom (a create_atoms command run twice): the kernel
+    # gradient vanishes there, so no pressure parts the two (before the check they were still
+    # 1.4e-10 m apart after 200 steps, with no word). The extra atom is ID 140 (100 fluid and
+    # 39 wall atoms come first); its twin is a fluid atom. The ERROR comes from every rank
+    # (a reduction), also when the pair lies on one rank only.
+    at = "create_atoms 1 single {} 0.005 0 units box\ngroup fluid type 1\n"
+    rc, log, out = run_deck(deck(extra=at.format("0.005")), workdir / "same", np=np_, check=False)
+    assert rc != 0
+    m = re.search(r"ERROR: Fix vcsph: atoms (\d+) and (\d+) are 0 apart at step 0", out)
+    assert m, out[-1500:]
+    ids = sorted(int(g) for g in m.groups())
+    assert ids[1] == 140 and 1 <= ids[0] <= 100, ids
+    # 0.3 l from a lattice atom: parted by the first step, but that atom pair is 22 % above
+    # rest density while the mean (0.94 %) stays below the mean's warning (2 %); before, no word
+    rc, log, out = run_deck(deck(extra=at.format("0.008")), workdir / "near", np=np_, check=False)
+    assert rc == 0, out[-1500:]
+    m = re.search(r"WARNING: Fix vcsph: at the start atom (\d+) is (\S+) % above its rest density", out)
+    assert m, out[-1500:]
+    assert 15 < float(m.group(2)) < 30  # 22.0 % measured; the warning's threshold is 15 %
+    # the control: the plain lattice is silent
+    rc, log, out = run_deck(deck(), workdir / "plain", np=np_, check=False)
+    assert rc == 0 and "at the start atom" not in out, out[-1500:]
+
+
+def test_an_atom_moved_beyond_a_fixed_face_between_runs_is_named_at_setup(workdir):
+    # a set command (or a step that an ERROR stopped, which leaves its state) put fluid atom 5
+    # above the box's f face between two runs: the run's setup exchanges atoms before any step,
+    # and LAMMPS stopped with "Lost atoms: original 139 current 138", naming none
+    d = deck().replace("run 2", "run 2\nset atom 5 y 0.2\nrun 2")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc != 0
+    assert ("ERROR: Fix vcsph: at the setup of the run from step 2 atom 5 lies beyond a fixed (f) "
+            "boundary, at (") in out, out[-1500:]
+    assert "Lost atoms" not in out
+
+
+def test_a_tolerance_below_what_the_iterations_reach_is_not_called_an_instability(workdir):
+    # tol 1e-12: 50 iterations leave the error near 1e-7 on this column, step after step; the
+    # stop said "the solver is unstable: reduce the time step" of a run that is fine
+    text = deck(fix="tol 1e-12 maxfail 3", extra="fix g fluid gravity 9.81 vector 0 -1 0\n")
+    rc, log, out = run_deck(text.replace("run 2", "run 5"), workdir, check=False)
+    assert rc != 0
+    err = [l for l in out.splitlines() if l.startswith("ERROR")][0]
+    avg = float(re.search(r"average error (\S+),", err).group(1))
+    assert avg < 1e-4, err  # the condition of the wording
+    assert "the tolerance is below what the iterations reach: raise tol" in err, err
+    assert "unstable" not in err
+
+
+def test_a_fluid_that_evaporates_under_a_schedule_leaves_the_delta_table_alone(workdir):
+    # fix evaporate takes every fluid atom in its first step (lost ignore) under a volume
+    # schedule: with no fluid volume to cover, the table was rebuilt and widened every step
+    # ("delta table extended" each step, each build slower than the last)
+    from vcsph import scenes
+
+    text = scenes.dam_break(dim=2, a=0.1, t_end=0.05, thermo=1).replace(
+        "fix             sph fluid vcsph boundary wall tol 0.01 adapt 0.0005 0.25",
+        "variable r equal 1.0\nregion all block INF INF INF INF INF INF units box\n"
+        "fix evap fluid evaporate 1 2000 all 1234\n"
+        "fix             sph fluid vcsph boundary wall tol 0.01 adapt 0.0005 0.25 volume fluid v_r "
+        "lost ignore")
+    rc, log, out = run_deck(text.replace("run             ${nsteps}", "run             30"), workdir, check=False)
+    assert rc == 0, out[-1500:]
+    nwall = int(re.search(r"(\d+) atoms in group wall", out).group(1))
+    assert f"for 30 steps with {nwall} atoms" in out  # every fluid atom went
+    assert "delta table extended" not in out

@@ -285,3 +285,64 @@ def test_a_step_number_taken_again_under_run_pre_no_is_not_a_second_computation(
     deck = _deck("timestep 0.0002").replace("run             ${nsteps}", "run 3\nreset_timestep 2\nrun 1 pre no\n")
     rc, log, out = run_deck(deck, tmp_path, check=False)
     assert rc == 0 and "computed a second time" not in out, out[-1500:]
+
+
+def test_atoms_created_without_a_known_volume_get_a_usable_dt(tmp_path):
+    # vref from a variable and no lattice when the fix is defined: a deposited atom has V = 0
+    # until update_volumes gives it one, after adapt's choice for its step; that choice read
+    # deltahat(0) = 0, took dt = 0 ("ask for a time step of 0") and stopped the run with an
+    # instability that blamed the adapt cfl
+    deck = _deck("timestep 0.0002").replace(
+        "fix             sph fluid vcsph boundary wall tol 0.01 adapt 0.0005 0.25",
+        "lattice none 1.0\nvariable vr equal 0.005^2\n"
+        "region dreg block 0.3 0.4 0.25 0.3 -0.001 0.001 units box\n"
+        "fix dep fluid deposit 5 1 20 12345 region dreg near 0.004 units box\n"
+        "fix             sph fluid vcsph boundary wall tol 0.01 adapt 0.0005 0.25 vref v_vr")
+    rc, log, out = run_deck(deck, tmp_path, variables={"nsteps": 45}, check=False)
+    assert rc == 0, out[-1500:]
+    assert "ask for a time step of 0 " not in out
+    th = read_thermo(log)[-1]
+    assert np.all(th["f_sph[4]"] > 0)
+    natoms = [int(n) for n in re.findall(r"for 45 steps with (\d+) atoms", out)]
+    assert natoms and natoms[-1] == 1406 + 3  # 1406 of the scene, deposits at steps 1, 21, 41
+
+
+def test_a_force_fix_after_fix_vcsph_is_warned_of_for_the_first_step(tmp_path):
+    # Modify::setup runs the fixes' setup in their order: gravity defined after fix vcsph
+    # has not added its force when adapt reads the setup forces for the first step, which
+    # then lacks the acceleration and depth limits (cap 0.01 s: dt 1.0e-2 instead of
+    # 7.8e-4 s, 7.3 % max error at step 1, measured)
+    base = _deck("timestep 0.0002").replace(" adapt 0.0005 0.25", " adapt 0.01 0.25")
+    grav = "fix             grav fluid gravity 9.81 vector 0 -1 0\n"
+    assert grav in base
+    swapped = base.replace(grav, "").replace("compute         sph fluid vcsph/atom\n",
+                                             grav + "compute         sph fluid vcsph/atom\n")
+    dts, said = {}, {}
+    for name, deck in (("before", base), ("after", swapped)):
+        _, log, out = run_deck(deck, tmp_path / name, variables={"nsteps": 2})
+        dts[name] = read_thermo(log)[-1]["f_sph[4]"][1]
+        said[name] = "fix grav (gravity) acts on the fluid but comes after fix vcsph" in out
+    assert said == {"before": False, "after": True}
+    assert dts["after"] > 5 * dts["before"]  # the effect the warning is about (12.8x measured)
+
+
+def test_a_much_shorter_step_between_runs_warns_of_the_compression_it_releases(tmp_path):
+    # the hydrostatic column of examples/hydrostatic at dt 1e-3 is compressed 0.5 % (mean
+    # error; the steady error grows like dt^2); run on at 1e-4, the first steps remove that at
+    # once and the column jumped up: ke 0.36 -> 48 J within 25 steps. Lowered by 0.7x per run
+    # of 50 steps it stays below 0.46 J, with no warning
+    base = scenes.hydrostatic(dim=2, nsteps=200, thermo=200)
+    cut = base + "thermo 5\ntimestep 0.0001\nrun 30\n"
+    steps = "".join(f"timestep {d}\nrun 50\n" for d in (7e-4, 5e-4, 3.5e-4, 2.5e-4, 1.8e-4, 1.3e-4, 1e-4))
+    ramp = base + steps + "thermo 5\nrun 30\n"
+    ke, said = {}, {}
+    for name, deck in (("cut", cut), ("ramp", ramp)):
+        _, log, out = run_deck(deck, tmp_path / name)
+        blocks = read_thermo(log)
+        ke[name] = (blocks[0]["KinEng"][-1], blocks[-1]["KinEng"].max())
+        said[name] = out.count("times below the last step's")
+    assert said == {"cut": 1, "ramp": 0}
+    # the claim the warning makes: a 10x cut sets the column moving (130x measured) ...
+    assert ke["cut"][1] > 20 * ke["cut"][0], ke
+    # ... and the gradual cut it advises does not (1.3x measured)
+    assert ke["ramp"][1] < 2 * ke["ramp"][0], ke

@@ -312,7 +312,6 @@ def sloshing(W=0.2, H=0.1, l=0.005, steepness=0.1, periods=1.6, settle=1.0, hfac
             + _halt_at(settle + periods * period))
     settle_cmds = (f"variable        tsettle index {_fmt(settle)}\n"
                    f"variable        nsettle index {nsettle}\n"
-                   "fix             damp fluid viscous $(v_rho*v_l^2/0.025)\n"
                    "fix             settled all halt 1 v_tnow >= ${tsettle} error continue\n"
                    "run             ${nsettle}\n"
                    "unfix           settled\n"
@@ -322,6 +321,10 @@ def sloshing(W=0.2, H=0.1, l=0.005, steepness=0.1, periods=1.6, settle=1.0, hfac
                  thermo, adapt, dump, extra_thermo=" c_umean", extra_cmds=mode, touch=("x",),
                  comment=(f"tank W={W} H={H} l={l}, A k={steepness}: linear theory omega = "
                           f"{omega:.6g} rad/s, period {period:.6g} s"))
+    # the settling damper (unfixed after the settle run) is defined before fix vcsph, whose
+    # adapt takes its first step from the setup forces of the fixes defined before it
+    deck = deck.replace("fix             sph ", "fix             damp fluid viscous $(v_rho*v_l^2/0.025)\n"
+                        "fix             sph ", 1)
     return deck.replace("run             ${nsteps}", settle_cmds + "run             ${nsteps}", 1)
 
 

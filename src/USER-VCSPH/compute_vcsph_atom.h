@@ -1,6 +1,7 @@
 /* -*- c++ -*- ----------------------------------------------------------
-   VCSPH: compute vcsph/atom. Per-particle V, rest density, density,
-   pressure and density error of fix vcsph, for dumps.
+   VCSPH: compute vcsph/atom. Per-particle values of fix vcsph for dumps: V,
+   rest density, density, pressure, density error, effective pressure and the
+   granular cohesion intensity, yielded flag and deviatoric stress (14 columns).
 ------------------------------------------------------------------------- */
 
 #ifdef COMPUTE_CLASS

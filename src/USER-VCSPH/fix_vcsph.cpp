@@ -223,7 +223,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
             kgmax, domain->dimension, domain->dimension, arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "surface") == 0) {
-      static const int mode[] = {1, 2, 0};    // surface_floor of floor, relative, bilateral
+      static const int mode[] = {SURFACE_FLOOR, SURFACE_RELATIVE, SURFACE_BILATERAL};
       surface_floor = mode[choice({"floor", "relative", "bilateral"})];
       iarg += 2;
     } else if (strcmp(arg[iarg], "adapt") == 0) {
@@ -870,7 +870,9 @@ void FixVCSPH::setup(int)
       amx = MAX(amx, sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / m);
     }
     store_accel_stats(amx, asum);
+    if (adaptive) check_later_forces();
   }
+  check_coincident();
   const double deficit = state_stats(!stepped);
   // a start far from rest density (the examples start below 0.5 %): volumes that do not match
   // the spacing of the positions; the first step removes that error at once and throws the
@@ -894,6 +896,18 @@ void FixVCSPH::setup(int)
           "free surface, or volumes that match how closely the particles are placed",
           100.0 * deficit);
   }
+  // a few atoms much closer than their volumes allow (overlapping regions, atoms set by hand):
+  // a low mean hides them (an extra atom in a lattice: 22 % at 0.3 l from another; the
+  // examples start below 7 % at every atom)
+  if (!stepped && !warned_start && err_avg <= far && err_max > 0.15) {
+    const tagint who = max_error_atom();
+    if (comm->me == 0)
+      error->warning(FLERR,
+                     "Fix vcsph: at the start atom {} is {:.3g} % above its rest density (the mean "
+                     "error is {:.3g} %): atoms placed much closer than their volumes allow "
+                     "(overlapping regions?), which the first step pushes apart",
+                     who, 100.0 * err_max, 100.0 * err_avg);
+  }
   if (!stepped) warned_start = 1;
   // adapt: this run's first dt from the state now; the same as the last step's end_of_step
   // chose unless something changed between the runs (v, skin, mu, adapt's values, timestep)
@@ -901,6 +915,92 @@ void FixVCSPH::setup(int)
   dt_at_setup[1] = dt_last_chosen;
   dt_at_setup[2] = dt_grow_from;
   if (adaptive) choose_dt(DT_SETUP);
+  // a step far below the last one's: the fluid is still compressed as the longer steps' solves
+  // left it (the steady error grows like dt^2, ALGORITHM.md 9), and the first short steps remove
+  // the excess at once, with velocities that grow like 1/dt (examples/hydrostatic, dt cut 10x:
+  // ke 0.36 -> 48 J; 2x: 0.36 -> 1.3 J; by 0.7x per 50 steps it stays below 0.46 J)
+  if ((stepped || stepped_file) && dt_step > 0.0 && update->dt < 0.5 * dt_step &&
+      err_avg > 0.1 * tol && comm->me == 0)
+    error->warning(FLERR,
+                   "Fix vcsph: this run's time step {:.4g} is {:.3g} times below the last step's "
+                   "{:.4g}, but the fluid is still compressed as the longer steps left it (mean "
+                   "density error {:.3g} %; the steady error grows like dt^2): the first steps "
+                   "remove that at once and can set the fluid moving fast; lower the step by at "
+                   "most 1.5x per run of a few dozen steps, or settle the scene at the new step "
+                   "from its start",
+                   update->dt, dt_step / update->dt, dt_step, 100.0 * err_avg);
+}
+
+// Modify::setup calls the fixes' setup in the order of the fix commands: a force fix defined
+// after this one (gravity, addforce) has not yet added its force to f when setup reads it for
+// adapt's first step, which then misses the acceleration and depth limits (ALGORITHM.md 9:
+// a dam break's first dt came out 12.8x too long, 7.3 % max error at step 1). Said, not mended:
+// no hook follows every fix's setup
+void FixVCSPH::check_later_forces()
+{
+  int me_index = -1;
+  for (int k = 0; k < modify->nfix; k++)
+    if (modify->fix[k] == this) me_index = k;
+  for (int k = me_index + 1; k < modify->nfix; k++) {
+    Fix *other = modify->fix[k];
+    if (!(modify->fmask[k] & POST_FORCE)) continue;
+    const int obit = group->bitmask[other->igroup];
+    int mine = 0, any;
+    for (int i = 0; i < atom->nlocal && !mine; i++)
+      mine = (atom->mask[i] & groupbit) && (atom->mask[i] & obit);
+    MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, world);
+    if (!any) continue;
+    if (comm->me == 0)
+      error->warning(FLERR,
+                     "Fix vcsph: fix {} ({}) acts on the fluid but comes after fix vcsph, so its "
+                     "force is not in the setup forces from which adapt chooses the first time "
+                     "step (which may come out too long): define such fixes before fix vcsph",
+                     other->id, other->style);
+    return;    // said once
+  }
+}
+
+// the lowest ID among the fluid atoms whose density error is err_max (collective)
+tagint FixVCSPH::max_error_atom() const
+{
+  tagint mine = NO_ATOM;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & groupbit) && err[i] == err_max) mine = MIN(mine, atom->tag[i]);
+  return lowest_tag(mine);
+}
+
+// two atoms at one place (a create_atoms command run twice, overlapping regions): the kernel
+// gradient vanishes there, so no pressure ever parts them (measured: 1.4e-10 m apart after
+// 200 steps); checked at each run's setup, one pass over the rows
+void FixVCSPH::check_coincident()
+{
+  double **x = atom->x;
+  const tagint *tag = atom->tag;
+  tagint mine[2] = {NO_ATOM, NO_ATOM};
+  double rmine = 0.0;
+  const double frac2 = 1e-6;    // (1e-3 of the spacing)^2
+  for (int ii = 0; ii < rows->inum; ii++) {
+    const int i = rows->ilist[ii];
+    const double lim2 = frac2 * pow(vol[i], 2.0 / dim);
+    const int *jl = rows->firstneigh[i];
+    for (int jj = 0; jj < rows->numneigh[i]; jj++) {
+      const int j = jl[jj];
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 < lim2 && tag[i] < mine[0]) mine[0] = tag[i], mine[1] = tag[j], rmine = sqrt(r2);
+    }
+  }
+  const tagint who = lowest_tag(mine[0]);
+  if (who == NO_ATOM) return;
+  // the partner and distance from the rank that owns the lowest ID (one rank: its row)
+  double info[2] = {0.0, 0.0}, all[2];
+  if (mine[0] == who) info[0] = (double) mine[1], info[1] = rmine;
+  MPI_Allreduce(info, all, 2, MPI_DOUBLE, MPI_SUM, world);
+  error->all(FLERR,
+             "Fix vcsph: atoms {} and {} are {:.3g} apart at step {}, closer than 1e-3 of the "
+             "spacing: no pressure parts two atoms at one place (a create_atoms command run "
+             "twice, or overlapping regions?); remove one with delete_atoms overlap",
+             who, (tagint) all[0], all[1], update->ntimestep);
 }
 
 // output at the first step: the volume at x^n, and before this fix's first step (fresh) p = 0
@@ -1224,6 +1324,8 @@ void FixVCSPH::update_volumes(int setup)
                              : "",
                      tol, (int) ceil(log(2.0) / tol));
   }
+  // no fluid atom left anywhere (lost ignore, fix evaporate): no volume for the table to cover
+  if (gmn > gmx[0]) return;
   check_resolution(gmn, gmx[0]);
   ensure_table(gmn, gmx[0], setup);
 }
@@ -1302,6 +1404,14 @@ void FixVCSPH::ensure_table(double vmin, double vmax, int setup)
                  "Fix vcsph: vrange {} {} asks for the delta table down to V = {:.4g}, where h/l "
                  "= {:.4g} > {}; raise rmin",
                  vrange_lo, vrange_hi, lo, hl, HL_MAX);
+    // and up to where h/l is 0.7: beyond it check_resolution stops any run, and the lattice
+    // sums vanish below h/l = 0.5 (deltahat and ln S not finite)
+    const double hl_hi = pair->h / pow(hi, 1.0 / dim);
+    if (hl_hi < 0.7)
+      error->all(FLERR,
+                 "Fix vcsph: vrange {} {} asks for the delta table up to V = {:.4g}, where h/l "
+                 "= {:.4g} < 0.7; lower rmax",
+                 vrange_lo, vrange_hi, hi, hl_hi);
   }
   if (table_ready) {
     // extend by a quarter doubling beyond the new volume so that a ramp rebuilds rarely
@@ -1396,7 +1506,8 @@ void FixVCSPH::post_run()
   vb_sig_valid = 1;
 }
 
-// boundary volumes V_b at setup (the walls are frozen), ALGORITHM.md 6
+// boundary volumes V_b (ALGORITHM.md 6): at setup, and again in a step that boundary atoms
+// joined or left (begin_step)
 void FixVCSPH::boundary_volumes()
 {
   boundary_stale = 0;
@@ -1484,6 +1595,7 @@ void FixVCSPH::boundary_volumes()
 // varphi_i = sum_j V_j W(pos_i - pos_j), self and boundary included (ALGORITHM.md 3, 6);
 // unweighted (Solenthaler & Pajarola 2008): fluid neighbours count with V_i instead of V_j
 // gout (x^n pass only): gradient-consistency factor G_i = (1/d) sum_j V_j r_ij (-dW/dr),
+// each neighbour's own V_j in both density forms (doc/compute_vcsph_atom.md),
 // the SPH gradient of a linear field on this neighbourhood; p G / varphi^2 is the pressure
 // that the pressure force actually applies (ALGORITHM.md 5), for output. The same pass
 // caches gradW_ij at x^n for every fluid i and neighbour j inside 2h: the viscosity and the
@@ -1836,6 +1948,8 @@ void FixVCSPH::choose_dt(int when)
       mx[1] = MAX(mx[1], v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     if (!(mask[i] & groupbit)) continue;
     mx[0] = MAX(mx[0], v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    // an atom created in this step has no V yet (update_volumes gives it one after this)
+    if (!(vol[i] > 0.0)) continue;
     double dh, sl;
     table->lookup(vol[i], dh, sl);
     mn[0] = MIN(mn[0], vol[i]);
@@ -1909,6 +2023,12 @@ void FixVCSPH::choose_dt(int when)
     unstable = msg;
     return;
   }
+  // a limit that no state of a resolved fluid gives (a V or deltahat of 0): never run with it
+  if (!usable_dt(dt))
+    error->all(FLERR,
+               "Fix vcsph: adapt found no usable time step at step {} ({:.3g}; the motion allows "
+               "{:.3g}, the cap, viscosity and depth {:.3g}): check the fluid's volumes and masses",
+               update->ntimestep, dt, dtmotion, dtscene);
   dt_last_chosen = dt;
   created_dt = 0;
   if (dt == update->dt) return;
@@ -2218,6 +2338,14 @@ void FixVCSPH::final_integrate()
     amx = MAX(amx, aa);
   }
   store_accel_stats(sqrt(amx), asum);
+  err_avg = eavg;
+  err_max = emax;
+  double vloc = 0.0;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) vloc += vol[i];
+  MPI_Allreduce(&vloc, &vol_total, 1, MPI_DOUBLE, MPI_SUM, world);
+  // before the list-reach warnings, whose figures an unstable step makes meaningless
+  check_stability();
   // predictions that left the list's reach after all (an acceleration far above the last
   // step's): pairs near 2h may have been missing in this step; rebuild at the next
   if (reach_max > reach_half) {    // the same value on every rank
@@ -2235,17 +2363,8 @@ void FixVCSPH::final_integrate()
 
   niter_last = iter;
   stepped = 1;
-  err_avg = eavg;
-  err_max = emax;
   nsteps_run++;
   niter_run += iter;
-
-  double vloc = 0.0;
-  for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) vloc += vol[i];
-  MPI_Allreduce(&vloc, &vol_total, 1, MPI_DOUBLE, MPI_SUM, world);
-
-  check_stability();
 
   if (done) {
     nfail_consec = 0;
@@ -2254,11 +2373,7 @@ void FixVCSPH::final_integrate()
     nfail_run++;
     const int stop = nfail_consec >= maxfail;
     if (!warned_fail || stop) {
-      // name the atom with the largest error (lowest ID among equals), collectively
-      tagint mine = NO_ATOM;
-      for (int i = 0; i < nlocal; i++)
-        if ((mask[i] & groupbit) && err[i] == err_max) mine = MIN(mine, atom->tag[i]);
-      const tagint who = lowest_tag(mine);
+      const tagint who = max_error_atom();
       // an under-relaxed update (omega < 1) removes only a fraction omega of the error per iteration
       // a schedule that changes V in this step: growing particles that must set a deep or heavy
       // fluid in motion need a pressure over the whole layer, which the iterations build slowly
@@ -2279,18 +2394,25 @@ void FixVCSPH::final_integrate()
           ? fmt::format("; only the max is above tolmax {:.3g} (the average meets tol {:.3g})",
                         tolmax, tol)
           : "";
+      // an error that stays this small is not an instability but a tol (or tolmax) below what
+      // the iterations reach (tol 1e-12 stalls near 1e-7)
+      const bool small = err_avg < 1e-4 && err_max < 1e-2;
       if (stop)
         error->all(FLERR,
                    "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
-                   "error {:.3g}, max {:.3g} at atom {}{}); the solver is unstable: reduce the "
-                   "time step{}",
-                   nfail_consec, update->ntimestep, err_avg, err_max, who, crit, under);
+                   "error {:.3g}, max {:.3g} at atom {}{}); {}{}",
+                   nfail_consec, update->ntimestep, err_avg, err_max, who, crit,
+                   small ? "the error stays this small, so the tolerance is below what the "
+                           "iterations reach: raise tol (or tolmax), or reduce the time step"
+                         : "the solver is unstable: reduce the time step",
+                   under);
       if (comm->me == 0)
         error->warning(FLERR,
                        "Fix vcsph: PCISPH not converged in {} iterations at step {} (average error "
                        "{:.3g}, max {:.3g} at atom {}, tol {:.3g}{}); reduce the time step or "
-                       "raise iter max{}",
-                       kmax, update->ntimestep, err_avg, err_max, who, tol, crit, under);
+                       "raise iter max{}{}",
+                       kmax, update->ntimestep, err_avg, err_max, who, tol, crit,
+                       small ? " (or raise tol: the error stays this small)" : "", under);
       warned_fail = 1;
     }
   }
@@ -2316,23 +2438,22 @@ bool FixVCSPH::output_follows() const
 
 // positions at this neighbour build: the list holds every pair within 2h + skin of them
 void FixVCSPH::post_neighbor()
+{ build_rows(); }
+
+// the fluid's neighbour rows (2h + skin) at the positions now, with those positions and the
+// box shape for the reach checks (also when begin_step rebuilds them: a build without
+// post_neighbor, whose atoms may have moved or been sorted at an unchanged count)
+void FixVCSPH::build_rows()
 {
+  double **x = atom->x;
   if (atom->nmax > maxxlist) {
     maxxlist = atom->nmax;
     memory->grow(xlist, maxxlist, 3, "vcsph:xlist");
   }
-  double **x = atom->x;
   nxlist = atom->nlocal;
   for (int i = 0; i < nxlist; i++)
     for (int d = 0; d < 3; d++) xlist[i][d] = x[i][d];
   box_shape(boxlist);
-  build_rows();
-}
-
-// the fluid's neighbour rows (2h + skin) at the positions of LAMMPS's last build
-void FixVCSPH::build_rows()
-{
-  double **x = atom->x;
   rows_nlocal = atom->nlocal;
   rows_nall = atom->nlocal + atom->nghost;
   rows_lastcall = neighbor->lastcall;
@@ -2493,6 +2614,14 @@ std::string FixVCSPH::overfull_hint() const
 // as wall/reflect): a fluid atom beyond a fixed (f) box face would be dropped with only a count
 // in the "Lost atoms" error, so name it, the step and its position instead
 void FixVCSPH::pre_exchange()
+{ check_fixed_faces(0); }
+
+// a run's setup exchanges atoms too: an atom left beyond a fixed face between the runs (a set
+// or displace_atoms command, or a step that an ERROR stopped, which leaves its state)
+void FixVCSPH::setup_pre_exchange()
+{ check_fixed_faces(1); }
+
+void FixVCSPH::check_fixed_faces(int setup)
 {
   if (lost_ignore) return;
   int fixed_face = 0;
@@ -2512,6 +2641,14 @@ void FixVCSPH::pre_exchange()
     if (tag[i] == gout && (mask[i] & groupbit))
       where[0] = x[i][0], where[1] = x[i][1], where[2] = x[i][2];
   MPI_Allreduce(where, all, 3, MPI_DOUBLE, MPI_SUM, world);
+  if (setup)
+    error->all(FLERR,
+               "Fix vcsph: at the setup of the run from step {} atom {} lies beyond a fixed (f) "
+               "boundary, at ({:.6g}, {:.6g}, {:.6g}), and LAMMPS would lose it now: a command "
+               "since the last run (set, displace_atoms) put it there, or a step that an ERROR "
+               "stopped, which leaves the atoms as it moved them (read a restart or data file "
+               "before running on)",
+               update->ntimestep, gout, all[0], all[1], all[2]);
   error->all(FLERR,
              "Fix vcsph: atom {} left the box through a fixed (f) boundary by step {}, at ({:.6g}, "
              "{:.6g}, {:.6g}), and LAMMPS would lose it now; close the container with boundary "
@@ -2594,7 +2731,7 @@ void FixVCSPH::grow_scratch()
   memory->grow(siglat, nmax_scratch, "vcsph:siglat");
   memory->grow(rhorest, nmax_scratch, "vcsph:rhorest");
   memory->grow(efloor, nmax_scratch, "vcsph:efloor");
-  if (surface_floor == 2) memory->grow(edef, nmax_scratch, "vcsph:edef");
+  if (surface_floor == SURFACE_RELATIVE) memory->grow(edef, nmax_scratch, "vcsph:edef");
   memory->grow(vol_old, nmax_scratch, "vcsph:vol_old");
   memory->grow(gfac, nmax_scratch, "vcsph:gfac");
   memory->grow(pq, nmax_scratch, "vcsph:pq");
@@ -2861,7 +2998,8 @@ double FixVCSPH::memory_usage()
 {
   double bytes = (double) atom->nmax * nperatom() * sizeof(double);
   bytes += (double) nmax_scratch *
-          (23 + (granular && gmemory ? 6 : 0) + (surface_floor == 2 ? 1 : 0)) * sizeof(double) +
+          (23 + (granular && gmemory ? 6 : 0) + (surface_floor == SURFACE_RELATIVE ? 1 : 0)) *
+          sizeof(double) +
       2.0 * nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   bytes += (double) nmax_xwn * 3 * sizeof(double) + (double) maxxlist * 3 * sizeof(double);

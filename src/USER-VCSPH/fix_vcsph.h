@@ -45,6 +45,7 @@ class FixVCSPH : public Fix {
   void post_run() override;
   void post_neighbor() override;
   void pre_exchange() override;
+  void setup_pre_exchange() override;
   double compute_vector(int) override;
 
   void grow_arrays(int) override;
@@ -83,7 +84,8 @@ class FixVCSPH : public Fix {
   double **positions_n();
   double mass_of(int i) const;
 
-  // per-atom state (migrates, restarts): reference volume, volume, pressure, varphi, error
+  // per-atom state (migrates with the atoms; vref and vol also go into restart files, the
+  // others are recomputed by the next step): reference volume, volume, pressure, varphi, error
   double *vref, *vol, *press, *vphi, *err;
   double **sgr, *beta, *yld;    // granular: deviatoric stress, cohesion intensity, yielded
   double **fbnd;    // granular: pressure force from boundary particles (Coulomb wall friction)
@@ -217,6 +219,9 @@ class FixVCSPH : public Fix {
   void wall_friction(int i, double *vel, double dt) const;
   int nperatom() const { return granular ? 17 : 5; }
   void check_stability();
+  void check_coincident();
+  void check_later_forces();
+  void check_fixed_faces(int setup);
   std::string overfull_hint() const;
   void check_list_reach(double dt, double half, int xlist_ok);
   // a boundary atom that another fix moves (predicted at x + dt v)
@@ -230,6 +235,7 @@ class FixVCSPH : public Fix {
   double box_moved() const;
   bool outside_fixed_face(const double *xi) const;
   tagint lowest_tag(tagint mine) const;
+  tagint max_error_atom() const;
   void comm_ghosts(int mode);
 };
 

@@ -32,7 +32,7 @@ PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr)
   single_enable = 0;
   restartinfo = 1;
   one_coeff = 1;
-  no_virial_fdotr_compute = 1;    // forces are applied to owned atoms only
+  no_virial_fdotr_compute = 1;    // no virial is tallied (thermo press is kinetic only)
   h = 0.0;
   kernel_type = KERNEL_WENDLAND;
   visc_form = VISC_NONE;
