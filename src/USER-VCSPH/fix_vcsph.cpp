@@ -706,10 +706,7 @@ void FixVCSPH::init()
     // would constrain all but the pressure force, that is nothing that a user meant
     for (const char *c : {"^setforce", "^lineforce", "^planeforce", "^aveforce", "^freeze"})
       if (utils::strmatch(other->style, c)) {
-        bigint nfl = 0, allfl;
-        for (int i = 0; i < atom->nlocal; i++)
-          if ((atom->mask[i] & other->groupbit) && (atom->mask[i] & groupbit)) nfl++;
-        MPI_Allreduce(&nfl, &allfl, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+        const bigint allfl = fluid_atoms_in(other->groupbit);
         if (allfl)
           error->all(FLERR,
                      "Fix vcsph: fix {} ({}) acts on {} atoms of the fluid group {}, but fix "
@@ -943,13 +940,7 @@ void FixVCSPH::check_later_forces()
     if (modify->fix[k] == this) me_index = k;
   for (int k = me_index + 1; k < modify->nfix; k++) {
     Fix *other = modify->fix[k];
-    if (!(modify->fmask[k] & POST_FORCE)) continue;
-    const int obit = group->bitmask[other->igroup];
-    int mine = 0, any;
-    for (int i = 0; i < atom->nlocal && !mine; i++)
-      mine = (atom->mask[i] & groupbit) && (atom->mask[i] & obit);
-    MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, world);
-    if (!any) continue;
+    if (!(modify->fmask[k] & POST_FORCE) || !fluid_atoms_in(other->groupbit)) continue;
     if (comm->me == 0)
       error->warning(FLERR,
                      "Fix vcsph: fix {} ({}) acts on the fluid but comes after fix vcsph, so its "
@@ -958,6 +949,16 @@ void FixVCSPH::check_later_forces()
                      other->id, other->style);
     return;    // said once
   }
+}
+
+// how many atoms of the fluid group are also in the group of bit `bit` (collective)
+bigint FixVCSPH::fluid_atoms_in(int bit) const
+{
+  bigint mine = 0, all;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & bit) && (atom->mask[i] & groupbit)) mine++;
+  MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  return all;
 }
 
 // the lowest ID among the fluid atoms whose density error is err_max (collective)

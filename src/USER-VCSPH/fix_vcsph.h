@@ -236,6 +236,7 @@ class FixVCSPH : public Fix {
   bool outside_fixed_face(const double *xi) const;
   tagint lowest_tag(tagint mine) const;
   tagint max_error_atom() const;
+  bigint fluid_atoms_in(int bit) const;
   void comm_ghosts(int mode);
 };
 
