@@ -341,6 +341,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   extlist = new int[size_vector]{0, 0, 0, 0, 1, 0, 0};
   restart_global = 1;
   restart_peratom = 1;
+  // the pressure force is an internal force: its virial goes into thermo press by default
+  virial_global_flag = virial_peratom_flag = 1;
+  thermo_virial = 1;
   if (!granular && granular_kw)
     error->all(FLERR,
                "Fix vcsph: keywords wallfriction, stressfactor, stressmemory, pressurememory and "
@@ -1863,6 +1866,44 @@ void FixVCSPH::pressure_accel()
   }
 }
 
+// virial of the applied pair forces (pressure, granular friction), sum over pairs x_ij (x) F_ij
+// at x^n, for thermo press and compute stress/atom: an owned fluid atom tallies half of each
+// fluid pair (the partner, on whichever rank owns it, the other half) and all of a wall pair
+// (the wall takes no force). After the loop: pq and the caches hold the last iteration's values
+void FixVCSPH::tally_virial()
+{
+  double **x = wall_movers ? xwn : atom->x;    // the positions of the gradients (positions_n)
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const double *q = pq;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double Vi = vol[i], qb = pressure_bracket_boundary(press[i], vphi[i]);
+    const double vi2inv = 1.0 / (vphi[i] * vphi[i]);
+    double vir[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};    // i's share, tallied once per atom
+    const int first = cache_first[i], last = first + cache_num[i];
+    for (int c = first; c < last; c++) {
+      const int j = cache_j[c];
+      const double *g = &cache_g[3 * c];
+      const bool wall = !(mask[j] & groupbit);
+      const double b = pressure_pair_factor(wall, weighted, Vi, vol[j], qb, q[i], q[j]);
+      double F[3] = {-b * g[0], -b * g[1], -b * g[2]};
+      if (granular && !wall)
+        friction_pair(sgr[i], vi2inv, sgr[j], 1.0 / (vphi[j] * vphi[j]), Vi * vol[j], g, F);
+      const double s = wall ? 1.0 : 0.5;
+      const double dx = s * (x[i][0] - x[j][0]), dy = s * (x[i][1] - x[j][1]);
+      const double dz = dim == 3 ? s * (x[i][2] - x[j][2]) : 0.0;
+      vir[0] += dx * F[0];
+      vir[1] += dy * F[1];
+      vir[2] += dz * F[2];
+      vir[3] += dx * F[1];
+      vir[4] += dx * F[2];
+      vir[5] += dy * F[2];
+    }
+    v_tally(i, vir);
+  }
+}
+
 /* ----------------------------------------------------------------------
    granular stress inside the PCISPH iteration, ALGORITHM.md 8:
    L_i = sum_j V_j (v*_j - v*_i) (x) gradW_ij, increment Dinv dev(sym L), then
@@ -2313,6 +2354,11 @@ void FixVCSPH::final_integrate()
       break;
     }
   }
+
+  // the virial where a compute asks for it at this step (Integrate::ev_set marks the step)
+  v_init((update->vflag_global == update->ntimestep ? VIRIAL_PAIR : 0) |
+         (update->vflag_atom == update->ntimestep ? VIRIAL_ATOM : 0));
+  if (evflag) tally_virial();
 
   // symplectic Euler (ALGORITHM.md 7, step 6); f becomes the total force
   double amx = 0.0, asum[4] = {0.0, 0.0, 0.0, 0.0};

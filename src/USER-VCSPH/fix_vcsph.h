@@ -214,6 +214,7 @@ class FixVCSPH : public Fix {
   void apply_vref(int all);
   void grow_gradient_cache(const VCSPH::FluidRows &);
   void pressure_accel();
+  void tally_virial();
   void stress_update(double dt, int first_iter);
   void friction_accel();
   void wall_friction(int i, double *vel, double dt) const;

@@ -32,7 +32,9 @@ PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr)
   single_enable = 0;
   restartinfo = 1;
   one_coeff = 1;
-  no_virial_fdotr_compute = 1;    // no virial is tallied (thermo press is kinetic only)
+  // full rows of owned fluid atoms, forces on the row's atom only: f.r over the atoms would
+  // miss the ghosts' share, so the viscosity's virial is summed per row (tally_row)
+  no_virial_fdotr_compute = 1;
   h = 0.0;
   kernel_type = KERNEL_WENDLAND;
   visc_form = VISC_NONE;
@@ -185,9 +187,9 @@ void PairVCSPH::compute(int eflag, int vflag)
   double **f = atom->f;
   if (visc_type != VISC_NONE) fix->comm_velocity();
   if (visc_type == VISC_STANDARD)
-    viscosity_standard(x, f);
+    vflag_either ? viscosity_standard<1>(x, f) : viscosity_standard<0>(x, f);
   else if (visc_type == VISC_LAPLACIAN)
-    viscosity_laplacian(x, f);
+    vflag_either ? viscosity_laplacian<1>(x, f) : viscosity_laplacian<0>(x, f);
 
   // LAMMPS's SPH computes and dumps read atom->rho when it exists
   if (atom->rho) {
@@ -198,8 +200,9 @@ void PairVCSPH::compute(int eflag, int vflag)
   }
 }
 
-// over the pairs of the fix's gradient cache (gradW_ij at x^n, filled by the density pass)
-void PairVCSPH::viscosity_standard(double **x, double **f)
+// over the pairs of the fix's gradient cache (gradW_ij at x^n, filled by the density pass);
+// VFLAG: tally the virial, half of each pair in each of its two rows
+template <int VFLAG> void PairVCSPH::viscosity_standard(double **x, double **f)
 {
   double **v = atom->v;
   const int *mask = atom->mask;
@@ -214,7 +217,7 @@ void PairVCSPH::viscosity_standard(double **x, double **f)
   const int inum = list.inum;
   for (int ii = 0; ii < inum; ii++) {
     const int i = list.ilist[ii];    // a fluid atom (the rows are the fluid's)
-    double fx = 0.0, fy = 0.0, fz = 0.0;
+    double fx = 0.0, fy = 0.0, fz = 0.0, vir[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     const int first = fix->cache_first[i], last = first + fix->cache_num[i];
     for (int c = first; c < last; c++) {
       const int j = cj[c];
@@ -228,14 +231,16 @@ void PairVCSPH::viscosity_standard(double **x, double **f)
       fx += s * cg[3 * c];
       fy += s * cg[3 * c + 1];
       fz += s * cg[3 * c + 2];
+      if (VFLAG) add_virial(vir, dx, dy, dz, s * cg[3 * c], s * cg[3 * c + 1], s * cg[3 * c + 2]);
     }
     f[i][0] += fx;
     f[i][1] += fy;
     if (dim == 3) f[i][2] += fz;
+    if (VFLAG) tally_row(i, vir);
   }
 }
 
-void PairVCSPH::viscosity_laplacian(double **x, double **f)
+template <int VFLAG> void PairVCSPH::viscosity_laplacian(double **x, double **f)
 {
   double **v = atom->v;
   const int *mask = atom->mask;
@@ -250,7 +255,7 @@ void PairVCSPH::viscosity_laplacian(double **x, double **f)
     const int *jlist = list.firstneigh[i];
     const int jnum = list.numneigh[i];
     const double phi_i = vphi[i] / vol[i];
-    double fx = 0.0, fy = 0.0, fz = 0.0;
+    double fx = 0.0, fy = 0.0, fz = 0.0, vir[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj];
       if (!(mask[j] & fbit)) continue;
@@ -262,11 +267,36 @@ void PairVCSPH::viscosity_laplacian(double **x, double **f)
       fx += s * (v[j][0] - v[i][0]);
       fy += s * (v[j][1] - v[i][1]);
       fz += s * (v[j][2] - v[i][2]);
+      if (VFLAG)
+        add_virial(vir, dx, dy, dz, s * (v[j][0] - v[i][0]), s * (v[j][1] - v[i][1]),
+                   dim == 3 ? s * (v[j][2] - v[i][2]) : 0.0);
     }
     f[i][0] += fx;
     f[i][1] += fy;
     if (dim == 3) f[i][2] += fz;
+    if (VFLAG) tally_row(i, vir);
   }
+}
+
+// half of x_ij (x) F_ij (the partner's row holds the other half), LAMMPS's order xx yy zz xy xz yz
+void PairVCSPH::add_virial(double *vir, double dx, double dy, double dz, double fx, double fy,
+                           double fz)
+{
+  vir[0] += 0.5 * dx * fx;
+  vir[1] += 0.5 * dy * fy;
+  vir[2] += 0.5 * dz * fz;
+  vir[3] += 0.5 * dx * fy;
+  vir[4] += 0.5 * dx * fz;
+  vir[5] += 0.5 * dy * fz;
+}
+
+// a row's virial into the global and per-atom sums (as ev_tally_xyz_full, once per row)
+void PairVCSPH::tally_row(int i, const double *vir)
+{
+  if (vflag_global)
+    for (int k = 0; k < 6; k++) virial[k] += vir[k];
+  if (vflag_atom)
+    for (int k = 0; k < 6; k++) vatom[i][k] += vir[k];
 }
 
 void PairVCSPH::write_restart(FILE *fp)

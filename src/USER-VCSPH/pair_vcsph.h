@@ -48,8 +48,11 @@ class PairVCSPH : public Pair {
  protected:
   FixVCSPH *fix;
   void allocate();
-  void viscosity_standard(double **, double **);
-  void viscosity_laplacian(double **, double **);
+  template <int VFLAG> void viscosity_standard(double **, double **);
+  template <int VFLAG> void viscosity_laplacian(double **, double **);
+  static void add_virial(double *vir, double dx, double dy, double dz, double fx, double fy,
+                         double fz);
+  void tally_row(int i, const double *vir);
 };
 
 }    // namespace LAMMPS_NS

@@ -1,0 +1,151 @@
+"""Virial of the SPH forces: thermo press, compute pressure and compute stress/atom see the
+pressure force of fix vcsph (and its granular friction) and the viscosity of pair vcsph."""
+import numpy as np
+import pytest
+
+from conftest import run_deck
+from vcsph.analysis import read_dump, read_thermo
+
+STEPS = 20
+
+
+def blob_deck(dim, visc, fix_extra="", modify=""):
+    """A free, slightly compressed block of fluid (spacing 1.01 l on a lattice l) with random
+    displacements and velocities, no walls, no gravity, inside a box with fixed faces: no
+    periodic images, so the pair sum of x_ij (x) F_ij equals the sum over atoms of x_i (x) f_i."""
+    lat = "sq" if dim == 2 else "sc"
+    zb = "-0.5 0.5" if dim == 2 else "-0.3 0.46"
+    zr = "-0.5 0.5" if dim == 2 else "0 0.08"
+    n = 16 if dim == 2 else 8
+    m = 1000 * 0.01**dim
+    vz = "0" if dim == 2 else "v_vz"
+    zd = "0" if dim == 2 else "0.001"
+    xyz = "x y" if dim == 2 else "x y z"
+    fxyz = "fx fy" if dim == 2 else "fx fy fz"
+    return f"""
+units si
+dimension {dim}
+boundary f f {"p" if dim == 2 else "f"}
+atom_style atomic
+lattice {lat} 0.01
+region box block -0.3 0.46 -0.3 0.46 {zb} units box
+create_box 1 box
+region blob block 0 {n * 0.01} 0 {n * 0.01} {zr} units box
+create_atoms 1 region blob
+mass 1 {m}
+displace_atoms all random 0.001 0.001 {zd} 4821 units box
+variable vx atom normal(0,0.05,1234)
+variable vy atom normal(0,0.05,5678)
+variable vz atom normal(0,0.05,9012)
+velocity all set v_vx v_vy {vz}
+pair_style vcsph 0.012 kernel wendland viscosity {visc}
+pair_coeff * *
+neighbor 0.003 bin
+neigh_modify every 1 delay 0 check yes
+fix sph all vcsph tol 0.01 spacing 0.0101 {fix_extra}
+{modify}
+timestep 2e-4
+compute pv all pressure NULL virial
+compute pf all pressure NULL fix
+compute pp all pressure NULL pair
+compute sa all stress/atom NULL virial
+compute ss all reduce sum c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] c_sa[6]
+thermo_style custom step vol c_pv[1] c_pv[2] c_pv[3] c_pv[4] c_pv[5] c_pv[6] c_pf[1] c_pp[1] &
+  c_ss[1] c_ss[2] c_ss[3] c_ss[4] c_ss[5] c_ss[6] f_sph[1]
+thermo_modify format float %.17g
+thermo 5
+dump d all custom 1 d.txt id {xyz} {fxyz}
+dump_modify d sort id format float %.17g
+run {STEPS}
+"""
+
+
+def outer(a, b, dim):
+    """Sum over atoms of x_i (x) f_i in LAMMPS's virial order xx yy zz xy xz yz; x from frame a
+    (x^n, where the step's forces act), f from frame b (after the step)."""
+    x = [a["x"], a["y"], a.get("z", 0 * a["x"])]
+    f = [b["fx"], b["fy"], b.get("fz", 0 * b["fx"])]
+    return np.array([(x[r] * f[c]).sum() for r, c in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
+
+
+@pytest.mark.parametrize("dim,visc,extra", [
+    (2, "standard 1e-2", ""),
+    (2, "laplacian 1e-2", "density unweighted"),
+    (3, "standard 1e-2", ""),
+    (3, "laplacian 1e-2", ""),
+    (2, "standard 1e-2", "granular all 30 50 1"),
+])
+def test_virial_is_the_pair_sum_of_the_applied_forces(workdir, dim, visc, extra):
+    _, log, _ = run_deck(blob_deck(dim, visc, extra), workdir)
+    th = read_thermo(log)[-1]
+    steps = list(th["Step"])
+    for n in (5, 10, 15, 20):
+        a, b = read_dump(workdir / "d.txt", n - 1), read_dump(workdir / "d.txt", n)
+        assert b["_step"] == n
+        k = steps.index(n)
+        vol = th["Volume"][k]
+        W = np.array([th[f"c_pv[{c}]"][k] for c in range(1, 7)]) * vol
+        ref = outer(a, b, dim)
+        scale = np.abs(ref[:dim]).max()
+        # the forces did work: a pressure of the 1 % compression (fix part) and viscosity
+        assert th["c_pf[1]"][k] != 0.0 and th["c_pp[1]"][k] != 0.0
+        # no walls and no images: sum over pairs x_ij (x) F_ij = sum_i x_i (x) f_i exactly, f the
+        # total force (pair viscosity + pressure + friction) that the step applied at x^n. Both
+        # are sums of ~N*30 terms in a different order: 1e-11 of the diagonal is 1e3 x round-off
+        assert np.abs(W - ref).max() < 1e-11 * scale, (n, W, ref)
+        # compute stress/atom holds the same virial, per atom (its sum is minus the global one)
+        S = -np.array([th[f"c_ss[{c}]"][k] for c in range(1, 7)])
+        assert np.abs(S - W).max() < 1e-11 * scale, (n, S, W)
+
+
+def test_fix_modify_virial_no_takes_the_pressure_force_out(workdir):
+    _, log, _ = run_deck(blob_deck(2, "standard 1e-2", modify="fix_modify sph virial no"), workdir)
+    th = read_thermo(log)[-1]
+    assert np.all(th["c_pf[1]"] == 0.0)
+    assert np.all(th["c_pp[1]"][1:] != 0.0)  # the pair's viscosity is still counted
+
+
+def hydrostatic_virial(workdir, np_=1, nsteps=1000):
+    from vcsph import scenes
+    deck = scenes.hydrostatic(dim=2, nsteps=nsteps, thermo=nsteps)
+    add = f"""
+compute pv all pressure NULL virial
+variable wxx equal c_pv[1]*vol
+variable wyy equal c_pv[2]*vol
+variable wxy equal c_pv[4]*vol
+variable pv atom c_sph[4]*c_sph[1]
+compute pint fluid reduce sum v_pv
+fix av all ave/time 1 {min(500, nsteps)} ${{nsteps}} v_wxx v_wyy v_wxy c_pint
+thermo_style custom step v_wxx v_wyy v_wxy c_pint f_av[1] f_av[2] f_av[3] f_av[4]
+thermo_modify format float %.17g
+"""
+    deck = deck.replace("run             ${nsteps}", add + "run             ${nsteps}")
+    _, log, _ = run_deck(deck, workdir, np=np_)
+    return read_thermo(log)[-1]
+
+
+def test_hydrostatic_virial_is_the_integrated_pressure(workdir):
+    th = hydrostatic_virial(workdir)
+    wxx, wyy, wxy, pint = (th[f"f_av[{c}]"][-1] for c in range(1, 5))
+    # a fluid at rest: the virial of its internal and wall forces is the integral of its
+    # isotropic stress, sum_i p_i V_i, in each diagonal component (the pair sum x_ij gradW_ij
+    # V_j is -I inside the fluid; it falls short within 2h of the free surface, where p is
+    # small, and of the walls, where the wall pairs take the whole x_ib (x) F_ib): measured
+    # W_xx = 168.8, W_yy = 167.1 against 179.4 N (time averages over 500 steps), 6 % low; 10 %
+    # leaves room for the noise of the averages. A missing wall or fluid pair term would take
+    # out ~1/3 (the wall pairs carry the walls' share) or all of it
+    assert abs(wxx / pint - 1) < 0.10 and abs(wyy / pint - 1) < 0.10, (wxx, wyy, pint)
+    # isotropic: the column at rest has no shear stress (measured |W_xy| = 3e-4 of W_xx)
+    assert abs(wxy) < 0.01 * wxx
+    assert abs(wxx / wyy - 1) < 0.03
+
+
+def test_virial_independent_of_the_rank_count(tmp_path):
+    th1 = hydrostatic_virial(tmp_path / "np1", 1, nsteps=100)
+    th2 = hydrostatic_virial(tmp_path / "np2", 2, nsteps=100)
+    for c in ("v_wxx", "v_wyy", "v_wxy"):
+        a, b = th1[c][-1], th2[c][-1]
+        # the pair sums are split differently between the ranks (owned/ghost halves): round-off
+        # only, amplified over 100 steps (measured 4e-14 of W_xx on a 1 x 2 grid); 1e-11 is far
+        # below a missing ghost half (half of the pairs across the cut, ~5 % of W)
+        assert abs(a - b) < 1e-11 * abs(th1["v_wxx"][-1]), (c, a, b)
