@@ -32,7 +32,8 @@ VCSPH_INLINE double pressure_bracket_boundary(double pi, double vphi_i)
 
 // The scalar b of the pair force F_ij = -b gradW_ij on i, ALGORITHM.md 5 and 6: wall pairs the
 // one-term form (qb of pressure_bracket_boundary), fluid pairs the weighted or SP08 bracket
-// (halves qi, qj); shared by the force and its virial, so that both take the same bits.
+// (halves qi, qj). The virial's; pressure_accel writes the same cases out (the same bits), since
+// with this helper its loop measured 5 % slower.
 VCSPH_INLINE double pressure_pair_factor(bool wall, bool weighted, double Vi, double Vj, double qb,
                                          double qi, double qj)
 {
