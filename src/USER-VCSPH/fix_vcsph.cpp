@@ -2136,20 +2136,77 @@ void FixVCSPH::store_accel_stats(double amx, const double *asum)
 }
 
 /* ----------------------------------------------------------------------
-   one PCISPH step, ALGORITHM.md 7 (steps 4 to 6); x^n forces are in f
+   one PCISPH step, ALGORITHM.md 7 (steps 4 to 6); x^n forces are in f. prepare_step,
+   pcisph_loop, tally_virial (where asked), advance, then the checks and report_unconverged
 ------------------------------------------------------------------------- */
 
 void FixVCSPH::final_integrate()
 {
-  grow_scratch();
-  const VCSPH::FluidRows &list = *rows;
   const double dt = update->dt;
-  const double dtinv2 = 1.0 / (dt * dt);
+  prepare_step();
 
-  double **x = atom->x, **v = atom->v, **f = atom->f;
+  // stressmemory: the first prediction already carries the friction of the kept stress (and
+  // with pressurememory the force of the kept pressure, whose boundary part then replaces the
+  // last step's F_b in the first prediction's wall friction), so a_p starts from them, not 0
+  if (granular && gpmemory) {
+    comm_ghosts(COMM_PRESS);
+    pressure_accel();
+  }
+  if (granular && gmemory) {
+    comm_ghosts(COMM_STRESS);
+    friction_accel();
+  }
+
+  const Outcome out = pcisph_loop(dt);
+
+  // the virial where a compute asks for it at this step (Integrate::ev_set marks the step)
+  v_init((update->vflag_global == update->ntimestep ? VIRIAL_PAIR : 0) |
+         (update->vflag_atom == update->ntimestep ? VIRIAL_ATOM : 0));
+  if (evflag) tally_virial();
+
+  advance(dt, out);
+
+  // before the list-reach warnings, whose figures an unstable step makes meaningless
+  check_stability();
+  // predictions that left the list's reach after all (an acceleration far above the last
+  // step's): pairs near 2h may have been missing in this step; rebuild at the next
+  if (out.reach_max > out.reach_half) {    // the same value on every rank
+    next_reneighbor = update->ntimestep + 1;
+    if (!warned_missed && comm->me == 0)
+      error->warning(
+          FLERR,
+          "Fix vcsph: at step {} the predictions x* brought atoms up to {:.3g} skin "
+          "closer than at the neighbour list's build (beyond what the list holds), so pairs "
+          "near 2h may have been missed in this step; the list is rebuilt at the next",
+          update->ntimestep, 2.0 * out.reach_max / neighbor->skin);
+    warned_missed = 1;
+  }
+  check_list_reach(dt, out.reach_half, out.xlist_ok);
+
+  niter_last = out.iter;
+  stepped = 1;
+  nsteps_run++;
+  niter_run += out.iter;
+
+  if (out.done)
+    nfail_consec = 0;
+  else
+    report_unconverged();
+
+  // the drift moved the owned atoms only (Verlet moves them in initial_integrate, before its
+  // forward comm): where output or an end_of_step fix follows, which may pair atoms by
+  // position (compute coord/atom, rdf, ...), their ghosts get x^(n+1) too
+  if (output_follows()) comm->forward_comm();
+}
+
+// per fluid atom at the step's start: table lookup, rest density, a_np = f/m, p (no warm start),
+// granular trial state, error floor; stops on a volume outside the table or a non-finite force
+void FixVCSPH::prepare_step()
+{
+  grow_scratch();
+  double **f = atom->f;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
 
   int outside = 0;
   tagint badforce = NO_ATOM;    // non-pressure force not finite (pair, gravity and other fixes)
@@ -2211,18 +2268,21 @@ void FixVCSPH::final_integrate()
                "(atom {}: V = {:.4g})",
                anyout, table->vmin(), table->vmax(), update->ntimestep, who, vwho);
   }
+}
 
-  // stressmemory: the first prediction already carries the friction of the kept stress (and
-  // with pressurememory the force of the kept pressure, whose boundary part then replaces the
-  // last step's F_b in the first prediction's wall friction), so a_p starts from them, not 0
-  if (granular && gpmemory) {
-    comm_ghosts(COMM_PRESS);
-    pressure_accel();
-  }
-  if (granular && gmemory) {
-    comm_ghosts(COMM_STRESS);
-    friction_accel();
-  }
+/* ----------------------------------------------------------------------
+   the PCISPH loop, ALGORITHM.md 7 steps 4-5: predict, density error at x*, pressure update,
+   pressure force, until the criterion holds or kmax
+------------------------------------------------------------------------- */
+
+FixVCSPH::Outcome FixVCSPH::pcisph_loop(double dt)
+{
+  const VCSPH::FluidRows &list = *rows;
+  const double dtinv2 = 1.0 / (dt * dt);
+  double **x = atom->x, **v = atom->v;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
 
   // the build's positions still match the atoms on every rank (collective: ball_spread reduces)
   int stale = !xlist || nlocal != nxlist, anystale;
@@ -2354,13 +2414,18 @@ void FixVCSPH::final_integrate()
       break;
     }
   }
+  return {iter, done, eavg, emax, reach_max, reach_half, xlist_ok};
+}
 
-  // the virial where a compute asks for it at this step (Integrate::ev_set marks the step)
-  v_init((update->vflag_global == update->ntimestep ? VIRIAL_PAIR : 0) |
-         (update->vflag_atom == update->ntimestep ? VIRIAL_ATOM : 0));
-  if (evflag) tally_virial();
-
-  // symplectic Euler (ALGORITHM.md 7, step 6); f becomes the total force
+// symplectic Euler (ALGORITHM.md 7, step 6) with the loop's a_p; the step's statistics
+void FixVCSPH::advance(double dt, const Outcome &out)
+{
+  const double dtinv2 = 1.0 / (dt * dt);
+  const int iter = out.iter;
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  // f becomes the total force
   double amx = 0.0, asum[4] = {0.0, 0.0, 0.0, 0.0};
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -2385,89 +2450,63 @@ void FixVCSPH::final_integrate()
     amx = MAX(amx, aa);
   }
   store_accel_stats(sqrt(amx), asum);
-  err_avg = eavg;
-  err_max = emax;
+  err_avg = out.eavg;
+  err_max = out.emax;
   double vloc = 0.0;
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & groupbit) vloc += vol[i];
   MPI_Allreduce(&vloc, &vol_total, 1, MPI_DOUBLE, MPI_SUM, world);
-  // before the list-reach warnings, whose figures an unstable step makes meaningless
-  check_stability();
-  // predictions that left the list's reach after all (an acceleration far above the last
-  // step's): pairs near 2h may have been missing in this step; rebuild at the next
-  if (reach_max > reach_half) {    // the same value on every rank
-    next_reneighbor = update->ntimestep + 1;
-    if (!warned_missed && comm->me == 0)
-      error->warning(
-          FLERR,
-          "Fix vcsph: at step {} the predictions x* brought atoms up to {:.3g} skin "
-          "closer than at the neighbour list's build (beyond what the list holds), so pairs "
-          "near 2h may have been missed in this step; the list is rebuilt at the next",
-          update->ntimestep, 2.0 * reach_max / neighbor->skin);
-    warned_missed = 1;
+}
+
+// a step that did not converge: warn once per run, stop after maxfail in a row
+void FixVCSPH::report_unconverged()
+{
+  nfail_consec++;
+  nfail_run++;
+  const int stop = nfail_consec >= maxfail;
+  if (!warned_fail || stop) {
+    const tagint who = max_error_atom();
+    // an under-relaxed update (omega < 1) removes only a fraction omega of the error per iteration
+    // a schedule that changes V in this step: growing particles that must set a deep or heavy
+    // fluid in motion need a pressure over the whole layer, which the iterations build slowly
+    const std::string sched = (!schedules.empty() && vrate_step > 0.0)
+        ? fmt::format(
+              "; the volume schedule changes V by up to {:.3g} % (|ln(V'/V)|) in this step, "
+              "below the "
+              "rate warning, but particles that must move a deep or heavy fluid need a pressure "
+              "over "
+              "the whole layer that the iterations build slowly: ramp the schedule more slowly",
+              100.0 * vrate_step)
+        : "";
+    const std::string under =
+        (omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "") +
+        overfull_hint() + sched;
+    // which criterion failed: the mean against tol, or only the max against tolmax
+    const std::string crit = (err_avg <= tol && tolmax > 0.0 && err_max > tolmax)
+        ? fmt::format("; only the max is above tolmax {:.3g} (the average meets tol {:.3g})",
+                      tolmax, tol)
+        : "";
+    // an error that stays this small is not an instability but a tol (or tolmax) below what
+    // the iterations reach (tol 1e-12 stalls near 1e-7)
+    const bool small = err_avg < 1e-4 && err_max < 1e-2;
+    if (stop)
+      error->all(FLERR,
+                 "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
+                 "error {:.3g}, max {:.3g} at atom {}{}); {}{}",
+                 nfail_consec, update->ntimestep, err_avg, err_max, who, crit,
+                 small ? "the error stays this small, so the tolerance is below what the "
+                         "iterations reach: raise tol (or tolmax), or reduce the time step"
+                       : "the solver is unstable: reduce the time step",
+                 under);
+    if (comm->me == 0)
+      error->warning(FLERR,
+                     "Fix vcsph: PCISPH not converged in {} iterations at step {} (average error "
+                     "{:.3g}, max {:.3g} at atom {}, tol {:.3g}{}); reduce the time step or "
+                     "raise iter max{}{}",
+                     kmax, update->ntimestep, err_avg, err_max, who, tol, crit,
+                     small ? " (or raise tol: the error stays this small)" : "", under);
+    warned_fail = 1;
   }
-  check_list_reach(dt, reach_half, xlist_ok);
-
-  niter_last = iter;
-  stepped = 1;
-  nsteps_run++;
-  niter_run += iter;
-
-  if (done) {
-    nfail_consec = 0;
-  } else {
-    nfail_consec++;
-    nfail_run++;
-    const int stop = nfail_consec >= maxfail;
-    if (!warned_fail || stop) {
-      const tagint who = max_error_atom();
-      // an under-relaxed update (omega < 1) removes only a fraction omega of the error per iteration
-      // a schedule that changes V in this step: growing particles that must set a deep or heavy
-      // fluid in motion need a pressure over the whole layer, which the iterations build slowly
-      const std::string sched = (!schedules.empty() && vrate_step > 0.0)
-          ? fmt::format(
-                "; the volume schedule changes V by up to {:.3g} % (|ln(V'/V)|) in this step, "
-                "below the "
-                "rate warning, but particles that must move a deep or heavy fluid need a pressure "
-                "over "
-                "the whole layer that the iterations build slowly: ramp the schedule more slowly",
-                100.0 * vrate_step)
-          : "";
-      const std::string under =
-          (omega < 1.0 ? fmt::format(" (or raise omega {:.3g} toward 1)", omega) : "") +
-          overfull_hint() + sched;
-      // which criterion failed: the mean against tol, or only the max against tolmax
-      const std::string crit = (err_avg <= tol && tolmax > 0.0 && err_max > tolmax)
-          ? fmt::format("; only the max is above tolmax {:.3g} (the average meets tol {:.3g})",
-                        tolmax, tol)
-          : "";
-      // an error that stays this small is not an instability but a tol (or tolmax) below what
-      // the iterations reach (tol 1e-12 stalls near 1e-7)
-      const bool small = err_avg < 1e-4 && err_max < 1e-2;
-      if (stop)
-        error->all(FLERR,
-                   "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
-                   "error {:.3g}, max {:.3g} at atom {}{}); {}{}",
-                   nfail_consec, update->ntimestep, err_avg, err_max, who, crit,
-                   small ? "the error stays this small, so the tolerance is below what the "
-                           "iterations reach: raise tol (or tolmax), or reduce the time step"
-                         : "the solver is unstable: reduce the time step",
-                   under);
-      if (comm->me == 0)
-        error->warning(FLERR,
-                       "Fix vcsph: PCISPH not converged in {} iterations at step {} (average error "
-                       "{:.3g}, max {:.3g} at atom {}, tol {:.3g}{}); reduce the time step or "
-                       "raise iter max{}{}",
-                       kmax, update->ntimestep, err_avg, err_max, who, tol, crit,
-                       small ? " (or raise tol: the error stays this small)" : "", under);
-      warned_fail = 1;
-    }
-  }
-
-  // the drift moved the owned atoms only (Verlet moves them in initial_integrate, before its
-  // forward comm): where output or an end_of_step fix follows, which may pair atoms by
-  // position (compute coord/atom, rdf, ...), their ghosts get x^(n+1) too
-  if (output_follows()) comm->forward_comm();
 }
 
 // thermo, dump or restart output at this step, or another fix's end_of_step (Modify calls

@@ -213,6 +213,17 @@ class FixVCSPH : public Fix {
   void rerun_snapshot();
   void apply_vref(int all);
   void grow_gradient_cache(const VCSPH::FluidRows &);
+  // final_integrate's pieces (ALGORITHM.md 7 steps 4-6)
+  struct Outcome {
+    int iter, done;                  // iterations taken, criterion met
+    double eavg, emax;               // last iteration's mean and max error
+    double reach_max, reach_half;    // the predictions' list reach and its limit
+    int xlist_ok;                    // the rows' build positions match on every rank
+  };
+  void prepare_step();
+  Outcome pcisph_loop(double dt);
+  void advance(double dt, const Outcome &out);
+  void report_unconverged();
   void pressure_accel();
   void tally_virial();
   void stress_update(double dt, int first_iter);
