@@ -105,6 +105,21 @@ def test_fix_modify_virial_no_takes_the_pressure_force_out(workdir):
     assert np.all(th["c_pp[1]"][1:] != 0.0)  # the pair's viscosity is still counted
 
 
+def test_a_run_setup_has_no_stale_fix_virial(workdir):
+    # a run's setup solves no pressure: its thermo line must show a zero fix virial, not the
+    # last step's (second run, run 0), and compute stress/atom the same per atom
+    deck = blob_deck(2, "standard 1e-2").replace(
+        f"run {STEPS}", "compute sf all stress/atom NULL fix\ncompute sfs all reduce sum c_sf[1]\n"
+        "thermo_style custom step c_pf[1] c_sfs\nrun 5\nrun 5\nrun 0")
+    _, log, _ = run_deck(deck, workdir)
+    runs = read_thermo(log)
+    assert len(runs) == 3
+    for k, th in enumerate(runs):
+        assert th["c_pf[1]"][0] == 0.0 and th["c_sfs"][0] == 0.0, (k, th)
+        if k < 2:  # the last step of each real run does have one (so the zero is the setup's)
+            assert th["c_pf[1]"][-1] != 0.0 and th["c_sfs"][-1] != 0.0
+
+
 def hydrostatic_virial(workdir, np_=1, nsteps=1000):
     from vcsph import scenes
     deck = scenes.hydrostatic(dim=2, nsteps=nsteps, thermo=nsteps)
@@ -131,7 +146,7 @@ def test_hydrostatic_virial_is_the_integrated_pressure(workdir):
     # isotropic stress, sum_i p_i V_i, in each diagonal component (the pair sum x_ij gradW_ij
     # V_j is -I inside the fluid; it falls short within 2h of the free surface, where p is
     # small, and of the walls, where the wall pairs take the whole x_ib (x) F_ib): measured
-    # W_xx = 168.8, W_yy = 167.1 against 179.4 N (time averages over 500 steps), 6 % low; 10 %
+    # W_xx = 168.8, W_yy = 167.1 against 179.4 N m (time averages over 500 steps), 6 % low; 10 %
     # leaves room for the noise of the averages. A missing wall or fluid pair term would take
     # out ~1/3 (the wall pairs carry the walls' share) or all of it
     assert abs(wxx / pint - 1) < 0.10 and abs(wyy / pint - 1) < 0.10, (wxx, wyy, pint)

@@ -841,8 +841,11 @@ void FixVCSPH::check_orphans()
         all, who, group->names[igroup]);
 }
 
-void FixVCSPH::setup(int)
+void FixVCSPH::setup(int vflag)
 {
+  // no pressure solve at a setup (a run's first thermo line, run 0, each rerun snapshot): a
+  // zero virial, not the last step's, and vatom sized and zeroed for the current atoms
+  v_init(vflag);
   check_orphans();
   int mine = 0;
   for (int i = 0; i < atom->nlocal && !mine; i++)
