@@ -145,11 +145,12 @@ def test_hydrostatic_virial_is_the_integrated_pressure(workdir):
     # a fluid at rest: the virial of its internal and wall forces is the integral of its
     # isotropic stress, sum_i p_i V_i, in each diagonal component (the pair sum x_ij gradW_ij
     # V_j is -I inside the fluid; it falls short within 2h of the free surface, where p is
-    # small, and of the walls, where the wall pairs take the whole x_ib (x) F_ib): measured
-    # W_xx = 168.8, W_yy = 167.1 against 179.4 N m (time averages over 500 steps), 6 % low; 10 %
-    # leaves room for the noise of the averages. A missing wall or fluid pair term would take
-    # out ~1/3 (the wall pairs carry the walls' share) or all of it
-    assert abs(wxx / pint - 1) < 0.10 and abs(wyy / pint - 1) < 0.10, (wxx, wyy, pint)
+    # small, and of the walls). Measured (500-step averages): W_xx/sum pV = 0.940 and W_yy/sum
+    # pV = 0.932 (168.8, 167.1 against 179.4 N m), the same to 0.001 over the windows ending at
+    # 1000, 1500 and 2000 steps. The wall pairs carry 0.11 of it: counted half, W_xx/sum pV
+    # drops to 0.89 (measured); without the fluid pairs' halves from both rows it would be ~0.5.
+    # So each ratio must lie within 0.03 of 0.94
+    assert abs(wxx / pint - 0.94) < 0.03 and abs(wyy / pint - 0.94) < 0.03, (wxx, wyy, pint)
     # isotropic: the column at rest has no shear stress (measured |W_xy| = 3e-4 of W_xx)
     assert abs(wxy) < 0.01 * wxx
     assert abs(wxx / wyy - 1) < 0.03
