@@ -18,6 +18,9 @@ def tank_deck(U, mover, adapt):
     deck = deck.replace("variable        nsteps index", "variable        nsteps_unused index")
     deck = deck.replace("run             ${nsteps}", f"run             {NSTEPS}")
     deck = deck.replace("dump_modify     d sort id", "dump_modify     d sort id format float %.17g")
+    # the pressure force's virial (its pair vectors x_ij at x^n: frame-independent)
+    deck = deck.replace("thermo_style", "compute         pfix all pressure NULL fix\nthermo_style", 1)
+    deck = deck.replace(" v_front\n", " v_front c_pfix[1] c_pfix[2] c_pfix[4]\n", 1)
     if not adapt:
         deck = deck.replace(" adapt 0.0005 0.25", "")
         deck = deck.replace("run             ", "timestep        0.0005\nrun             ", 1)
@@ -54,6 +57,12 @@ def test_a_tank_moving_at_constant_velocity_gives_the_flow_at_rest(tmp_path, mov
     # (dt U) ahead, f_sph[2] was off by 23 % (fix nve) and 39 % (fix move), positions by 3-5 mm
     for c in ("f_sph[2]", "f_sph[3]"):
         assert np.allclose(moving[c], rest[c], rtol=1e-9, atol=0), c
+    # so is the virial of the pressure force, to the 10 printed digits: with the walls' pair
+    # vectors taken at x^(n+1) instead of x^n (dt U = 1e-4 m, 2 % of l, ahead) W_xx and W_xy
+    # differed from the tank at rest by 1.1e-3 and 1.6e-3 of max |W_xx| (measured)
+    for c in ("c_pfix[1]", "c_pfix[2]", "c_pfix[4]"):
+        assert np.allclose(moving[c], rest[c], rtol=1e-8, atol=1e-8 * np.abs(rest["c_pfix[1]"]).max()), c
+    assert np.abs(rest["c_pfix[1]"][1:]).min() > 0  # the fix does tally it
     # the front seen from the tank, and every atom's position and velocity relative to it
     assert np.allclose(moving["v_front"] - U * t, rest["v_front"], rtol=0, atol=1e-9 * 0.005)
     assert np.abs(moving["v_front"][-1] - rest["v_front"][-1]) > 0.01  # the tank did move
@@ -104,6 +113,9 @@ def test_walls_go_back_by_their_own_dt_when_created_atoms_shrink_the_step(tmp_pa
     U = 0.2
     deck = scenes.dam_break(dim=2, a=0.1, t_end=1.0, thermo=1, dump=1)
     deck = deck.replace("dump_modify     d sort id", "dump_modify     d sort id format float %.17g")
+    # the pressure force's virial (its pair vectors x_ij at x^n: frame-independent)
+    deck = deck.replace("thermo_style", "compute         pfix all pressure NULL fix\nthermo_style", 1)
+    deck = deck.replace(" v_front\n", " v_front c_pfix[1] c_pfix[2] c_pfix[4]\n", 1)
     deck = deck.replace(
         "run             ${nsteps}",
         f"velocity        wall set {U} 0 0 units box\n"
