@@ -528,6 +528,26 @@ double FixVCSPH::mass_of(int i) const
 
 void FixVCSPH::init()
 {
+  check_run_setup();
+  init_boundary_group();
+  double vmin, vmax;
+  bigint nnovol;
+  check_fluid_atoms(vmin, vmax, nnovol);
+  check_other_fixes();
+  if (granular) init_granular_group();
+  init_volume_inputs(vmin, vmax, nnovol);
+
+  // the delta table is (re)built at setup, once the volumes of this run are known
+  table_ready = 0;
+  boundary_stale = 1;
+  vb_check = 1;    // unless the walls are those of the V_b kept (boundary_reusable)
+  nsteps_run = niter_run = nfail_run = 0;
+  warned_fail = 0;    // once per run; nfail_consec counts on across runs (run 1 loops)
+}
+
+// init: the styles, units, atom style, integrator, time step and skin that the solver needs
+void FixVCSPH::check_run_setup()
+{
   if (count_fix_by_style(modify, "vcsph") > 1)
     error->all(FLERR, "Only one fix vcsph may be defined");
   pair = dynamic_cast<PairVCSPH *>(force->pair_match("vcsph", 1));
@@ -598,6 +618,11 @@ void FixVCSPH::init()
                "Fix vcsph needs a neighbor skin > 0: its predictions x* = x + dt v* move atoms "
                "within a step (neighbor {} bin is a good choice)",
                spacing > 0.0 ? spacing : pair->h);
+}
+
+// init: the boundary group (static, distinct from the fluid group), the neigh_modify exclusions
+void FixVCSPH::init_boundary_group()
+{
   bgroupbit = 0;
   if (bgroup_id) {
     const int ig = group->find(bgroup_id);
@@ -615,11 +640,17 @@ void FixVCSPH::init()
                      bgroup_id);
   }
   check_exclusions();
+}
 
+// init: every fluid atom has a mass and (2D) no z velocity, none is a boundary atom, the group
+// is not empty; returns the fluid's volume range and its count of atoms without a volume
+void FixVCSPH::check_fluid_atoms(double &vmin, double &vmax, bigint &nnovol)
+{
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
-  bigint nover = 0, nfluid = 0, nnovol = 0;
-  double vmin = std::numeric_limits<double>::max(), vmax = 0.0;
+  bigint nover = 0, nfluid = 0;
+  nnovol = 0;
+  vmin = std::numeric_limits<double>::max(), vmax = 0.0;
   tagint badmass = NO_ATOM, badvz = NO_ATOM;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
@@ -657,7 +688,11 @@ void FixVCSPH::init()
                all, group->names[igroup], bgroup_id);
   MPI_Allreduce(&nfluid, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   if (all == 0) error->all(FLERR, "Fix vcsph: fluid group {} has no atoms", group->names[igroup]);
+}
 
+// init: the other fixes that integrate, constrain or re-time fluid or boundary atoms
+void FixVCSPH::check_other_fixes()
+{
   // other fixes: none may integrate fluid atoms or forbid adapt's dt changes; one that
   // integrates boundary atoms moves those walls (in its initial_integrate: they are at x^(n+1)
   // during the step, positions_n takes them back for the x^n pass; V_b stay the setup's)
@@ -749,26 +784,34 @@ void FixVCSPH::init()
           "+ fix setforce 0 0 0) or leave them frozen",
           other->id, other->style, both[2]);
   }
+}
 
-  if (granular) {
-    const int ig = group->find(ggroup_id);
-    if (ig < 0) error->all(FLERR, "Fix vcsph: granular group {} does not exist", ggroup_id);
-    ggroupbit = group->bitmask[ig];
-    if (group->dynamic[ig])
-      error->all(FLERR, "Fix vcsph: granular group {} is dynamic; use a static group", ggroup_id);
-    bigint nout = 0, ball;
-    for (int i = 0; i < nlocal; i++)
-      if ((mask[i] & ggroupbit) && !(mask[i] & groupbit)) nout++;
-    MPI_Allreduce(&nout, &ball, 1, MPI_LMP_BIGINT, MPI_SUM, world);
-    if (ball)
-      error->all(FLERR, "Fix vcsph: {} atoms of granular group {} are not in the fix group {}",
-                 ball, ggroup_id, group->names[igroup]);
-    if (group->count(ig) == 0 && comm->me == 0)
-      error->warning(FLERR,
-                     "Fix vcsph: granular group {} has no atoms: the whole fluid is a liquid",
-                     ggroup_id);
-  }
+// init: the granular group lies inside the fluid group
+void FixVCSPH::init_granular_group()
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const int ig = group->find(ggroup_id);
+  if (ig < 0) error->all(FLERR, "Fix vcsph: granular group {} does not exist", ggroup_id);
+  ggroupbit = group->bitmask[ig];
+  if (group->dynamic[ig])
+    error->all(FLERR, "Fix vcsph: granular group {} is dynamic; use a static group", ggroup_id);
+  bigint nout = 0, ball;
+  for (int i = 0; i < nlocal; i++)
+    if ((mask[i] & ggroupbit) && !(mask[i] & groupbit)) nout++;
+  MPI_Allreduce(&nout, &ball, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (ball)
+    error->all(FLERR, "Fix vcsph: {} atoms of granular group {} are not in the fix group {}", ball,
+               ggroup_id, group->names[igroup]);
+  if (group->count(ig) == 0 && comm->me == 0)
+    error->warning(FLERR, "Fix vcsph: granular group {} has no atoms: the whole fluid is a liquid",
+                   ggroup_id);
+}
 
+// init: the volume schedules' and vref's variables; without vref, the h/l bands of the volumes
+// present and an ERROR for fluid atoms without a volume
+void FixVCSPH::init_volume_inputs(double vmin, double vmax, bigint nnovol)
+{
   // schedules: groups inside the fluid group, equal- or atom-style variables
   for (auto &sc : schedules) {
     sc.igroup = group->find(sc.group);
@@ -796,6 +839,7 @@ void FixVCSPH::init()
       MPI_Allreduce(&vmax, &gmax, 1, MPI_DOUBLE, MPI_MAX, world);
       check_resolution(gmin, gmax);
     }
+    bigint all;
     MPI_Allreduce(&nnovol, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
     if (all || (schedules.empty() && !(gmin > 0.0)))
       error->all(
@@ -805,13 +849,6 @@ void FixVCSPH::init()
           "vcsph with the ID it had when the restart file was written: that fix restores the "
           "volumes");
   }
-
-  // the delta table is (re)built at setup, once the volumes of this run are known
-  table_ready = 0;
-  boundary_stale = 1;
-  vb_check = 1;    // unless the walls are those of the V_b kept (boundary_reusable)
-  nsteps_run = niter_run = nfail_run = 0;
-  warned_fail = 0;    // once per run; nfail_consec counts on across runs (run 1 loops)
 }
 
 // atoms of a fluid type in neither group (created after the group commands, e.g. create_atoms

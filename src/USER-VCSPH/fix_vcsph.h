@@ -213,6 +213,13 @@ class FixVCSPH : public Fix {
   void rerun_snapshot();
   void apply_vref(int all);
   void grow_gradient_cache(const VCSPH::FluidRows &);
+  // init's pieces
+  void check_run_setup();
+  void init_boundary_group();
+  void check_fluid_atoms(double &vmin, double &vmax, bigint &nnovol);
+  void check_other_fixes();
+  void init_granular_group();
+  void init_volume_inputs(double vmin, double vmax, bigint nnovol);
   // final_integrate's pieces (ALGORITHM.md 7 steps 4-6)
   struct Outcome {
     int iter, done;                  // iterations taken, criterion met
