@@ -19,7 +19,7 @@ def tank_deck(U, mover, adapt):
     deck = deck.replace("run             ${nsteps}", f"run             {NSTEPS}")
     deck = deck.replace("dump_modify     d sort id", "dump_modify     d sort id format float %.17g")
     # the pressure force's virial (its pair vectors x_ij at x^n: frame-independent)
-    deck = deck.replace("thermo_style", "compute         pfix all pressure NULL fix\nthermo_style", 1)
+    deck = deck.replace("thermo_style", "fix_modify      sph virial yes\ncompute         pfix all pressure NULL fix\nthermo_style", 1)
     deck = deck.replace(" v_front\n", " v_front c_pfix[1] c_pfix[2] c_pfix[4]\n", 1)
     if not adapt:
         deck = deck.replace(" adapt 0.0005 0.25", "")
@@ -114,7 +114,7 @@ def test_walls_go_back_by_their_own_dt_when_created_atoms_shrink_the_step(tmp_pa
     deck = scenes.dam_break(dim=2, a=0.1, t_end=1.0, thermo=1, dump=1)
     deck = deck.replace("dump_modify     d sort id", "dump_modify     d sort id format float %.17g")
     # the pressure force's virial (its pair vectors x_ij at x^n: frame-independent)
-    deck = deck.replace("thermo_style", "compute         pfix all pressure NULL fix\nthermo_style", 1)
+    deck = deck.replace("thermo_style", "fix_modify      sph virial yes\ncompute         pfix all pressure NULL fix\nthermo_style", 1)
     deck = deck.replace(" v_front\n", " v_front c_pfix[1] c_pfix[2] c_pfix[4]\n", 1)
     deck = deck.replace(
         "run             ${nsteps}",

@@ -9,7 +9,7 @@ from vcsph.analysis import read_dump, read_thermo
 STEPS = 20
 
 
-def blob_deck(dim, visc, fix_extra="", modify=""):
+def blob_deck(dim, visc, fix_extra="", modify="fix_modify sph virial yes"):
     """A free, slightly compressed block of fluid (spacing 1.01 l on a lattice l) with random
     displacements and velocities, no walls, no gravity, inside a box with fixed faces: no
     periodic images, so the pair sum of x_ij (x) F_ij equals the sum over atoms of x_i (x) f_i."""
@@ -98,11 +98,16 @@ def test_virial_is_the_pair_sum_of_the_applied_forces(workdir, dim, visc, extra)
         assert np.abs(S - W).max() < 1e-11 * scale, (n, S, W)
 
 
-def test_fix_modify_virial_no_takes_the_pressure_force_out(workdir):
+def test_without_fix_modify_virial_yes_the_sph_forces_have_no_virial(workdir):
+    # default no (LAMMPS asks for the virial on every step under fix halt 1): neither the
+    # pressure force (fix) nor the viscosity (pair) is tallied, so press is kinetic only
+    _, log, _ = run_deck(blob_deck(2, "standard 1e-2", modify=""), workdir)
+    th = read_thermo(log)[-1]
+    assert np.all(th["c_pf[1]"] == 0.0) and np.all(th["c_pp[1]"] == 0.0)
+    assert np.all(th["c_ss[1]"] == 0.0)
     _, log, _ = run_deck(blob_deck(2, "standard 1e-2", modify="fix_modify sph virial no"), workdir)
     th = read_thermo(log)[-1]
-    assert np.all(th["c_pf[1]"] == 0.0)
-    assert np.all(th["c_pp[1]"][1:] != 0.0)  # the pair's viscosity is still counted
+    assert np.all(th["c_pf[1]"] == 0.0) and np.all(th["c_pp[1]"] == 0.0)
 
 
 def test_a_run_setup_has_no_stale_fix_virial(workdir):
@@ -124,6 +129,7 @@ def hydrostatic_virial(workdir, np_=1, nsteps=1000):
     from vcsph import scenes
     deck = scenes.hydrostatic(dim=2, nsteps=nsteps, thermo=nsteps)
     add = f"""
+fix_modify sph virial yes
 compute pv all pressure NULL virial
 variable wxx equal c_pv[1]*vol
 variable wyy equal c_pv[2]*vol

@@ -99,10 +99,10 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
     cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0),
-    wall_movers(0), vel_sent(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), static_walls(0),
-    boundary_new(0), stepped_file(0), warned_start(0), created_since(0), xlist(nullptr),
-    maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1),
-    rows_lastcall(-1)
+    wall_movers(0), vel_sent(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), vtens(nullptr),
+    nmax_vtens(0), virial_now(0), static_walls(0), boundary_new(0), stepped_file(0),
+    warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0),
+    warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   table = new VCSPH::DeltaTable();
   dp = new VCSPH::DruckerPrager();
@@ -341,9 +341,11 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   extlist = new int[size_vector]{0, 0, 0, 0, 1, 0, 0};
   restart_global = 1;
   restart_peratom = 1;
-  // the pressure force is an internal force: its virial goes into thermo press by default
+  // the SPH virial (pressure and friction here, viscosity in the pair style) only with
+  // fix_modify virial yes: LAMMPS asks for it on every thermo step and, under fix halt 1, on
+  // every step, where it cost 11 % of the 2D dam break; the scenes need no pressure from it
   virial_global_flag = virial_peratom_flag = 1;
-  thermo_virial = 1;
+  thermo_virial = 0;
   if (!granular && granular_kw)
     error->all(FLERR,
                "Fix vcsph: keywords wallfriction, stressfactor, stressmemory, pressurememory and "
@@ -433,6 +435,7 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(cand_num);
   memory->destroy(xstar);
   memory->destroy(xwn);
+  memory->destroy(vtens);
   memory->destroy(anp);
   memory->destroy(ap);
   memory->destroy(vphistar);
@@ -1669,13 +1672,29 @@ void FixVCSPH::density(const VCSPH::FluidRows &list, double **pos, double *out, 
 void FixVCSPH::density_gradients(const VCSPH::FluidRows &list, double **pos, double *out,
                                  double *gout)
 {
+  // the step's virial wanted (tally_virial): each row's x_ij (x) gradW_ij sums, taken here
+  virial_now = virial_wanted();
+  if (virial_now && atom->nmax > nmax_vtens) {
+    nmax_vtens = atom->nmax;
+    memory->grow(vtens, nmax_vtens, 18, "vcsph:vtens");
+  }
   if (dim == 3)
-    density_gradients_t<3>(list, pos, out, gout);
+    virial_now ? density_gradients_t<3, 1>(list, pos, out, gout)
+               : density_gradients_t<3, 0>(list, pos, out, gout);
   else
-    density_gradients_t<2>(list, pos, out, gout);
+    virial_now ? density_gradients_t<2, 1>(list, pos, out, gout)
+               : density_gradients_t<2, 0>(list, pos, out, gout);
 }
 
-template <int DIM>
+// a compute asks for the virial at this step (Integrate::ev_set marks it) and fix_modify
+// virial is on
+bool FixVCSPH::virial_wanted() const
+{
+  return thermo_virial &&
+      (update->vflag_global == update->ntimestep || update->vflag_atom == update->ntimestep);
+}
+
+template <int DIM, int VIR>
 void FixVCSPH::density_gradients_t(const VCSPH::FluidRows &list, double **pos, double *out,
                                    double *gout)
 {
@@ -1694,6 +1713,10 @@ void FixVCSPH::density_gradients_t(const VCSPH::FluidRows &list, double **pos, d
     const int i = list.ilist[ii];
     const double xi = xp[3 * i], yi = xp[3 * i + 1], zi = xp[3 * i + 2];
     double s = out[i], g = 0.0;
+    // VIR: sums of (dW/r) x_ij (x) x_ij over fluid (times V_j, and bare) and wall (times V_b)
+    // neighbours, xx yy zz xy xz yz
+    double tf[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, tu[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+           tw[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     cache_first[i] = n;
     const int *jlist = list.firstneigh[i];
     const int jnum = list.numneigh[i];
@@ -1715,11 +1738,25 @@ void FixVCSPH::density_gradients_t(const VCSPH::FluidRows &list, double **pos, d
         cache_g[3 * n + 1] = sg * dy;
         cache_g[3 * n + 2] = sg * dz;
         n++;
+        if (VIR) {
+          const double t[6] = {sg * dx * dx, sg * dy * dy, sg * dz * dz,
+                               sg * dx * dy, sg * dx * dz, sg * dy * dz};
+          if (!(mask[j] & groupbit))
+            for (int c = 0; c < 6; c++) tw[c] += vol[j] * t[c];
+          else {
+            for (int c = 0; c < 6; c++) tf[c] += vol[j] * t[c];
+            if (!weighted)
+              for (int c = 0; c < 6; c++) tu[c] += t[c];
+          }
+        }
       }
     }
     out[i] = s;
     gout[i] = g / dim;
     cache_num[i] = n - cache_first[i];
+    if (VIR)
+      for (int c = 0; c < 6; c++)
+        vtens[i][c] = tf[c], vtens[i][6 + c] = tw[c], vtens[i][12 + c] = tu[c];
   }
 }
 
@@ -1907,40 +1944,44 @@ void FixVCSPH::pressure_accel()
 }
 
 // virial of the applied pair forces (pressure, granular friction), sum over pairs x_ij (x) F_ij
-// at x^n, for thermo press and compute stress/atom: an owned fluid atom tallies half of each
-// fluid pair (the partner, on whichever rank owns it, the other half) and all of a wall pair
-// (the wall takes no force). After the loop: pq and the caches hold the last iteration's values
+// at x^n, for thermo press and compute stress/atom, from the rows' sums of the x^n pass
+// (vtens). With F_ij = -b_ij gradW_ij, gradW_ij = (dW/r) x_ij and b_ij = V_i V_j (q_i + q_j),
+// each pair is in two rows (on one rank or two), so sum_pairs b_ij (dW/r) x_ij (x) x_ij =
+// sum_i V_i q_i sum_j V_j (dW/r) x_ij (x) x_ij: atom i holds the part of its own pressure (SP08:
+// q_i times the bare sum); a wall pair, whose wall takes no force, is all i's. The friction
+// bracket V_i V_j (S_i/varphi_i^2 + S_j/varphi_j^2) splits the same way, into V_i T_i S_i/varphi_i^2.
+// After the loop: pq, press, sgr hold the last iteration's values
 void FixVCSPH::tally_virial()
 {
-  double **x = wall_movers ? xwn : atom->x;    // the positions of the gradients (positions_n)
+  if (!virial_now)    // the x^n pass of this step did not take the sums (cannot happen: same test)
+    error->one(FLERR, "Fix vcsph: the virial was asked for at step {} without its row sums",
+               update->ntimestep);
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
-  const double *q = pq;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    const double Vi = vol[i], qb = pressure_bracket_boundary(press[i], vphi[i]);
-    const double vi2inv = 1.0 / (vphi[i] * vphi[i]);
-    double vir[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};    // i's share, tallied once per atom
-    const int first = cache_first[i], last = first + cache_num[i];
-    for (int c = first; c < last; c++) {
-      const int j = cache_j[c];
-      const double *g = &cache_g[3 * c];
-      const bool wall = !(mask[j] & groupbit);
-      const double b = pressure_pair_factor(wall, weighted, Vi, vol[j], qb, q[i], q[j]);
-      double F[3] = {-b * g[0], -b * g[1], -b * g[2]};
-      if (granular && !wall)
-        friction_pair(sgr[i], vi2inv, sgr[j], 1.0 / (vphi[j] * vphi[j]), Vi * vol[j], g, F);
-      const double s = wall ? 1.0 : 0.5;
-      const double dx = s * (x[i][0] - x[j][0]), dy = s * (x[i][1] - x[j][1]);
-      const double dz = dim == 3 ? s * (x[i][2] - x[j][2]) : 0.0;
-      vir[0] += dx * F[0];
-      vir[1] += dy * F[1];
-      vir[2] += dz * F[2];
-      vir[3] += dx * F[1];
-      vir[4] += dx * F[2];
-      vir[5] += dy * F[2];
+    const double *tf = vtens[i], *tw = vtens[i] + 6, *tu = vtens[i] + 12;
+    const double Vi = vol[i];
+    const double cw = -Vi * pressure_bracket_boundary(press[i], vphi[i]);
+    double w[6];
+    if (weighted) {
+      const double cf = -Vi * pq[i];
+      for (int c = 0; c < 6; c++) w[c] = cf * tf[c] + cw * tw[c];
+    } else {
+      const double cf = -pq[i];
+      for (int c = 0; c < 6; c++) w[c] = cf * tu[c] + cw * tw[c];
     }
-    v_tally(i, vir);
+    if (granular) {    // + V_i (T_i S_i)/varphi_i^2, T and S symmetric; LAMMPS keeps xy, xz, yz
+      const double *S = sgr[i];
+      const double a = Vi / (vphi[i] * vphi[i]);
+      w[0] += a * (tf[0] * S[0] + tf[3] * S[3] + tf[4] * S[4]);
+      w[1] += a * (tf[3] * S[3] + tf[1] * S[1] + tf[5] * S[5]);
+      w[2] += a * (tf[4] * S[4] + tf[5] * S[5] + tf[2] * S[2]);
+      w[3] += a * (tf[0] * S[3] + tf[3] * S[1] + tf[4] * S[5]);
+      w[4] += a * (tf[0] * S[4] + tf[3] * S[5] + tf[4] * S[2]);
+      w[5] += a * (tf[3] * S[4] + tf[1] * S[5] + tf[5] * S[2]);
+    }
+    v_tally(i, w);
   }
 }
 
@@ -3129,6 +3170,7 @@ double FixVCSPH::memory_usage()
       2.0 * nmax_ratio * sizeof(double);
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   bytes += (double) nmax_xwn * 3 * sizeof(double) + (double) maxxlist * 3 * sizeof(double);
+  bytes += (double) nmax_vtens * 18 * sizeof(double);
   bytes += 2.0 * maxlocal_cache * sizeof(int);    // cache_first, cache_num
   if (kmax > 1)
     bytes +=

@@ -76,8 +76,9 @@ class FixVCSPH : public Fix {
                int cand = CAND_NONE);
   void density_gradients(const VCSPH::FluidRows &, double **pos, double *out, double *gout);
   void density_half(const VCSPH::FluidRows &, double **pos, double *out, int cand);
-  template <int DIM>
+  template <int DIM, int VIR>
   void density_gradients_t(const VCSPH::FluidRows &, double **, double *, double *);
+  bool virial_wanted() const;
   template <int DIM> void density_half_t(const VCSPH::FluidRows &, double **, double *, int);
   void comm_varphi();
   void comm_velocity();
@@ -181,6 +182,8 @@ class FixVCSPH : public Fix {
   double dt_moved;    // the dt with which they moved them in this step's initial_integrate
   double **xwn;       // positions at t^n with those walls taken back (local + ghost)
   int nmax_xwn;
+  double **vtens;    // per owned fluid atom, the x^n pass's row sums for the virial (tally_virial)
+  int nmax_vtens, virial_now;
   int static_walls;     // some boundary atom (on any rank) that nothing moves
   int boundary_new;     // a boundary atom was created on this rank since the last V_b
   int stepped_file;     // read from a restart file written after steps of the writing fix

@@ -186,10 +186,12 @@ void PairVCSPH::compute(int eflag, int vflag)
   double **x = atom->x;
   double **f = atom->f;
   if (visc_type != VISC_NONE) fix->comm_velocity();
+  // the SPH virial is all or nothing: with the fix's (fix_modify virial yes, default no)
+  const int vir = vflag_either && fix->thermo_virial;
   if (visc_type == VISC_STANDARD)
-    vflag_either ? viscosity_standard<1>(x, f) : viscosity_standard<0>(x, f);
+    vir ? viscosity_standard<1>(x, f) : viscosity_standard<0>(x, f);
   else if (visc_type == VISC_LAPLACIAN)
-    vflag_either ? viscosity_laplacian<1>(x, f) : viscosity_laplacian<0>(x, f);
+    vir ? viscosity_laplacian<1>(x, f) : viscosity_laplacian<0>(x, f);
 
   // LAMMPS's SPH computes and dumps read atom->rho when it exists
   if (atom->rho) {
@@ -276,18 +278,6 @@ template <int VFLAG> void PairVCSPH::viscosity_laplacian(double **x, double **f)
     if (dim == 3) f[i][2] += fz;
     if (VFLAG) tally_row(i, vir);
   }
-}
-
-// half of x_ij (x) F_ij (the partner's row holds the other half), LAMMPS's order xx yy zz xy xz yz
-void PairVCSPH::add_virial(double *vir, double dx, double dy, double dz, double fx, double fy,
-                           double fz)
-{
-  vir[0] += 0.5 * dx * fx;
-  vir[1] += 0.5 * dy * fy;
-  vir[2] += 0.5 * dz * fz;
-  vir[3] += 0.5 * dx * fy;
-  vir[4] += 0.5 * dx * fz;
-  vir[5] += 0.5 * dy * fz;
 }
 
 // a row's virial into the global and per-atom sums (as ev_tally_xyz_full, once per row)

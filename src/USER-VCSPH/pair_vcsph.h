@@ -50,8 +50,18 @@ class PairVCSPH : public Pair {
   void allocate();
   template <int VFLAG> void viscosity_standard(double **, double **);
   template <int VFLAG> void viscosity_laplacian(double **, double **);
+  // half of x_ij (x) F_ij (the partner's row holds the other half), LAMMPS's order xx yy zz xy
+  // xz yz; inline: once per pair on the steps that ask for the virial
   static void add_virial(double *vir, double dx, double dy, double dz, double fx, double fy,
-                         double fz);
+                         double fz)
+  {
+    vir[0] += 0.5 * dx * fx;
+    vir[1] += 0.5 * dy * fy;
+    vir[2] += 0.5 * dz * fz;
+    vir[3] += 0.5 * dx * fy;
+    vir[4] += 0.5 * dx * fz;
+    vir[5] += 0.5 * dy * fz;
+  }
   void tally_row(int i, const double *vir);
 };
 

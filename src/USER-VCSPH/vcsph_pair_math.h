@@ -30,17 +30,6 @@ VCSPH_INLINE double pressure_half_sp08(double V, double p, double vphi)
 VCSPH_INLINE double pressure_bracket_boundary(double pi, double vphi_i)
 { return pressure_half(pi, vphi_i); }
 
-// The scalar b of the pair force F_ij = -b gradW_ij on i, ALGORITHM.md 5 and 6: wall pairs the
-// one-term form (qb of pressure_bracket_boundary), fluid pairs the weighted or SP08 bracket
-// (halves qi, qj). The virial's; pressure_accel writes the same cases out (the same bits), since
-// with this helper its loop measured 5 % slower.
-VCSPH_INLINE double pressure_pair_factor(bool wall, bool weighted, double Vi, double Vj, double qb,
-                                         double qi, double qj)
-{
-  if (wall) return Vi * Vj * qb;
-  return weighted ? Vi * Vj * (qi + qj) : qi + qj;
-}
-
 // Standard SPH viscosity, ALGORITHM.md 5:
 // F_i = 2(d+2) mu sum_j V_i V_j [(v_i - v_j).x_ij / (|x_ij|^2 + 0.01 h^2)] gradW_ij.
 // Returns the scalar that multiplies V_i V_j gradW_ij (without the 2(d+2) mu factor).
