@@ -122,3 +122,27 @@ def test_timestep_command_before_a_pre_no_run_on_installed_lammps(tmp_path, buil
     else:
         assert not warned and dt[1] == pytest.approx(1.2e-4, rel=1e-12)
     assert dt[2] == pytest.approx(1.2 * dt[1], rel=1e-12)  # then the ramp, 1.2x per step
+
+
+@pytest.mark.skipif(not PREFIX, reason="VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
+def test_virial_on_installed_lammps(tmp_path, build):
+    # the virial learns the step's vflag from update->vflag_global/vflag_atom and tallies with
+    # Fix::v_tally and Pair::virial: on that LAMMPS (its MPI ranks) the hydrostatic column's
+    # virial (fix_modify virial yes) must be the wheel's (1 rank), within the 1e-6 of the
+    # thermo comparison above (100 steps of round-off from other compilers and rank counts)
+    from test_virial import hydrostatic_virial
+    ref = hydrostatic_virial(tmp_path / "wheel", 1, nsteps=100)
+    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
+    deck = (tmp_path / "wheel" / "in.deck").read_text()
+    (tmp_path / "in.v").write_text(f"plugin load {build / 'vcsphplugin.so'}\n" + deck)
+    cmd = [f"{PREFIX}/bin/lmp", "-in", "in.v", "-log", "log.v"]
+    mpirun = os.environ.get("VCSPH_MPIRUN")
+    if mpirun:
+        cmd = mpirun.split() + cmd
+    p = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert p.returncode == 0, p.stdout[-3000:]
+    th = read_thermo(tmp_path / "log.v")[-1]
+    scale = abs(ref["v_wxx"][-1])
+    assert scale > 10.0  # the column's virial (about 125 N m at step 100)
+    for c in ("v_wxx", "v_wyy", "v_wxy"):
+        assert abs(th[c][-1] - ref[c][-1]) < 1e-6 * scale, (c, th[c][-1], ref[c][-1])
