@@ -167,7 +167,127 @@ def test_virial_independent_of_the_rank_count(tmp_path):
     th2 = hydrostatic_virial(tmp_path / "np2", 2, nsteps=100)
     for c in ("v_wxx", "v_wyy", "v_wxy"):
         a, b = th1[c][-1], th2[c][-1]
-        # the pair sums are split differently between the ranks (owned/ghost halves): round-off
+        # the row sums are split differently between the ranks (owned and ghost rows): round-off
         # only, amplified over 100 steps (measured 4e-14 of W_xx on a 1 x 2 grid); 1e-11 is far
         # below a missing ghost half (half of the pairs across the cut, ~5 % of W)
         assert abs(a - b) < 1e-11 * abs(th1["v_wxx"][-1]), (c, a, b)
+
+
+def floor_deck(extra):
+    """2D fluid on a floor between walls, per-atom V_ref within +-10 % of l^2 (so the SP08
+    form differs from the weighted one), disordered, gravity, no viscosity: the fix's virial
+    alone, with wall pairs."""
+    return f"""
+units si
+dimension 2
+boundary f f p
+atom_style atomic
+atom_modify map array
+lattice sq 0.01 origin 0.5 0.5 0.0
+region box block -0.05 0.17 -0.05 0.2 -0.005 0.005 units box
+create_box 2 box
+region fluid block 0.0 0.12 0.0 0.10 INF INF units box
+region inner block 0 0.12 0 0.2 INF INF units box side out
+region outer block -0.03 0.15 -0.03 0.15 INF INF units box
+region wall intersect 2 outer inner
+create_atoms 1 region fluid
+create_atoms 2 region wall
+mass * 0.1
+group fluid type 1
+group wall type 2
+displace_atoms fluid move 0.000775514 0.000775514 0 units box
+displace_atoms fluid random 0.0008 0.0008 0 4821 units box
+variable vx atom normal(0,0.05,1234)
+variable vy atom normal(0,0.05,5678)
+velocity fluid set v_vx v_vy 0
+variable vr atom 1e-4*(0.9+0.2*random(0,1,99))
+pair_style vcsph 0.012 kernel wendland viscosity standard 0
+pair_coeff * *
+neighbor 0.01 bin
+neigh_modify every 1 delay 0 check yes
+fix grav fluid gravity 9.81 vector 0 -1 0
+fix sph fluid vcsph boundary wall tol 0.001 vref v_vr {extra}
+fix_modify sph virial yes
+compute sph all vcsph/atom
+compute pf all pressure NULL fix
+timestep 2e-4
+thermo_style custom step vol c_pf[1] c_pf[2] c_pf[3] c_pf[4] c_pf[5] c_pf[6]
+thermo_modify format float %.17g
+thermo 1
+dump d all custom 1 d.txt id type x y mass c_sph[1] c_sph[3] c_sph[4] c_sph[9] c_sph[10] c_sph[12]
+dump_modify d sort id format float %.17g
+run 6
+"""
+
+
+def pair_sum_virial(a, b, weighted, granular, h=0.012):
+    """Sum over pairs x_ij (x) F_ij (xx yy xy) of the 2D pressure force (ALGORITHM.md 5 and 6:
+    fluid pairs V_i V_j (q_i + q_j) or, SP08, q_i + q_j; walls V_i V_b p_i/varphi_i^2) and the
+    friction force (paper Eq. 11), with the independent kernel of vcsph.lattice: positions
+    from frame a (x^n), V, rho, p, s from frame b (the step's values)."""
+    from vcsph.lattice import kernel
+    _, dW = kernel("wendland", 2, h)
+    x, y = a["x"], a["y"]
+    fl = b["type"] == 1
+    V, p = b["c_sph[1]"], b["c_sph[4]"]
+    phi = np.where(fl, b["c_sph[3]"] * V / b["mass"], 1.0)
+    q = p / phi**2 if weighted else V * V * p / phi**2
+    sxx, syy, sxy = b["c_sph[9]"], b["c_sph[10]"], b["c_sph[12]"]
+    W = np.zeros(3)
+    for i in np.nonzero(fl)[0]:
+        dx, dy = x[i] - x, y[i] - y
+        r = np.hypot(dx, dy)
+        nb = (r > 0) & (r < 2 * h)
+        f = nb & fl & (np.arange(len(x)) > i)  # each fluid pair once
+        w = nb & ~fl
+        for sel, wall in ((f, False), (w, True)):
+            g = dW(r[sel]) / r[sel]
+            gx, gy = g * dx[sel], g * dy[sel]
+            if wall:
+                bb = V[i] * V[sel] * p[i] / phi[i] ** 2
+            else:
+                bb = V[i] * V[sel] * (q[i] + q[sel]) if weighted else q[i] + q[sel]
+            Fx, Fy = -bb * gx, -bb * gy
+            if granular and not wall:
+                a_i, a_j = 1 / phi[i] ** 2, 1 / phi[sel] ** 2
+                vv = V[i] * V[sel]
+                bxx = vv * (sxx[i] * a_i + sxx[sel] * a_j)
+                byy = vv * (syy[i] * a_i + syy[sel] * a_j)
+                bxy = vv * (sxy[i] * a_i + sxy[sel] * a_j)
+                Fx, Fy = Fx + bxx * gx + bxy * gy, Fy + bxy * gx + byy * gy
+            W += [(dx[sel] * Fx).sum(), (dy[sel] * Fy).sum(), (dx[sel] * Fy).sum()]
+    return W
+
+
+@pytest.mark.parametrize("extra", ["", "density unweighted", "granular fluid 30 50 1"])
+def test_virial_with_walls_matches_an_independent_pair_sum(workdir, extra):
+    _, log, _ = run_deck(floor_deck(extra), workdir)
+    th = read_thermo(log)[-1]
+    for n in (2, 6):
+        a, b = read_dump(workdir / "d.txt", n - 1), read_dump(workdir / "d.txt", n)
+        ref = pair_sum_virial(a, b, "unweighted" not in extra, "granular" in extra)
+        k = list(th["Step"]).index(n)
+        W = np.array([th[f"c_pf[{c}]"][k] for c in (1, 2, 4)]) * th["Volume"][k]
+        # the row sums of the x^n pass against the pair sum: the same terms in another order
+        # from dumped values of 17 digits (measured: within 1.2e-15 of the diagonal). 1e-11 is
+        # far below a wrong form: the other density form's sum differs by 1 %, the sum without
+        # the friction by 20 % (measured at step 6), the walls carry ~10 % of W
+        assert np.abs(W - ref).max() < 1e-11 * np.abs(ref[:2]).max(), (n, W, ref)
+        assert abs(ref[2]) > 1e-6 * np.abs(ref[:2]).max()  # the disorder gives a shear part
+
+
+def test_fix_modify_virial_then_run_pre_no_is_an_error(workdir):
+    # compute pressure lists the fixes with a virial at init, which pre no skips: the switch
+    # left the last step's fix virial in thermo for the whole run (yes -> no: 170.6 at steps 5
+    # to 10 here, measured) or would count the pair's viscosity without the pressure force
+    for first, then in (("yes", "no"), ("no", "yes")):
+        deck = blob_deck(2, "standard 1e-2", modify=f"fix_modify sph virial {first}").replace(
+            f"run {STEPS}", f"run 5\nfix_modify sph virial {then}\nrun 5 pre no")
+        rc, log, out = run_deck(deck, workdir / first, check=False)
+        assert rc != 0 and "fix_modify virial changed since the last init" in out, out[-2000:]
+    # with pre yes (the default) the switch takes effect: the second run's fix virial is 0
+    deck = blob_deck(2, "standard 1e-2").replace(f"run {STEPS}", "run 5\nfix_modify sph virial no\nrun 5")
+    _, log, _ = run_deck(deck, workdir / "pre-yes")
+    first, second = read_thermo(log)
+    assert first["c_pf[1]"][-1] != 0.0 and np.all(second["c_pf[1]"] == 0.0)
+    assert np.all(second["c_pp[1]"] == 0.0)

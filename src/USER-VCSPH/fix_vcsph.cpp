@@ -100,9 +100,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
     cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0),
     wall_movers(0), vel_sent(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), vtens(nullptr),
-    nmax_vtens(0), virial_now(0), static_walls(0), boundary_new(0), stepped_file(0),
-    warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0),
-    warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    nmax_vtens(0), virial_now(0), virial_at_init(0), static_walls(0), boundary_new(0),
+    stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1),
+    warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   table = new VCSPH::DeltaTable();
   dp = new VCSPH::DruckerPrager();
@@ -343,7 +343,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   restart_peratom = 1;
   // the SPH virial (pressure and friction here, viscosity in the pair style) only with
   // fix_modify virial yes: LAMMPS asks for it on every thermo step and, under fix halt 1, on
-  // every step, where it cost 11 % of the 2D dam break; the scenes need no pressure from it
+  // every step, where it cost 9 % of the 2D dam break; the scenes need no pressure from it
   virial_global_flag = virial_peratom_flag = 1;
   thermo_virial = 0;
   if (!granular && granular_kw)
@@ -531,6 +531,7 @@ double FixVCSPH::mass_of(int i) const
 
 void FixVCSPH::init()
 {
+  virial_at_init = thermo_virial;
   check_run_setup();
   init_boundary_group();
   double vmin, vmax;
@@ -885,6 +886,7 @@ void FixVCSPH::setup(int vflag)
 {
   // no pressure solve at a setup (a run's first thermo line, run 0, each rerun snapshot): a
   // zero virial, not the last step's, and vatom sized and zeroed for the current atoms
+  for (int k = 0; k < 6; k++) virial[k] = 0.0;
   v_init(vflag);
   check_orphans();
   int mine = 0;
@@ -1956,10 +1958,11 @@ void FixVCSPH::tally_virial()
   if (!virial_now)    // the x^n pass of this step did not take the sums (cannot happen: same test)
     error->one(FLERR, "Fix vcsph: the virial was asked for at step {} without its row sums",
                update->ntimestep);
-  const int *mask = atom->mask;
-  const int nlocal = atom->nlocal;
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
+  // the atoms whose rows the x^n pass summed (after `group` and `run ... pre no` a new fluid
+  // atom has none until the next build: no SPH force and no virial in that step)
+  const VCSPH::FluidRows &list = *rows;
+  for (int ii = 0; ii < list.inum; ii++) {
+    const int i = list.ilist[ii];
     const double *tf = vtens[i], *tw = vtens[i] + 6, *tu = vtens[i] + 12;
     const double Vi = vol[i];
     const double cw = -Vi * pressure_bracket_boundary(press[i], vphi[i]);
@@ -2240,6 +2243,13 @@ void FixVCSPH::final_integrate()
 
   const Outcome out = pcisph_loop(dt);
 
+  // compute pressure lists the fixes with a virial at init, and the pair follows thermo_virial:
+  // a fix_modify virial since then (run ... pre no skips init) would keep a stale fix virial in
+  // press (yes -> no) or count the viscosity without the pressure force (no -> yes)
+  if (thermo_virial != virial_at_init)
+    error->all(FLERR,
+               "Fix vcsph: fix_modify virial changed since the last init; run with pre yes (the "
+               "default) after fix_modify");
   // the virial where a compute asks for it at this step (Integrate::ev_set marks the step)
   v_init((update->vflag_global == update->ntimestep ? VIRIAL_PAIR : 0) |
          (update->vflag_atom == update->ntimestep ? VIRIAL_ATOM : 0));

@@ -184,14 +184,15 @@ class FixVCSPH : public Fix {
   int nmax_xwn;
   double **vtens;    // per owned fluid atom, the x^n pass's row sums for the virial (tally_virial)
   int nmax_vtens, virial_now;
-  int static_walls;     // some boundary atom (on any rank) that nothing moves
-  int boundary_new;     // a boundary atom was created on this rank since the last V_b
-  int stepped_file;     // read from a restart file written after steps of the writing fix
-  int warned_start;     // the start density check ran (once per fix)
-  int created_since;    // a fluid atom was created since the last volume update
-  int fluid_new;        // this step: some fluid atom is new (created, or joined the group)
-  int step_open;        // a step began and did not reach its end (an error stopped it)
-  double **xlist;       // owned positions at the last neighbour build (the list's reach)
+  int virial_at_init;    // thermo_virial at the last init (fix_modify virial then pre no)
+  int static_walls;      // some boundary atom (on any rank) that nothing moves
+  int boundary_new;      // a boundary atom was created on this rank since the last V_b
+  int stepped_file;      // read from a restart file written after steps of the writing fix
+  int warned_start;      // the start density check ran (once per fix)
+  int created_since;     // a fluid atom was created since the last volume update
+  int fluid_new;         // this step: some fluid atom is new (created, or joined the group)
+  int step_open;         // a step began and did not reach its end (an error stopped it)
+  double **xlist;        // owned positions at the last neighbour build (the list's reach)
   int maxxlist, nxlist, warned_reach, warned_missed;
   double boxlist[6];         // box at that build (ghost image shifts change with it)
   VCSPH::FluidRows *rows;    // neighbour rows of the owned fluid (2h + skin), built with the lists
