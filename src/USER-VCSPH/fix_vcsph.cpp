@@ -1401,12 +1401,12 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
 {
   const double lmax = pow(vmax, 1.0 / dim), lmin = pow(vmin, 1.0 / dim);
   const double hl_min = pair->h / lmax, hl_max = pair->h / lmin;
-  if (hl_min < 0.7)
+  if (hl_min < HL_MIN)
     error->all(FLERR,
-               "Fix vcsph: h too small for the spacing at step {}: h/l = {:.6g} < 0.7 (V = {:.4g}) "
+               "Fix vcsph: h too small for the spacing at step {}: h/l = {:.6g} < {} (V = {:.4g}) "
                "leaves too few neighbours in the support (2h); use h >= 0.85 l = {:.4g} "
                "(1.2 l is a good default)",
-               update->ntimestep, hl_min, vmax, 0.85 * lmax);
+               update->ntimestep, hl_min, HL_MIN, vmax, 0.85 * lmax);
   if (hl_max > HL_MAX)
     error->all(
         FLERR,
@@ -1453,14 +1453,14 @@ void FixVCSPH::ensure_table(double vmin, double vmax, int setup)
                  "Fix vcsph: vrange {} {} asks for the delta table down to V = {:.4g}, where h/l "
                  "= {:.4g} > {}; raise rmin",
                  vrange_lo, vrange_hi, lo, hl, HL_MAX);
-    // and up to where h/l is 0.7: beyond it check_resolution stops any run, and the lattice
-    // sums vanish below h/l = 0.5 (deltahat and ln S not finite)
+    // and up to where h/l is HL_MIN: beyond it check_resolution stops any run, and the
+    // lattice sums vanish below h/l = 0.5 (deltahat and ln S not finite)
     const double hl_hi = pair->h / pow(hi, 1.0 / dim);
-    if (hl_hi < 0.7)
+    if (hl_hi < HL_MIN)
       error->all(FLERR,
                  "Fix vcsph: vrange {} {} asks for the delta table up to V = {:.4g}, where h/l "
-                 "= {:.4g} < 0.7; lower rmax",
-                 vrange_lo, vrange_hi, hi, hl_hi);
+                 "= {:.4g} < {}; lower rmax",
+                 vrange_lo, vrange_hi, hi, hl_hi, HL_MIN);
   }
   if (table_ready) {
     // extend by a quarter doubling beyond the new volume so that a ramp rebuilds rarely
@@ -1688,13 +1688,17 @@ void FixVCSPH::density_gradients(const VCSPH::FluidRows &list, double **pos, dou
                : density_gradients_t<2, 0>(list, pos, out, gout);
 }
 
-// a compute asks for the virial at this step (Integrate::ev_set marks it) and fix_modify
-// virial is on
-bool FixVCSPH::virial_wanted() const
+// the virial flags that computes ask for at this step (Integrate::ev_set marks the step), in
+// the form of Fix::v_init's argument
+int FixVCSPH::step_vflag() const
 {
-  return thermo_virial &&
-      (update->vflag_global == update->ntimestep || update->vflag_atom == update->ntimestep);
+  return (update->vflag_global == update->ntimestep ? VIRIAL_PAIR : 0) |
+      (update->vflag_atom == update->ntimestep ? VIRIAL_ATOM : 0);
 }
+
+// a compute asks for the virial at this step and fix_modify virial is on
+bool FixVCSPH::virial_wanted() const
+{ return thermo_virial && step_vflag(); }
 
 template <int DIM, int VIR>
 void FixVCSPH::density_gradients_t(const VCSPH::FluidRows &list, double **pos, double *out,
@@ -2250,9 +2254,8 @@ void FixVCSPH::final_integrate()
     error->all(FLERR,
                "Fix vcsph: fix_modify virial changed since the last init; run with pre yes (the "
                "default) after fix_modify");
-  // the virial where a compute asks for it at this step (Integrate::ev_set marks the step)
-  v_init((update->vflag_global == update->ntimestep ? VIRIAL_PAIR : 0) |
-         (update->vflag_atom == update->ntimestep ? VIRIAL_ATOM : 0));
+  // the virial where a compute asks for it at this step (the x^n pass's test: virial_wanted)
+  v_init(step_vflag());
   if (evflag) tally_virial();
 
   advance(dt, out);

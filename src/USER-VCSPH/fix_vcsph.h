@@ -72,12 +72,15 @@ class FixVCSPH : public Fix {
   static constexpr double CAND_MARGIN = 0.05;
   // largest h/l accepted: beyond it the sums and the delta table cost (2h/l)^d per particle
   static constexpr double HL_MAX = 4.0;
+  // smallest h/l accepted: below it the support (2h) holds too few neighbours
+  static constexpr double HL_MIN = 0.7;
   void density(const VCSPH::FluidRows &, double **pos, double *out, double *gout,
                int cand = CAND_NONE);
   void density_gradients(const VCSPH::FluidRows &, double **pos, double *out, double *gout);
   void density_half(const VCSPH::FluidRows &, double **pos, double *out, int cand);
   template <int DIM, int VIR>
   void density_gradients_t(const VCSPH::FluidRows &, double **, double *, double *);
+  int step_vflag() const;
   bool virial_wanted() const;
   template <int DIM> void density_half_t(const VCSPH::FluidRows &, double **, double *, int);
   void comm_varphi();
