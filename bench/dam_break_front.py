@@ -9,7 +9,10 @@ cap, no viscosity, viscosities 100 and 1000 times water's, `surface relative` an
 (fix vcsph keywords), and a gate that holds the column and is lifted at 2, 4, 8 or 16 m/s
 (U / sqrt(g a) = 2.0 / 4.0 / 8.1 / 16.2; the plate's bottom passes the column's top after
 100 / 50 / 25 / 12.5 ms, T = 1.4 / 0.70 / 0.35 / 0.18; dt capped at l / (4 U)), the mechanism
-usually blamed for the experiments' late start.
+usually blamed for the experiments' late start. Last, LAMMPS's own weakly compressible SPH
+(sph/taitwater, the scene of bench/dam_break_speed_error.py: same particles, c = 20 m/s,
+dt = 0.125 h/c) at artificial viscosities alpha = 0.1 (that bench's), 0.05 and 0.02 (0.01
+lost an atom near t = 0.2 s), and at 0.1 between fluid pairs only (none against the walls).
 For every run it prints
 
   * the front's relative error against Martin & Moyce (2.25 in column) at the tabulated
@@ -20,7 +23,7 @@ For every run it prints
     and only started earlier; drifting lags mean a wrong speed.
 
 Writes bench/dam_break_front.{md,png} (the plot: Z(T) of the default and a/l = 40 runs, the
-default shifted by its mean lag, and both experiments). About 40 s on 1 rank.
+default shifted by its mean lag, and both experiments). About 50 s on 1 rank.
 
   .venv/bin/python bench/dam_break_front.py [--keep DIR]
 """
@@ -30,7 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from benchlib import run_measured, write_table
+from benchlib import fmt, run_measured, write_table
+from dam_break_speed_error import wcsph_deck
 from vcsph import analysis, scenes
 
 HERE = Path(__file__).resolve().parent
@@ -64,11 +68,32 @@ RUNS = [
     ("gate lifted at 4 m/s", dict(gate=4.0)),
     ("gate lifted at 8 m/s", dict(gate=8.0)),
     ("gate lifted at 16 m/s", dict(gate=16.0)),
+    # LAMMPS WCSPH: (alpha between fluid pairs, alpha against the walls)
+    ("LAMMPS WCSPH, alpha 0.1", ("wcsph", 0.1, 0.1)),
+    ("LAMMPS WCSPH, alpha 0.1, none at walls", ("wcsph", 0.1, 0.0)),
+    ("LAMMPS WCSPH, alpha 0.02", ("wcsph", 0.02, 0.02)),
+    ("LAMMPS WCSPH, alpha 0.05", ("wcsph", 0.05, 0.05)),
 ]
+WC_C = 20.0    # sound speed (m/s): Mach 0.1 at the front's 2 m/s
+WC_H = 1.2     # h / l, as in the VCSPH default
+
+
+def wcsph(alpha, wall_alpha):
+    """The default scene on sph/taitwater (dam_break_speed_error.wcsph_deck, its stable
+    dt = 0.125 h/c), thermo every 2.5 ms like the VCSPH runs; the wall types (2 against fluid
+    types 1 and 3) get wall_alpha."""
+    l = A / 20
+    dt = 0.125 * WC_H * l / WC_C
+    lines = wcsph_deck(A, l, T_END, WC_C, alpha, dt, round(2.5e-3 / dt), hfac=WC_H).split("\n")
+    i = next(k for k, s in enumerate(lines) if s.startswith("pair_coeff"))
+    lines[i + 1:i + 1] = [f"pair_coeff      {t} {fmt(scenes.RHO_WATER)} {fmt(WC_C)} {fmt(wall_alpha)} {fmt(2 * WC_H * l)}"
+                          for t in ("1 2", "2 3")]
+    return "\n".join(lines)
 
 
 def measure(label, kw, workdir):
-    deck = scenes.dam_break(dim=2, a=A, t_end=T_END, thermo=5, **kw)
+    deck = (wcsph(*kw[1:]) if isinstance(kw, tuple)
+            else scenes.dam_break(dim=2, a=A, t_end=T_END, thermo=5, **kw))
     _, th, (wall, _, steps, atoms) = run_measured(deck, workdir)
     T, Z = analysis.front_ZT(th, A)
     mm = analysis.front_errors(T, Z, *MM, window=(1.0, 3.0))
