@@ -73,6 +73,36 @@ def test_front_isoline_finds_the_face_of_a_resting_block(kind, hl):
         front_isoline(x, y, V * 1e-3, hl * l, kind)
 
 
+def test_front_isoline_leaves_out_spray_and_keeps_a_film():
+    # a review: the window was anchored on max x, so one droplet 10h ahead of the block gave
+    # "nowhere reaches" (airborne) or became the front (on the floor, where its image lifts c
+    # above 1/2). Spray now counts neither way; a one-particle film on the floor, connected to
+    # the block, is fluid: its tip particle at 0.1 + 9.5 l with c = 1/2 about l/2 beyond
+    # (the resting block's face, 0.1 = 20 l, to the step l/50 by the test above)
+    l, h = 0.005, 1.2 * 0.005
+    i, j = np.meshgrid(np.arange(20), np.arange(8))
+    x, y, V = (i.ravel() + 0.5) * l, (j.ravel() + 0.5) * l, np.full(160, l * l)
+    block = front_isoline(x, y, V, h, step=l / 50)
+    for dy in (0.02, 0.5 * l):  # airborne, on the floor
+        assert front_isoline(np.r_[x, 0.1 + 10 * h], np.r_[y, dy], np.r_[V, l * l], h,
+                             step=l / 50) == block
+    fx = 20 * l + (np.arange(10) + 0.5) * l
+    film = front_isoline(np.r_[x, fx], np.r_[y, np.full(10, 0.5 * l)], np.r_[V, np.full(10, l * l)], h,
+                         step=l / 50)
+    assert abs(film - (fx[-1] + 0.5 * l)) < 0.25 * l, film
+
+
+def test_front_lags_take_the_first_arrival_and_refuse_empty_input():
+    # Z flat at 1.5 from T = 1 to 3: the front first reached 1.5 at T = 1, so a reference point
+    # (2.0, 1.5) lags by 1.0 (np.interp on the flat stretch gave T = 3, a lag of -1.0)
+    lags = front_lags(np.array([0, 1, 2, 3, 4.0]), np.array([1, 1.5, 1.5, 1.5, 3]), [2.0, 3.5], [1.5, 2.25],
+                      window=(0, 5))
+    assert [lag for _, _, lag in lags] == pytest.approx([1.0, 3.5 - 3.5])
+    for f in (front_lags, front_errors):
+        with pytest.raises(ValueError, match="non-empty"):
+            f([], [], [1.0], [1.0])
+
+
 def test_lifted_gate_is_placed_like_the_walls_and_fast_gates_approach_instant_release(workdir):
     # scenes.dam_break(gate=U): a boundary plate as thick as the walls holds the column and is
     # lifted at U (velocity + fix nve + fix setforce: boundary atoms that another fix moves,

@@ -259,6 +259,24 @@ def test_fluid_type_atoms_in_no_group_are_named(workdir):
     assert "neither it nor" not in after and "106 atoms in group fluid" in after
 
 
+@pytest.mark.parametrize("wall_group", [False, True])
+def test_atoms_of_other_types_in_no_group_are_named_once(workdir, wall_group):
+    # an obstacle of a third type left out of the boundary group: the fluid passed through it
+    # with no word (a review: thermo bit-identical to the run without it). Once per fix, over
+    # two runs; in the boundary group it is silent
+    text = deck().replace("create_box 2 box", "create_box 3 box").replace(
+        "group wall type 2", "region ob block 0.11 0.14 0 0.03 INF INF units box\n"
+        "create_atoms 3 region ob\ngroup wall type 2" + (" 3" if wall_group else ""))
+    rc, log, out = run_deck(text.replace("run 2", "run 2\nrun 2"), workdir, check=False)
+    assert rc == 0 and "ERROR" not in out, out[-1500:]
+    n = int(re.findall(r"Created (\d+) atoms", out)[2])  # fluid, wall, obstacle
+    assert n > 0
+    msg = (f"WARNING: Fix vcsph: {n} atoms (the first: atom 140) are in neither the fluid group "
+           "fluid nor the boundary group wall, so the fluid passes through them")
+    assert out.count(msg) == (0 if wall_group else 1), out[-1500:]
+    assert ("are in neither the fluid group" in out) == (not wall_group)
+
+
 @pytest.mark.parametrize("exclude", ["type 1 1", "group fluid wall"])
 def test_excluding_fluid_pairs_warns_and_leaves_the_sph_sums_whole(workdir, exclude):
     # fix vcsph builds the fluid's neighbour rows itself, so neigh_modify exclude cannot take
@@ -312,6 +330,24 @@ def test_vref_on_a_restart_with_an_empty_rank_does_not_hang(workdir):
     # the restart's volumes are kept on every rank (vref, here 2e-4, applies at the first run
     # only): sum 100 x 1e-4
     assert read_thermo(log)[-1]["c_vs"][-1] == pytest.approx(1e-2, rel=1e-9)
+    # and the deck is told so, once (before, the keyword was dropped without a word)
+    assert out.count("WARNING: Fix vcsph: keyword vref is not applied: the restart file gave") == 1
+
+
+@pytest.mark.parametrize("spacing,warns", [("0.012", True), ("0.01", False), ("", False)])
+def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, warns):
+    # the file's V_ref (l = 0.01) stand; spacing only sizes atoms created later, so a different
+    # one is said to leave the read atoms alone (the file's own l is silent)
+    text = (deck().replace("run 2", "run 2\nwrite_restart r.restart\n")
+            + "clear\nread_restart r.restart\nneighbor 0.01 bin\n"
+            f"fix sph fluid vcsph boundary wall {'spacing ' + spacing if spacing else ''}\n"
+            "compute c fluid vcsph/atom\ncompute vs fluid reduce sum c_c[1]\n"
+            "thermo_style custom step c_vs\nthermo_modify format float %.10g\nrun 1\n")
+    rc, log, out = run_deck(text, workdir, check=False)
+    assert rc == 0 and "ERROR" not in out, out[-1500:]
+    assert read_thermo(log)[-1]["c_vs"][-1] == pytest.approx(1e-2, rel=1e-9)  # 100 x 1e-4 kept
+    msg = "WARNING: Fix vcsph: keyword spacing 0.012 gives l^2 = 0.000144 only to fluid atoms"
+    assert (msg in out) == warns, out[-1500:]
 
 
 @pytest.mark.parametrize("call,msg", [
@@ -354,6 +390,12 @@ def test_vref_on_a_restart_with_an_empty_rank_does_not_hang(workdir):
     ("scenes.critical_height(-1, 30)", "critical_height: cohesion must be a finite number >= 0"),
     ("scenes.bucket_x0(l0=-1)", "bucket_x0: l0 must be a finite number > 0"),
     ("scenes.schedule_expr([(0, 1.5), (True, 1.0)])", "points must be (time, ratio) pairs"),
+    # sizes that put the material outside its tank: these wrote decks whose fluid and wall
+    # atoms shared lattice sites (a review)
+    ("scenes.column_collapse(L=0.5)", "column_collapse: the tank must be longer than the column"),
+    ("scenes.instant_snow(L=0.03)", "instant_snow: a must be below L"),
+    ("scenes.instant_snow(dim=3, D=0.03)", "instant_snow: a must be below D"),
+    ("scenes.sand_pile(L=0.05)", "sand_pile: the heap's base"),
 ])
 def test_scene_builders_reject_bad_arguments(call, msg):
     # they used to write decks that LAMMPS refused obscurely, divide by zero, or allocate GiB
@@ -635,10 +677,35 @@ def test_frame_measures_refuse_frames_without_the_particles_they_measure():
                       (lambda: analysis.group_count("12 atoms in group wall\n", "fluid"), "group_count")):
         with pytest.raises(ValueError, match=msg):
             call()
+    # the pile measures read y as the height: a 3D frame (z up) is refused, not misread
+    with pytest.raises(ValueError, match="surface_columns: measures a 2D pile"):
+        analysis.heap_angles(dict(walls, type=np.array([1, 1])), dim=3)
+    with pytest.raises(ValueError, match="must be finite"):
+        t = np.linspace(0, 1, 20)
+        analysis.oscillation_fit(t, np.where(t > 0.5, np.nan, np.cos(6 * t)), 6.0)
     # and the same helpers still measure a frame that has what they need
     one = dict(walls, type=np.array([1, 1]), y=np.array([0.1, 0.3]))
     assert analysis.surface_columns(one)[1].max() == pytest.approx(0.3 + 0.5e-2)
     assert analysis.group_count("12 atoms in group wall\n", "wall") == 12
+
+
+def test_fill_volume_takes_columns_across_both_directions_in_3d():
+    # a 3D bucket's fill height was the mean over x-slabs of their highest particle, so one
+    # raised particle lifted its whole slab (a review: +3.1 % on a jittered block against
+    # +1.2 % in 2D). A 10 x 10 x 6 block at spacing l with one particle raised by 3 l: n x n
+    # columns of at least 2l (n = int(10 l / 2 l), 4 here, l = V^(1/3) being 1 ulp above 0.01),
+    # one of them 3 l higher, so H = 6 l + 3 l / n^2 exactly (slabs: 3 l / n)
+    l = 0.01
+    i, j, k = (a.ravel() for a in np.meshgrid(np.arange(10), np.arange(10), np.arange(6)))
+    x, y, z = (i + 0.5) * l, (j + 0.5) * l, (k + 0.5) * l
+    z[-1] += 3 * l
+    fr = dict(x=x, y=y, z=z, type=np.ones(x.size, int), **{"c_sph[1]": np.full(x.size, l ** 3)})
+    vol, H, ll = analysis.fill_volume(fr, 0.0, 0.1, dim=3, y0=0.0, y1=0.1)
+    assert ll == pytest.approx(l, rel=1e-12)
+    n = int(0.1 / (2 * ll))
+    assert n in (4, 5)
+    assert H == pytest.approx(6 * l + 3 * l / n ** 2, rel=1e-12)
+    assert vol == pytest.approx(H * 0.01, rel=1e-12)
 
 
 @pytest.mark.parametrize("walls,warns", [
@@ -749,6 +816,27 @@ def test_atoms_at_one_place_are_an_error_and_a_crowded_start_warns(workdir, np_)
     assert rc == 0 and "at the start atom" not in out, out[-1500:]
 
 
+@pytest.mark.parametrize("np_,first", [(1, "run 2"), (2, "run 2"), (1, "run 0")])
+def test_an_atom_crowded_in_between_runs_warns_at_the_next_setup(workdir, np_, first):
+    # the start check ran only at the fix's first setup: an atom created 0.3 l from a fluid
+    # atom after a first run (also after a first `run 0`) got no word, and in a dam break the
+    # run later stopped with an instability that blamed adapt (a review)
+    at = "create_atoms 1 single 0.008 0.005 0 units box\ngroup fluid type 1\n"
+    text = deck().replace("run 2", f"{first}\n{at}run 2\nrun 1")
+    rc, log, out = run_deck(text, workdir, np=np_, check=False)
+    assert rc == 0, out[-1500:]
+    m = re.findall(r"WARNING: Fix vcsph: at the start of this run atom (\d+) is (\S+) % above its rest "
+                   r"density: atoms placed since the last run", out)
+    # once: the next run's setup, after the first step parted the pair (atom 140 is the new one,
+    # or its partner at the same error); 22 % at the first setup, threshold 15 %
+    assert len(m) == 1, out[-1500:]
+    assert int(m[0][0]) in range(1, 141) and 15 < float(m[0][1]) < 30, m
+    # the control: later runs of the lattice alone are silent
+    rc, log, out = run_deck(deck().replace("run 2", f"{first}\nrun 2\nrun 1"), workdir / "plain",
+                            np=np_, check=False)
+    assert rc == 0 and "above its rest density" not in out, out[-1500:]
+
+
 def test_an_atom_moved_beyond_a_fixed_face_between_runs_is_named_at_setup(workdir):
     # a set command (or a step that an ERROR stopped, which leaves its state) put fluid atom 5
     # above the box's f face between two runs: the run's setup exchanges atoms before any step,
@@ -770,7 +858,10 @@ def test_a_tolerance_below_what_the_iterations_reach_is_not_called_an_instabilit
     err = [l for l in out.splitlines() if l.startswith("ERROR")][0]
     avg = float(re.search(r"average error (\S+),", err).group(1))
     assert avg < 1e-4, err  # the condition of the wording
-    assert "the tolerance is below what the iterations reach: raise tol" in err, err
+    # the cap on iterations may be the cause as well (a review: tol 2e-5 with iter 3 5 stopped
+    # so, and iter 3 50 met it), so the stop names both
+    assert ("the error stays this small, so this is no instability: raise iter max (now 50) "
+            "or tol (or tolmax)") in err, err
     assert "unstable" not in err
 
 

@@ -155,7 +155,9 @@ def test_other_integrators_move_with_the_steps_dt(tmp_path):
         "thermo_style    custom step time f_sph[4] v_xt\nthermo_modify   format float %.15g\n"
         "run             ${nsteps}")
     _, log, out = run_deck(deck, tmp_path, variables={"nsteps": 150})
-    assert "WARNING: Fix vcsph" not in out, out[-2000:]
+    # no word from adapt; the tracer, in neither group, is named once (it takes no part in SPH)
+    warnings = [l for l in out.splitlines() if l.startswith("WARNING: Fix vcsph")]
+    assert len(warnings) == 1 and "1 atoms (the first: atom 1407) are in neither" in warnings[0], warnings
     th = read_thermo(log)[-1]
     assert len(np.unique(th["f_sph[4]"][1:])) > 20  # the cfl limit changes dt
     # the free atom's path against the run's time, to round-off of the sums (1e-16 m per step)

@@ -172,3 +172,37 @@ def test_restart_file_written_during_a_run_continues_schedule(tmp_path):
         "read_restart ../ref/mid.300\n", "read_restart ../ref/mid.300\nreset_timestep 300 time 0\n")
     _, log3, _ = run_deck(deck3.replace("\nrun 300\n", "\nrun 0\n"), tmp_path / "c")
     assert read_thermo(log3)[-1]["Time"][0] == 0.0
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_bucket_fluid_starts_at_the_rest_standoff_from_every_wall(tmp_path, dim):
+    # scenes place the fluid one spacing plus the rest gap (ALGORITHM.md 6) from each wall it
+    # touches. The 3D bucket's far-y shift moved the tank's outer wall instead of the bucket's
+    # own, leaving the fluid 2 gaps too close to that side (a review: 9.45 against 10.55 mm):
+    # the closest fluid-wall distance of the whole scene must be l + gap on every side
+    deck = scenes.bucket(dim=dim).replace("run             ${nsteps}",
+                                          "write_dump all custom dump.0 id type x y z modify format float %.15g\n"
+                                          "run 0")
+    run_deck(deck, tmp_path)
+    fr = read_dump(tmp_path / "dump.0")
+    cols = ["x", "y"] if dim == 2 else ["x", "y", "z"]
+    P = np.stack([fr[c] for c in cols], axis=1)
+    fl, wl = P[fr["type"] != 2], P[fr["type"] == 2]
+    var = {s.split()[1]: s.split()[3] for s in deck.splitlines() if s.startswith("variable") and
+           s.split()[1] in ("l", "gap")}
+    l, gap = float(var["l"]), float(var["gap"])
+    # per axis and side: the fluid atoms of the outermost layer, and the axial distance to the
+    # wall atoms across (those within l/2 in the other coordinates; the fluid's own shift by
+    # the gap in them is less)
+    for k in range(dim):
+        other = [c for c in range(dim) if c != k]
+        for sgn, edge in ((-1, fl[:, k].min()), (1, fl[:, k].max())):
+            if k == dim - 1 and sgn == 1:
+                continue  # the free surface: no wall above
+            gaps = []
+            for p in fl[np.abs(fl[:, k] - edge) < 1e-9]:
+                across = (np.abs(wl[:, other] - p[other]) < 0.5 * l).all(axis=1) & (sgn * (wl[:, k] - p[k]) > 0)
+                if across.any():
+                    gaps.append(np.abs(wl[across, k] - p[k]).min())
+            assert gaps, (cols[k], sgn)
+            assert min(gaps) == pytest.approx(l + gap, abs=1e-9), (cols[k], sgn, min(gaps))

@@ -105,6 +105,10 @@ def front_isoline(x, y, V, h, kind="wendland", floor=0.0, level=0.5, step=None):
     resolved surface. The floor mirrors each particle (x_j, 2 floor - y_j), so c is about 1 at a
     free-slip floor under resting fluid. A measure of the front that does not depend on one
     particle's position, against max x + l/2: for a film thinner than h they differ.
+    Spray does not count: the front is the furthest sample of the region c >= level that is
+    connected (through neighbouring samples) to the fluid up to the furthest particle that has
+    a neighbour within 2h and whose own kernel sum reaches `level`; a lone particle, or a
+    droplet that a gap below `level` separates from that fluid, is left out.
     x, y, V: the fluid particles (arrays); step: the sampling distance (default h/20)."""
     from .lattice import kernel
 
@@ -114,16 +118,40 @@ def front_isoline(x, y, V, h, kind="wendland", floor=0.0, level=0.5, step=None):
     _need(h > 0 and 0 < level < 1, "front_isoline", "h must be > 0 and level in (0, 1)")
     W, _ = kernel(kind, 2, h)
     step = step or h / 20
-    near = x > x.max() - 6 * h  # the particles that reach the samples (x >= x.max() - 4h)
+
+    def csum(px, py, xs, ys, Vs):  # c at the points (px, py), floor images included
+        dx = px[:, None] - xs
+        return (Vs * (W(np.hypot(dx, py[:, None] - ys))
+                      + W(np.hypot(dx, py[:, None] + ys - 2 * floor)))).sum(axis=1)
+
+    anchor = None
+    for i in np.argsort(-x, kind="stable"):  # spray first: few particles to pass
+        d = np.hypot(x - x[i], y - y[i])
+        lone = np.count_nonzero(d < 2 * h) < 2  # no other particle in reach: a droplet
+        if not lone and csum(x[i:i + 1], y[i:i + 1], x, y, V)[0] >= level:
+            anchor = x[i]
+            break
+    _need(anchor is not None, "front_isoline", f"the kernel sum nowhere reaches {level} "
+          "(is V the particles' volume and h the pair style's?)")
+    near = x > anchor - 6 * h  # the particles that reach the samples (x >= anchor - 4h)
     xs, ys, Vs = x[near], y[near], V[near]
-    gx = np.arange(x.max() - 4 * h, x.max() + 2 * h, step)
-    best = None
-    for yy in np.arange(floor, ys.max() + 2 * h, step):
-        dx = gx[:, None] - xs
-        c = (Vs * (W(np.hypot(dx, yy - ys)) + W(np.hypot(dx, yy + ys - 2 * floor)))).sum(axis=1)
-        if (c >= level).any():
-            xb = gx[c >= level].max()
-            best = xb if best is None else max(best, xb)
+    gx = np.arange(anchor - 4 * h, x.max() + 2 * h, step)
+    gy = np.arange(floor, ys.max() + 2 * h, step)
+    inside = np.array([csum(gx, np.full_like(gx, yy), xs, ys, Vs) >= level for yy in gy])
+    # the region connected to the samples at or behind the anchor (4-neighbour flood fill)
+    reach = inside & (gx <= anchor)[None, :]
+    while True:
+        grow = reach.copy()
+        grow[1:] |= reach[:-1]
+        grow[:-1] |= reach[1:]
+        grow[:, 1:] |= reach[:, :-1]
+        grow[:, :-1] |= reach[:, 1:]
+        grow &= inside
+        if (grow == reach).all():
+            break
+        reach = grow
+    cols = np.flatnonzero(reach.any(axis=0))
+    best = float(gx[cols[-1]]) if cols.size else None
     _need(best is not None, "front_isoline", f"the kernel sum nowhere reaches {level} "
           "(is V the particles' volume and h the pair style's?)")
     return float(best)
@@ -131,6 +159,8 @@ def front_isoline(x, y, V, h, kind="wendland", floor=0.0, level=0.5, step=None):
 
 def front_errors(T, Z, Tref, Zref, window=(1.0, 3.0)):
     """Relative error of the simulated front at each reference point inside window."""
+    T, Z = np.asarray(T, dtype=float), np.asarray(Z, dtype=float)
+    _need(T.size > 0 and T.shape == Z.shape, "front_errors", "T and Z must be non-empty arrays of one length")
     out = []
     for t, z in zip(Tref, Zref):
         if window[0] <= t <= window[1] and T[0] <= t <= T[-1]:
@@ -144,11 +174,18 @@ def front_lags(T, Z, Tref, Zref, window=(0.8, 2.6)):
     with t in window, t minus the simulated T at which Z first reaches z (interpolated).
     A front that moves at the experiment's speed but started earlier gives equal lags; a
     wrong speed makes them drift. Returns [(t, z, lag)] for the points the run reached."""
-    Zrun = np.maximum.accumulate(np.asarray(Z, dtype=float))  # first arrival: Z made monotone
+    T, Z = np.asarray(T, dtype=float), np.asarray(Z, dtype=float)
+    _need(T.size > 0 and T.shape == Z.shape, "front_lags", "T and Z must be non-empty arrays of one length")
+    Zrun = np.maximum.accumulate(Z)  # first arrival: Z made monotone
     out = []
     for t, z in zip(Tref, Zref):
         if window[0] <= t <= window[1] and Zrun[0] <= z <= Zrun[-1]:
-            out.append((t, z, t - float(np.interp(z, Zrun, T))))
+            k = int(np.argmax(Zrun >= z))  # the first sample at or past z (np.interp takes
+            if k == 0 or Zrun[k] == z:     # the last of equal values)
+                ts = T[k]
+            else:
+                ts = T[k - 1] + (z - Zrun[k - 1]) / (Zrun[k] - Zrun[k - 1]) * (T[k] - T[k - 1])
+            out.append((t, z, t - float(ts)))
     return out
 
 
@@ -162,6 +199,7 @@ def oscillation_fit(t, y, omega_guess, span=0.25):
     t = np.asarray(t, float)
     y = np.asarray(y, float)
     _need(t.size == y.size and t.size >= 8, "oscillation_fit", "needs t and y of equal length >= 8")
+    _need(np.isfinite(t).all() and np.isfinite(y).all(), "oscillation_fit", "t and y must be finite (no NaN)")
     _need(omega_guess > 0 and 0 < span < 1, "oscillation_fit", "needs omega_guess > 0 and 0 < span < 1")
     s = t - t[0]
 
@@ -259,8 +297,8 @@ def plot_particles(frame, path, color="c_sph[4]", title=""):
 
 def fill_volume(frame, x0, x1, dim=2, depth=None, y0=None, y1=None):
     """Fluid volume in a bucket measured from the free surface: the mean over columns of
-    width 2l of the highest particle, plus l/2, times the bucket's area (l = V^(1/d) of the
-    particles). x0, x1 (and y0, y1 in 3D) are the inner faces of the bucket."""
+    width 2l (2l x 2l in 3D) of the highest particle, plus l/2, times the bucket's area (l =
+    V^(1/d) of the particles). x0, x1 (and y0, y1 in 3D) are the inner faces of the bucket."""
     up = "y" if dim == 2 else "z"
     fl = frame["type"] != 2
     x, z = frame["x"][fl], frame[up][fl]
@@ -275,10 +313,15 @@ def fill_volume(frame, x0, x1, dim=2, depth=None, y0=None, y1=None):
     tops = []
     nb = max(1, int((x1 - x0) / (2 * l)))
     edges = np.linspace(x0, x1, nb + 1)
+    if dim == 3:  # columns across y too: the top of a whole slab is its highest of ~2 N_y
+        ny = max(1, int((y1 - y0) / (2 * l)))
+        yedges = np.linspace(y0, y1, ny + 1)
     for a, b in zip(edges, edges[1:]):
         sel = inside & (x >= a) & (x < b)
-        if sel.any():
-            tops.append(z[sel].max())
+        for c, d in (zip(yedges, yedges[1:]) if dim == 3 else [(None, None)]):
+            cell = sel & (y >= c) & (y < d) if dim == 3 else sel
+            if cell.any():
+                tops.append(z[cell].max())
     H = float(np.mean(tops)) + 0.5 * l
     area = (x1 - x0) * ((y1 - y0) if dim == 3 else 1.0)
     return H * area, H, l
@@ -332,6 +375,18 @@ def _pairs_within(a, b, r):
     return np.concatenate(out, axis=0)
 
 
+def _nearest(a, b, skip_self=False):
+    """For each row of a, the distance to the nearest row of b (skip_self: a is b, the row
+    itself left out); in chunks, never the whole matrix (a 3D frame of 64k particles)."""
+    out = np.empty(len(a))
+    for k in range(0, len(a), 256):
+        d = np.linalg.norm(a[k:k + 256, None, :] - b[None, :, :], axis=2)
+        if skip_self:
+            d[np.arange(len(d)), np.arange(k, k + len(d))] = np.inf
+        out[k:k + 256] = d.min(axis=1)
+    return out
+
+
 def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
     """Interface between particles of two volumes. The default types are Rayleigh-Taylor's
     (small type 3 above large type 1); for the two-layer column, whose upper type 3 is the
@@ -355,12 +410,10 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
     _need(np.all(Vs > 0), "interface_measures",
           f"particles of type {small_type} have no volume (V = 0: boundary particles?)")
     ls = float(np.median(Vs)) ** (1.0 / dim)
-    dSL = _pairs_within(S, L, 0)
-    dSS = _pairs_within(S, S, 0)
-    np.fill_diagonal(dSS, np.inf)
-    at_if = dSL.min(axis=1) < reach * ls
-    nn = dSS.min(axis=1)
-    bulk = dSL.min(axis=1) > 3 * reach * ls
+    dSL = _nearest(S, L)  # each small particle's nearest large one
+    nn = _nearest(S, S, skip_self=True)
+    at_if = dSL < reach * ls
+    bulk = dSL > 3 * reach * ls
     return dict(min_cross=float(dSL.min() / ls),
                 crowding=float(ls / np.median(nn[at_if])) if at_if.any() else float("nan"),
                 crowding_bulk=float(ls / np.median(nn[bulk])) if bulk.any() else float("nan"),
@@ -370,7 +423,8 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
 def surface_columns(frame, dim=2):
     """A 2D pile's surface: for each column of width 2l that holds particles (l = V^(1/d),
     boundary particles left out), its centre x and its highest particle + l/2. Returns
-    (x centres, surface heights, l, particle x)."""
+    (x centres, surface heights, l, particle x). 2D frames only (y is the height)."""
+    _need(dim == 2, "surface_columns", f"measures a 2D pile (y up); got dim={dim!r}")
     fl = frame["type"] != 2
     x, y = frame["x"][fl], frame["y"][fl]
     _need(fl.any(), "surface_columns", "the frame holds no particle that is not a boundary (type 2)")

@@ -86,7 +86,7 @@ def _granular(name, phi, cohesion, rate):
 
 def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt,
           dump, extra_thermo="", extra_cmds="", comment="", touch=(), h=None, mass=None,
-          inner_walls=(), pre_fix="", fix_extra="", post_atoms="", far_x=None, post_gap=""):
+          inner_walls=(), pre_fix="", fix_extra="", post_atoms="", far_x=None, far_y=None, post_gap=""):
     """Common deck: fluid block `fluid` = (x0,x1,y0,y1[,z0,z1]) inside an open-topped
     tank of inner size `tank` = (Lx, Ly[, Lz]) whose inner corner is the origin.
     inner_walls: extra wall blocks (same lattice); h: smoothing length (default hfac*l);
@@ -154,7 +154,7 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
                 "group           farx intersect farxr wall",    # group adds atoms: a new name
                 "displace_atoms  farx move $(2*v_gap) 0 0 units box"]
     if "y" in touch and dim == 3:
-        far += [f"region          fary block INF INF {_fmt(Ly)} INF INF INF units box",
+        far += [f"region          fary block INF INF {_fmt(far_y if far_y is not None else Ly)} INF INF INF units box",
                 "group           faryr region fary",
                 "group           fary intersect faryr wall",
                 "displace_atoms  fary move 0 $(2*v_gap) 0 units box"]
@@ -400,7 +400,7 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
     return _tank(f"bucket{'' if dim == 2 else '-3d'}", dim, l0, fluid, tank, 0.0, kernel, mu, tol, dt,
                  nsteps, thermo, adapt, dump, extra_thermo=" v_ratio v_target", h=h, mass=mass,
                  inner_walls=walls, pre_fix=pre, fix_extra=" vref v_vref volume fluid v_ratio",
-                 touch=("x", "y"), far_x=x0 + Wb,
+                 touch=("x", "y"), far_x=x0 + Wb, far_y=x0 + (D if dim == 3 else 0.0),
                  comment=f"bucket {Wb} wide, {Hb} high (area {area:.4g}); r(t) {schedule}")
 
 
@@ -483,6 +483,8 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
     H = aspect * a
     l = l if l is not None else min(a, H) / 12.0
     L = L if L is not None else max(4.0, 3.0 * aspect + 2.0)
+    if not L > 1:  # L is the tank's length in column widths
+        raise ValueError(f"column_collapse: the tank must be longer than the column (L > 1), got L={L!r}")
     nsteps = int(round(t_end / dt))
     thermo = thermo or max(1, nsteps // 50)
     if dim == 2:
@@ -526,10 +528,13 @@ def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi
                  L=None, thermo=None, dump=0, D=None):
     """Paper Fig. 3, 'instant snow': a granular pile (a wide, H high, centred on a floor)
     whose particles grow to `ratio` times their volume over `ramp`; it must spread, not
-    compress. h = hfac l stays inside the safe band at the largest volume (h/l = hfac/sqrt(r))."""
+    compress. h = hfac l stays inside the safe band at the largest volume (h/l = hfac/r^(1/d))."""
     _common("instant_snow", dim, adapt, a=a, H=H, l=l, ratio=ratio, hfac=hfac, t_end=t_end, dt=dt, L=L, D=D)
     _granular("instant_snow", phi, cohesion, rate)
     L = L if L is not None else 8.0 * a
+    _below("instant_snow", "a", "L", a=a, L=L)  # the pile inside the floor's length
+    if dim == 3 and D is not None:
+        _below("instant_snow", "a", "D", a=a, D=D)
     nsteps = int(round(t_end / dt))
     thermo = thermo or max(1, nsteps // 80)
     x0 = 0.5 * (L - a)
@@ -564,6 +569,9 @@ def sand_pile(dim=2, H=0.09, theta0=60.0, l=0.003, phi=30.0, cohesion=0.0, rate=
         raise ValueError(f"sand_pile: theta0 (flank angle, degrees) must be in (0, 90), got {theta0!r}")
     half = H / math.tan(math.radians(theta0))
     L = L if L is not None else 2.0 * half + 2.5 * H / math.tan(math.radians(max(phi - 10.0, 5.0)))
+    if not 2.0 * half < L:
+        raise ValueError(f"sand_pile: the heap's base 2 H / tan(theta0) = {2.0 * half:.6g} must be shorter "
+                         f"than the floor L, got L={L!r}")
     xc = 0.5 * L
     nsteps = int(round(t_end / dt))
     thermo = thermo or max(1, nsteps // 50)

@@ -101,8 +101,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0),
     wall_movers(0), vel_sent(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), vtens(nullptr),
     nmax_vtens(0), virial_now(0), virial_at_init(0), static_walls(0), boundary_new(0),
-    stepped_file(0), warned_start(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1),
-    warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    stepped_file(0), warned_start(0), warned_inputs(0), created_since(0), xlist(nullptr),
+    maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1),
+    rows_lastcall(-1)
 {
   table = new VCSPH::DeltaTable();
   dp = new VCSPH::DruckerPrager();
@@ -138,6 +139,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   vref_ivar = -1;
   vref_atomstyle = 0;
   vref_done = 0;
+  vref_from_file = 0;
+  spacing_given = 0;
   ratio_atom = vol_new = nullptr;
   nmax_ratio = 0;
 
@@ -190,6 +193,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "spacing") == 0) {
       need(1);
       spacing = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      spacing_given = 1;
       if (!(spacing > 0.0))
         error->all(FLERR, "Fix vcsph: spacing must be > 0, got {}", arg[iarg + 1]);
       iarg += 2;
@@ -855,8 +859,10 @@ void FixVCSPH::init_volume_inputs(double vmin, double vmax, bigint nnovol)
   }
 }
 
-// atoms of a fluid type in neither group (created after the group commands, e.g. create_atoms
-// between runs without a new `group`) take no part in the SPH: say so, once per run
+// atoms in neither the fluid nor the boundary group take no part in the SPH: the fluid passes
+// through them. Of a fluid type (created after the group commands, e.g. create_atoms between
+// runs without a new `group`): said once per run; of other types (an obstacle left out of the
+// boundary group): once per fix, since a deck may mean them to interact only by other pair styles
 void FixVCSPH::check_orphans()
 {
   const int ntypes = atom->ntypes, nlocal = atom->nlocal;
@@ -865,21 +871,104 @@ void FixVCSPH::check_orphans()
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & groupbit) mine[type[i]] = 1;
   MPI_Allreduce(mine.data(), fluid.data(), ntypes + 1, MPI_INT, MPI_MAX, world);
-  bigint n = 0, all;
-  tagint first = NO_ATOM;
+  bigint n[2] = {0, 0}, all[2];    // of a fluid type, of another type
+  tagint first[2] = {NO_ATOM, NO_ATOM};
   for (int i = 0; i < nlocal; i++)
-    if (!(mask[i] & (groupbit | bgroupbit)) && fluid[type[i]])
-      n++, first = MIN(first, atom->tag[i]);
-  MPI_Allreduce(&n, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
-  if (all == 0) return;
-  const tagint who = lowest_tag(first);
-  if (comm->me == 0)
+    if (!(mask[i] & (groupbit | bgroupbit))) {
+      const int k = fluid[type[i]] ? 0 : 1;
+      n[k]++, first[k] = MIN(first[k], atom->tag[i]);
+    }
+  MPI_Allreduce(n, all, 2, MPI_LMP_BIGINT, MPI_SUM, world);
+  const tagint who[2] = {all[0] ? lowest_tag(first[0]) : NO_ATOM,
+                         (all[1] && !warned_inputs) ? lowest_tag(first[1]) : NO_ATOM};
+  if (comm->me) return;
+  if (all[0])
     error->warning(
         FLERR,
         "Fix vcsph: {} atoms (the first: atom {}) have a type of the fluid group {} but are in "
         "neither it nor the boundary group, so they take no part in the SPH; atoms created after "
         "the group commands join a group only by another group command",
-        all, who, group->names[igroup]);
+        all[0], who[0], group->names[igroup]);
+  if (who[1] != NO_ATOM)
+    error->warning(FLERR,
+                   "Fix vcsph: {} atoms (the first: atom {}) are in neither the fluid group {} "
+                   "nor {}, so the fluid passes through them: put walls and obstacles in the "
+                   "boundary group (keyword boundary)",
+                   all[1], who[1], group->names[igroup],
+                   bgroupbit ? fmt::format("the boundary group {}", bgroup_id)
+                             : std::string("a boundary group (none is given)"));
+}
+
+// once per fix, at its first setup: inputs that would otherwise change nothing without a word
+void FixVCSPH::check_inputs_once()
+{
+  if (warned_inputs) return;
+  warned_inputs = 1;
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  // a volume schedule whose group holds no fluid atom (a misspelt or empty group)
+  const int ns = (int) schedules.size();
+  std::vector<bigint> mine(ns + 1, 0), all(ns + 1, 0);
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    mine[ns]++;
+    for (int k = 0; k < ns; k++)
+      if (mask[i] & schedules[k].groupbit) mine[k]++;
+  }
+  MPI_Allreduce(mine.data(), all.data(), ns + 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  if (comm->me) return;
+  for (int k = 0; k < ns; k++)
+    if (all[k] == 0)
+      error->warning(FLERR,
+                     "Fix vcsph: volume group {} holds no atom of the fluid group {}, so its "
+                     "schedule v_{} changes no volume",
+                     schedules[k].group, group->names[igroup], schedules[k].var);
+  // after read_restart the file's V_ref stand (the Per-particle state of doc/fix_vcsph.md)
+  if (vref_from_file && !vref_var.empty())
+    error->warning(FLERR,
+                   "Fix vcsph: keyword vref is not applied: the restart file gave the fluid "
+                   "atoms their V_ref; only fluid atoms without one take v_{} (to change the "
+                   "volumes of a restarted run, use a volume schedule)",
+                   vref_var);
+  const double va = pow(spacing, dim);
+  if (vref_from_file && spacing_given && vanchor > 0.0 && !vanchor_h &&
+      fabs(va - vanchor) > 1e-12 * vanchor)
+    error->warning(FLERR,
+                   "Fix vcsph: keyword spacing {} gives l^{} = {:.6g} only to fluid atoms without "
+                   "a volume; the {} fluid atoms keep the V_ref of the restart file (its l^{} "
+                   "is {:.6g}); use a volume schedule to change them",
+                   spacing, dim, va, all[ns], dim, vanchor);
+}
+
+// at a later run's setup: atoms put much closer than their volumes allow since the last run
+// (create_atoms into the fluid, displace_atoms, set x), which the first step pushes apart.
+// The steps keep every atom near its rest density (the examples' steps stay below a few %),
+// while err holds the last step's e for output, so the error at x^n is taken here afresh
+void FixVCSPH::check_crowding()
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  auto e_of = [&](int i) {
+    double dh, sl;
+    table->lookup(vol[i], dh, sl);
+    return vphi[i] / sl - 1.0;
+  };
+  double emx = -1.0, gmx;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) emx = MAX(emx, e_of(i));
+  MPI_Allreduce(&emx, &gmx, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (!(gmx > 0.15)) return;
+  tagint mine = NO_ATOM;
+  for (int i = 0; i < nlocal; i++)
+    if ((mask[i] & groupbit) && e_of(i) == gmx) mine = MIN(mine, atom->tag[i]);
+  const tagint who = lowest_tag(mine);
+  if (comm->me == 0)
+    error->warning(FLERR,
+                   "Fix vcsph: at the start of this run atom {} is {:.3g} % above its rest "
+                   "density: atoms placed since the last run much closer than their volumes "
+                   "allow (create_atoms into the fluid, displace_atoms?), which the first step "
+                   "pushes apart; remove them (delete_atoms overlap) or place them in free space",
+                   who, 100.0 * gmx);
 }
 
 void FixVCSPH::setup(int vflag)
@@ -889,6 +978,7 @@ void FixVCSPH::setup(int vflag)
   for (int k = 0; k < 6; k++) virial[k] = 0.0;
   v_init(vflag);
   check_orphans();
+  check_inputs_once();
   int mine = 0;
   for (int i = 0; i < atom->nlocal && !mine; i++)
     mine = (atom->mask[i] & bgroupbit) && !moved_wall(i);
@@ -925,7 +1015,8 @@ void FixVCSPH::setup(int vflag)
   // checked once per fix, at its first setup (a second run 0 is silent); a fix defined after
   // read_restart checks the file's state, which its steps converged to within tol
   const double far = MAX(0.02, 2.0 * tol);
-  if (!stepped && !warned_start && comm->me == 0) {
+  const int first_check = !stepped && !warned_start;
+  if (first_check && comm->me == 0) {
     if (err_avg > far)
       error->warning(
           FLERR,
@@ -944,7 +1035,7 @@ void FixVCSPH::setup(int vflag)
   // a few atoms much closer than their volumes allow (overlapping regions, atoms set by hand):
   // a low mean hides them (an extra atom in a lattice: 22 % at 0.3 l from another; the
   // examples start below 7 % at every atom)
-  if (!stepped && !warned_start && err_avg <= far && err_max > 0.15) {
+  if (first_check && err_avg <= far && err_max > 0.15) {
     const tagint who = max_error_atom();
     if (comm->me == 0)
       error->warning(FLERR,
@@ -954,6 +1045,8 @@ void FixVCSPH::setup(int vflag)
                      who, 100.0 * err_max, 100.0 * err_avg);
   }
   if (!stepped) warned_start = 1;
+  // every later setup (also after a first `run 0`), from the density at x^n
+  if (!first_check) check_crowding();
   // adapt: this run's first dt from the state now; the same as the last step's end_of_step
   // chose unless something changed between the runs (v, skin, mu, adapt's values, timestep)
   dt_at_setup[0] = update->dt;
@@ -2588,9 +2681,11 @@ void FixVCSPH::report_unconverged()
                  "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
                  "error {:.3g}, max {:.3g} at atom {}{}); {}{}",
                  nfail_consec, update->ntimestep, err_avg, err_max, who, crit,
-                 small ? "the error stays this small, so the tolerance is below what the "
-                         "iterations reach: raise tol (or tolmax), or reduce the time step"
-                       : "the solver is unstable: reduce the time step",
+                 small ? fmt::format("the error stays this small, so this is no instability: "
+                                     "raise iter max (now {}) or tol (or tolmax), or reduce the "
+                                     "time step",
+                                     kmax)
+                       : std::string("the solver is unstable: reduce the time step"),
                  under);
     if (comm->me == 0)
       error->warning(FLERR,
@@ -3080,7 +3175,7 @@ void FixVCSPH::restart(char *buf)
   gmean[0] = list[1];
   gmean[1] = list[2];
   gmean[2] = list[3];
-  vref_done = ((int) list[4]) & 1;
+  vref_done = vref_from_file = ((int) list[4]) & 1;
   dt_chosen = (((int) list[4]) >> 1) & 1;
   stepped_file = (((int) list[4]) >> 2) & 1;
   if ((((int) list[4]) >> 3) & 1) vanchor = list[5], vanchor_h = 0;

@@ -131,7 +131,9 @@ class FixVCSPH : public Fix {
   std::vector<Schedule> schedules;
   std::string vref_var;
   int vref_ivar, vref_atomstyle, vref_done;
-  int dt_chosen;            // adapt has chosen a dt once: later choices grow by at most 1.2x
+  int vref_from_file;    // a restart file gave the fluid atoms their V_ref (keyword vref ignored)
+  int spacing_given;     // keyword spacing (not the lattice's)
+  int dt_chosen;         // adapt has chosen a dt once: later choices grow by at most 1.2x
   double dt_last_chosen;    // adapt's last choice (a timestep command since is chosen again)
   double dt_step;           // the dt of the last step, f_ID[4] (adapt sets the next one)
   std::string unstable;     // an instability adapt found at a step's end: the next step stops
@@ -192,6 +194,7 @@ class FixVCSPH : public Fix {
   int boundary_new;      // a boundary atom was created on this rank since the last V_b
   int stepped_file;      // read from a restart file written after steps of the writing fix
   int warned_start;      // the start density check ran (once per fix)
+  int warned_inputs;     // the once-per-fix checks of inputs that have no effect ran
   int created_since;     // a fluid atom was created since the last volume update
   int fluid_new;         // this step: some fluid atom is new (created, or joined the group)
   int step_open;         // a step began and did not reach its end (an error stopped it)
@@ -255,6 +258,8 @@ class FixVCSPH : public Fix {
   bool has_boundary_volume(int i) const;
   bool output_follows() const;
   void check_orphans();
+  void check_inputs_once();
+  void check_crowding();
   void restore_time(double file_time, bigint file_step);    // of a restart file
   void check_exclusions();
   void box_shape(double *b) const;
