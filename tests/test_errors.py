@@ -396,6 +396,8 @@ def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, w
     ("scenes.instant_snow(L=0.03)", "instant_snow: a must be below L"),
     ("scenes.instant_snow(dim=3, D=0.03)", "instant_snow: a must be below D"),
     ("scenes.sand_pile(L=0.05)", "sand_pile: the heap's base"),
+    ("scenes.dam_break(a=0.1, l=0.003)", "dam_break: a/l must be a whole number of particles, got a/l = 33.3333"),
+    ("scenes.dam_break(dim=3, a=0.1, l=0.01, D=0.045)", "dam_break: D/l must be a whole number"),
 ])
 def test_scene_builders_reject_bad_arguments(call, msg):
     # they used to write decks that LAMMPS refused obscurely, divide by zero, or allocate GiB

@@ -234,6 +234,13 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
     l = l if l is not None else a / 20.0
     if not a > 0 or not L > 1:
         raise ValueError(f"dam_break: needs a > 0 and a tank longer than the column (L > 1), got a={a}, L={L}")
+    # the column holds whole lattice cells: a/l = 32.8 made it 33 l = 0.99 a wide, and Z = x/a
+    # then starts at 0.99
+    for what, size in (("a", a),) + ((("D", D if D is not None else a / 2),) if dim == 3 else ()):
+        n = size / l
+        if abs(n - round(n)) > 1e-6 * n:
+            raise ValueError(f"dam_break: {what}/l must be a whole number of particles, got {what}/l = {n:.6g} "
+                             f"(the column would be {math.floor(n + 0.5) * l:.6g} m, not {what} = {size:g})")
     walls, post, comment = (), "", f"a={a} l={l}: front x/a against t sqrt(2g/a)"
     if gate is not None:
         if dim != 2 or gate <= 0:
