@@ -23,7 +23,8 @@ For every run it prints
     and only started earlier; drifting lags mean a wrong speed.
 
 Writes bench/dam_break_front.{md,png} (the plot: Z(T) of the default and a/l = 40 runs, the
-default shifted by its mean lag, and both experiments). About 50 s on 1 rank.
+default shifted by its mean lag, the WCSPH runs at alpha 0.1 and 0.02, and both experiments).
+About 50 s on 1 rank.
 
   .venv/bin/python bench/dam_break_front.py [--keep DIR]
 """
@@ -160,6 +161,9 @@ def main():
     ax.plot(base["T"], base["Z"], "C0-", label="VCSPH, a/l = 20")
     ax.plot(fine["T"], fine["Z"], "C1--", label="VCSPH, a/l = 40")
     ax.plot(base["T"] + lag, base["Z"], "C0:", label=f"a/l = 20 started {lag:.2f} later")
+    for lab, st in (("LAMMPS WCSPH, alpha 0.1", "C3-."), ("LAMMPS WCSPH, alpha 0.02", "C2-.")):
+        r = next(x for x in res if x["label"] == lab)
+        ax.plot(r["T"], r["Z"], st, lw=1, label=lab)
     ax.plot(*MM, "ks", mfc="none", label="Martin & Moyce 1952 (2.25 in)")
     ax.plot(*KO, "k^", mfc="none", label="Koshizuka & Oka 1996")
     ax.set_xlim(0, 3.4)

@@ -105,6 +105,9 @@ CASES = {
     "granular angle": (deck(fix="granular fluid 95 0 1"), "friction angle must be in (0,90)"),
     "granular cohesion": (deck(fix="granular fluid 30 -5 1"), "cohesion must be >= 0"),
     "granular outside fluid": (deck(fix="granular all 30 0 1"), "are not in the fix group"),
+    # a second keyword replaced the first group and material, silently (a review)
+    "granular twice": (deck(fix="granular fluid 30 0 1 granular fluid 40 0 1"),
+                       "keyword granular given twice; one fix vcsph has one granular group"),
     "stressfactor alone": (deck(fix="stressfactor 0.3"), "need keyword granular"),
     "dpfit alone": (deck(fix="dpfit shear"), "need keyword granular"),
     "dpfit value": (deck(fix="granular fluid 30 0 1 dpfit mohr"), "dpfit must be bui or shear"),

@@ -43,6 +43,9 @@ def test_schedule_warnings(workdir, ratio, kernel, msg, absent):
     assert rc == 0, out[-2000:]
     if msg:
         assert "WARNING: Fix vcsph" in out and msg in out
+    m = re.search(r"h >= (\S+) is needed for V = (\S+)", out)
+    if m:  # the h it names meets the band at that V (rounded outward: 0.0120027 read 0.012)
+        assert float(m.group(1)) / float(m.group(2)) ** 0.5 >= 0.85
     for a in absent:
         assert a not in out
 
@@ -88,6 +91,33 @@ def test_a_schedule_whose_group_holds_no_fluid_warns(workdir, vgroup):
     else:
         assert out.count(msg) == 1, out[-1500:]  # once per fix, over two runs
         assert vs == pytest.approx(1e-2, rel=1e-9)
+
+
+@pytest.mark.parametrize("ratio,warns", [("1.0-0.3*elapsed/400", True), ("1.0+0.3*elapsed/400", False)])
+def test_a_schedule_that_shrinks_granular_particles_warns(workdir, ratio, warns):
+    # unilateral pressure, tension cut-off (ALGORITHM.md 8): nothing pulls granular particles
+    # together, so a free granular block under r = 1 -> 0.7 kept its size (ke 0, f_ID[2] = 0)
+    # with no word (a review); the fluid control follows the contraction. Growth is silent
+    d = (BASE.format(style="atomic") + "pair_style vcsph 0.012\npair_coeff * *\n"
+         f"variable r equal {ratio}\n"
+         "fix sph fluid vcsph boundary wall volume fluid v_r surface relative granular fluid 30 500 0\n"
+         "variable xx atom x*x\ncompute xm fluid reduce ave x v_xx\n"
+         "variable w equal sqrt(c_xm[2]-c_xm[1]^2)\nthermo_style custom step v_w f_sph[2]\n"
+         "thermo_modify format float %.10g\nthermo 100\ntimestep 5e-4\nrun 400\n")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc == 0, out[-1500:]
+    msg = "WARNING: Fix vcsph: the volume schedule shrinks granular particles (atom"
+    assert (out.count(msg) == 1) if warns else (msg not in out), out[-1500:]
+    if warns:
+        # what the warning says: the block (no gravity) does not contract (w: the spread of x)
+        # while the schedule asks for sqrt(0.7) = 0.84 of its width, and the solver's error
+        # shows nothing
+        th = read_thermo(log)[-1]
+        assert th["v_w"][-1] > 0.97 * th["v_w"][0]  # measured 0.993
+        assert th["f_sph[2]"][-1] == 0.0
+        rc, log, _ = run_deck(d.replace(" granular fluid 30 500 0", ""), workdir / "fluid", check=False)
+        th = read_thermo(log)[-1]
+        assert rc == 0 and th["v_w"][-1] < 0.9 * th["v_w"][0]  # the fluid follows: 0.80 measured
 
 
 def test_table_extends_when_volume_leaves_it(workdir):

@@ -269,6 +269,11 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       iarg += 3;
     } else if (strcmp(arg[iarg], "granular") == 0) {
       need(4);
+      // one granular group and material per fix; a second keyword replaced the first, silently
+      if (granular)
+        error->all(FLERR,
+                   "Fix vcsph: keyword granular given twice; one fix vcsph has one granular "
+                   "group and material (put the granular atoms in one group)");
       granular = 1;
       ggroup_id = arg[iarg + 1];
       gphi = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
@@ -401,7 +406,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   warned_dt_given = 0;
   vrate_step = 0.0;
   gmean[0] = gmean[1] = gmean[2] = 0.0;
-  warned_rate = warned_band_lo = warned_band_hi = 0;
+  warned_rate = warned_band_lo = warned_band_hi = warned_gshrink = 0;
   nsteps_run = niter_run = nfail_run = 0;
   boundary_stale = 1;
   vb_valid = vb_kernel = vb_sig_valid = vb_check = 0;
@@ -591,7 +596,7 @@ void FixVCSPH::check_run_setup()
         atom->atom_style);
   if (dim != domain->dimension)
     error->all(FLERR, "Fix vcsph: the dimension changed since the fix was defined");
-  warned_rate = warned_band_lo = warned_band_hi = 0;
+  warned_rate = warned_band_lo = warned_band_hi = warned_gshrink = 0;
   if (group->dynamic[igroup])
     error->all(FLERR,
                "Fix vcsph: fluid group {} is dynamic; fix vcsph needs a static fluid group (its "
@@ -1409,8 +1414,10 @@ void FixVCSPH::update_volumes(int setup)
   }
 
   // bad values, rate of change, range
-  tagint bad = NO_ATOM;
-  double mn = 1e300, mx[2] = {0.0, 0.0};    // min V; max V, max |ln(V/V_old)|
+  tagint bad = NO_ATOM, shrunk = NO_ATOM;
+  // min V; max V, max |ln(V/V_old)|, a granular atom that the schedule shrank in this step
+  double mn = 1e300, mx[3] = {0.0, 0.0, 0.0};
+  const int gshrink = granular && !setup && !warned_gshrink;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     if (!(vol[i] > 0.0) || !std::isfinite(vol[i])) {
@@ -1423,6 +1430,8 @@ void FixVCSPH::update_volumes(int setup)
     // variable), which the first step must absorb like a schedule step
     if ((!setup || stepped || stepped_file) && vol_old[i] > 0.0)
       mx[1] = MAX(mx[1], fabs(log(vol[i] / vol_old[i])));
+    if (gshrink && (mask[i] & ggroupbit) && vol[i] < vol_old[i])
+      mx[2] = 1.0, shrunk = MIN(shrunk, atom->tag[i]);
   }
   const tagint gbad = lowest_tag(bad);
   if (gbad != NO_ATOM)
@@ -1430,10 +1439,25 @@ void FixVCSPH::update_volumes(int setup)
                "Fix vcsph: the volume of atom {} is not positive and finite at step {}: "
                "check the volume/vref variables (r must stay > 0)",
                gbad, update->ntimestep);
-  double gmn, gmx[2];
+  double gmn, gmx[3];
   MPI_Allreduce(&mn, &gmn, 1, MPI_DOUBLE, MPI_MIN, world);
-  MPI_Allreduce(mx, gmx, 2, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(mx, gmx, 3, MPI_DOUBLE, MPI_MAX, world);
   vrate_step = gmx[1];
+  // unilateral pressure and a stress with a tension cut-off (ALGORITHM.md 8): nothing pulls
+  // granular particles together, so a free granular body keeps its size under a contraction
+  // (a block under r = 1 -> 0.7 without gravity: area unchanged, ke 0, f_ID[2] = 0)
+  if (gmx[2] > 0.0) {
+    warned_gshrink = 1;
+    const tagint who = lowest_tag(shrunk);
+    if (comm->me == 0)
+      error->warning(FLERR,
+                     "Fix vcsph: the volume schedule shrinks granular particles (atom {} at step "
+                     "{}); granular pressure is unilateral and its stress has a tension cut-off "
+                     "(ALGORITHM.md 8), so nothing pulls them together: the material contracts "
+                     "only where gravity or other loads compact it, and f_ID[2], f_ID[3] count "
+                     "compression only, so they do not show the lag",
+                     who, update->ntimestep);
+  }
   if (gmx[1] > tol && !warned_rate) {
     warned_rate = 1;
     // name the atom (lowest ID among the largest changes): a new atom starts at V_ref, so a
@@ -1489,6 +1513,15 @@ void FixVCSPH::apply_vref(int all)
       vol[i] = vref[i] = vref_atomstyle ? ratio_atom[i] : r;
 }
 
+// a bound on h rounded outward at the 4 digits that the messages print (h >= 0.0120027 read
+// "h >= 0.012", the h of the deck that warned)
+static double outward4(double x, bool up)
+{
+  if (!(x > 0.0) || !std::isfinite(x)) return x;
+  const double u = pow(10.0, floor(log10(x)) - 3.0);
+  return (up ? ceil(x / u) : floor(x / u)) * u;
+}
+
 // resolution limits of ALGORITHM.md 1, at the largest and the smallest volume
 void FixVCSPH::check_resolution(double vmin, double vmax)
 {
@@ -1499,7 +1532,7 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
                "Fix vcsph: h too small for the spacing at step {}: h/l = {:.6g} < {} (V = {:.4g}) "
                "leaves too few neighbours in the support (2h); use h >= 0.85 l = {:.4g} "
                "(1.2 l is a good default)",
-               update->ntimestep, hl_min, HL_MIN, vmax, 0.85 * lmax);
+               update->ntimestep, hl_min, HL_MIN, vmax, outward4(0.85 * lmax, true));
   if (hl_max > HL_MAX)
     error->all(
         FLERR,
@@ -1508,7 +1541,7 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
         "good default)",
         update->ntimestep, hl_max, HL_MAX, vmin,
         (dim == 3 ? 4.0 / 3.0 * VCSPH_PI * 8.0 : VCSPH_PI * 4.0) * pow(hl_max, dim), HL_MAX,
-        HL_MAX * lmin);
+        outward4(HL_MAX * lmin, false));
   if (comm->me != 0) return;
   if (hl_min < 0.85 && !warned_band_lo) {
     warned_band_lo = 1;
@@ -1516,14 +1549,14 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
                    "Fix vcsph: h/l = {:.4g} at step {} is below the safe band (>= 0.85): the "
                    "lattice sum departs from 1 and the fluid may not reach its volume; h >= {:.4g} "
                    "is needed for V = {:.4g}",
-                   hl_min, update->ntimestep, 0.85 * lmax, vmax);
+                   hl_min, update->ntimestep, outward4(0.85 * lmax, true), vmax);
   }
   if (pair->kernel_type == KERNEL_CUBIC && hl_max > 1.3 && !warned_band_hi) {
     warned_band_hi = 1;
     error->warning(FLERR,
                    "Fix vcsph: h/l = {:.4g} > 1.3 at step {} with the cubic spline: particles "
                    "will pair up; use kernel wendland or h <= {:.4g}",
-                   hl_max, update->ntimestep, 1.3 * lmin);
+                   hl_max, update->ntimestep, outward4(1.3 * lmin, false));
   }
 }
 

@@ -147,7 +147,8 @@ class FixVCSPH : public Fix {
   double *ratio_atom, *vol_new;    // an atom-style schedule's r; the step's new V
   int nmax_ratio;
   int warned_rate, warned_band_lo, warned_band_hi;
-  double vrate_step;    // largest |ln(V'/V)| of this step's schedules (for the convergence hint)
+  int warned_gshrink;    // a schedule shrank granular atoms (once per run)
+  double vrate_step;     // largest |ln(V'/V)| of this step's schedules (for the convergence hint)
 
   // scratch (local + ghost, not migrated)
   int nmax_scratch;
