@@ -276,6 +276,46 @@ def test_run_after_a_failed_schedule_step_continues(tmp_path):
         assert float(v) == float(v0) > 0.0
 
 
+RECOVER_GRANULAR = r"""
+import lammps
+from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
+L = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+L.file("in.deck")                       # 20 steps at r = 1, granular
+L.command("compute c fluid vcsph/atom")
+L.command("run 0")
+def cols():
+    a = L.numpy.extract_compute("c", LMP_STYLE_ATOM, LMP_TYPE_ARRAY)
+    return [float(a[:, k].sum()) for k in (0, 6, 7, 8)]    # V, beta, yielded, s_xx
+print("BEFORE", *cols())
+try:
+    L.command("run 20")                 # r = -1 from step 26: the run stops there
+except Exception as e:
+    print("ERR", str(e).splitlines()[0])
+print("AFTER", *cols())
+"""
+
+
+def test_granular_columns_survive_a_failed_schedule_step(tmp_path):
+    # after the failed step V <= 0 until the next setup; compute vcsph/atom skipped every
+    # column but V for such atoms, so a driver that caught the error read beta, the yield flag
+    # and the stress as 0 (a review), though the fix kept them
+    deck = sched_deck("1-2*(step>25)", steps=20, extra_fix="granular fluid 30 10 1")
+    (tmp_path / "in.deck").write_text(deck.replace("timestep 1e-5", "fix g fluid gravity 9.81 vector 0 -1 0\n"
+                                                   "timestep 1e-4"))
+    (tmp_path / "run.py").write_text(RECOVER_GRANULAR)
+    p = run_python(["run.py"], tmp_path)
+    assert p.returncode == 0 and "is not positive and finite at step 26" in p.stdout, p.stdout[-3000:]
+    before = [float(x) for x in next(l for l in p.stdout.splitlines() if l.startswith("BEFORE")).split()[1:]]
+    after = [float(x) for x in next(l for l in p.stdout.splitlines() if l.startswith("AFTER")).split()[1:]]
+    assert before[0] > 0 > after[0]  # V: r = -1 was applied
+    # the state of step 26 against that of step 20 (measured: sum beta 99.81 -> 99.76, all
+    # 100 yielded, sum s_xx -5431 -> -5347 Pa): the six steps between change beta by 6e-4 an
+    # atom at rate 1 and the stress by a few %, while the old readout gave 0 for all three
+    assert after[1] == pytest.approx(before[1], rel=0.01)
+    assert after[2] == before[2] == 100.0
+    assert after[3] == pytest.approx(before[3], rel=0.1)
+
+
 def test_a_redefined_schedule_variable_is_read_by_name_under_run_pre_no(workdir):
     # `run ... pre no` skips init, where the fix looked its variables up: after `variable r
     # delete` and a new r the index of r pointed at the next variable (zz, V x1.001 instead

@@ -54,7 +54,15 @@ void ComputeVCSPHAtom::compute_peratom()
     if (!(mask[i] & groupbit)) continue;
     const double V = fix->vol[i];
     values[i][0] = V;
-    if (!(mask[i] & fix->groupbit) || V <= 0.0) continue;    // boundary: V only
+    if (!(mask[i] & fix->groupbit)) continue;    // boundary: V only
+    // granular state: kept whatever V reads (after a schedule's failed step V may be <= 0
+    // until the next setup takes it anew; beta, the flag and the stress are intact)
+    if (fix->granular && (mask[i] & fix->ggroupbit)) {
+      values[i][6] = fix->beta[i];
+      values[i][7] = fix->yld[i];
+      for (int c = 0; c < 6; c++) values[i][8 + c] = fix->sgr[i][c];
+    }
+    if (V <= 0.0) continue;
     const double m = fix->mass_of(i);
     values[i][1] = m / V;
     values[i][2] = m * fix->vphi[i] / V;
@@ -66,11 +74,6 @@ void ComputeVCSPHAtom::compute_peratom()
     // 0 before a new fix's first; between runs LAMMPS serves this array from its cache anyway
     if (fix->gfac && i < fix->nmax_scratch)
       values[i][5] = fix->press[i] * fix->gfac[i] / (fix->vphi[i] * fix->vphi[i]);
-    if (fix->granular && (mask[i] & fix->ggroupbit)) {
-      values[i][6] = fix->beta[i];
-      values[i][7] = fix->yld[i];
-      for (int c = 0; c < 6; c++) values[i][8 + c] = fix->sgr[i][c];
-    }
   }
 }
 
