@@ -1643,7 +1643,8 @@ void FixVCSPH::boundary_signature(double *sig)
 // at a run's setup: may the V_b kept from the last run (or read from a restart file) stay?
 // Yes while h, the kernel, the boundary atoms and their positions are those they were
 // computed for, and no boundary atom is new (V_b 0) or came from the fluid (V_ref > 0).
-// Moving walls keep the V_b of the first run's setup, as an uninterrupted run does (ALGORITHM.md 6)
+// Moving walls keep the V_b of the first run's setup, as an uninterrupted run does (an
+// extension: ALGORITHM.md 6 has frozen walls only)
 int FixVCSPH::boundary_reusable()
 {
   if (!vb_valid || !vb_sig_valid || !bgroupbit || pair->h != vb_h ||
@@ -2460,7 +2461,8 @@ void FixVCSPH::prepare_step()
     } else if (granular) {    // fluid outside the granular group: no stress, whatever was read
       for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
     }
-    // free-surface floor and (surface relative) the deficit at x^n, ALGORITHM.md 7
+    // free-surface floor (ALGORITHM.md 7) and the deficit at x^n of surface relative (a
+    // VCSPH extension, doc/fix_vcsph.md)
     efloor[i] = error_floor(surface_floor, vol[i], vol_old[i]);
     if (surface_floor == SURFACE_RELATIVE) edef[i] = error_deficit(vphi[i], siglat[i], efloor[i]);
   }
@@ -2491,7 +2493,7 @@ void FixVCSPH::prepare_step()
 }
 
 /* ----------------------------------------------------------------------
-   the PCISPH loop, ALGORITHM.md 7 steps 4-5: predict, density error at x*, pressure update,
+   the PCISPH loop, ALGORITHM.md 7 step 5 (step 4, p = 0: prepare_step): predict, density error at x*, pressure update,
    pressure force, until the criterion holds or kmax
 ------------------------------------------------------------------------- */
 
