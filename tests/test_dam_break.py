@@ -76,7 +76,8 @@ def test_front_isoline_finds_the_face_of_a_resting_block(kind, hl):
 def test_front_isoline_leaves_out_spray_and_keeps_a_film():
     # a review: the window was anchored on max x, so one droplet 10h ahead of the block gave
     # "nowhere reaches" (airborne) or became the front (on the floor, where its image lifts c
-    # above 1/2). Spray now counts neither way; a one-particle film on the floor, connected to
+    # above 1/2), and a second review found a two-particle droplet still did. Only the largest
+    # body of particles linked within 2h counts now; a one-particle film on the floor, connected to
     # the block, is fluid: its tip particle at 0.1 + 9.5 l with c = 1/2 about l/2 beyond
     # (the resting block's face, 0.1 = 20 l, to the step l/50 by the test above)
     l, h = 0.005, 1.2 * 0.005
@@ -86,6 +87,9 @@ def test_front_isoline_leaves_out_spray_and_keeps_a_film():
     for dy in (0.02, 0.5 * l):  # airborne, on the floor
         assert front_isoline(np.r_[x, 0.1 + 10 * h], np.r_[y, dy], np.r_[V, l * l], h,
                              step=l / 50) == block
+        # a droplet of two particles l apart (together they reach c = 1/2: 0.39 + 0.12)
+        assert front_isoline(np.r_[x, 0.1 + 10 * h, 0.1 + 10 * h + l], np.r_[y, dy, dy],
+                             np.r_[V, l * l, l * l], h, step=l / 50) == block
     fx = 20 * l + (np.arange(10) + 0.5) * l
     film = front_isoline(np.r_[x, fx], np.r_[y, np.full(10, 0.5 * l)], np.r_[V, np.full(10, l * l)], h,
                          step=l / 50)

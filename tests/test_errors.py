@@ -840,6 +840,13 @@ def test_an_atom_crowded_in_between_runs_warns_at_the_next_setup(workdir, np_, f
     rc, log, out = run_deck(deck().replace("run 2", f"{first}\nrun 2\nrun 1"), workdir / "plain",
                             np=np_, check=False)
     assert rc == 0 and "above its rest density" not in out, out[-1500:]
+    # a crowded start says so once: a `run 0` and the run after it (no step, no new atom
+    # between) do not repeat it as atoms "placed since the last run" (a review)
+    rc, log, out = run_deck(deck(extra=at).replace("run 2", f"{first}\nrun 2"), workdir / "start",
+                            np=np_, check=False)
+    assert rc == 0, out[-1500:]
+    assert out.count("above its rest density") == 1, out[-1500:]
+    assert "WARNING: Fix vcsph: at the start atom" in out
 
 
 def test_an_atom_moved_beyond_a_fixed_face_between_runs_is_named_at_setup(workdir):

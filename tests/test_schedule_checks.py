@@ -72,22 +72,26 @@ def test_schedule_variable_errors(workdir):
     assert rc != 0 and "needs a variable v_name" in out
 
 
-@pytest.mark.parametrize("vgroup", ["wall", "none", "fluid"])
+@pytest.mark.parametrize("vgroup", ["wall", "none", "fluid", "dyn"])
 def test_a_schedule_whose_group_holds_no_fluid_warns(workdir, vgroup):
     # `volume wall v_r` (or an empty group) ran with no schedule and no word (a review); the
     # fluid group's own schedule is the control: it changes the volume and is silent
     d = (sched_deck("1.0+step/100", steps=0).replace("volume fluid v_r", f"volume {vgroup} v_r")
-         .replace("variable r equal", "group none empty\nvariable r equal")
+         .replace("variable r equal", "group none empty\nregion far block 1 2 1 2 INF INF units box\n"
+                  "group dyn dynamic fluid region far\nvariable r equal")
          .replace("run 0", "compute c fluid vcsph/atom\ncompute vs fluid reduce sum c_c[1]\n"
                   "thermo_style custom step c_vs\nthermo_modify format float %.10g\nrun 5\nrun 5"))
     rc, log, out = run_deck(d, workdir, check=False)
     assert rc == 0, out[-1500:]
-    msg = (f"WARNING: Fix vcsph: volume group {vgroup} holds no atom of the fluid group fluid, "
+    msg = (f"WARNING: Fix vcsph: at the start volume group {vgroup} holds no atom of the fluid group fluid, "
            "so its schedule v_r changes no volume")
     vs = read_thermo(log)[-1]["c_vs"][-1]
     if vgroup == "fluid":
         assert "holds no atom" not in out
         assert vs == pytest.approx(1e-2 * 1.10, rel=1e-9)  # 100 x 1e-4 x (1 + 10/100)
+    elif vgroup == "dyn":  # a dynamic group may fill later: no word (here it stays empty)
+        assert "holds no atom" not in out
+        assert vs == pytest.approx(1e-2, rel=1e-9)
     else:
         assert out.count(msg) == 1, out[-1500:]  # once per fix, over two runs
         assert vs == pytest.approx(1e-2, rel=1e-9)

@@ -98,6 +98,37 @@ def front_ZT(thermo, a, g=9.81):
     return thermo["Time"] * math.sqrt(2 * g / a), thermo["v_front"] / a
 
 
+def _largest_cluster(x, y, r):
+    """Boolean mask of the largest set of 2D points linked by pairs closer than r (cells of
+    edge r, union-find)."""
+    n = len(x)
+    parent = np.arange(n)
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    cells = {}
+    for k, key in enumerate(zip(np.floor(x / r).astype(int), np.floor(y / r).astype(int))):
+        cells.setdefault(key, []).append(k)
+    for (cx, cy), members in cells.items():
+        for ox in (-1, 0, 1):
+            for oy in (-1, 0, 1):
+                other = cells.get((cx + ox, cy + oy))
+                if other is None or (ox, oy) < (0, 0):  # each pair of cells once
+                    continue
+                a, b = np.array(members), np.array(other)
+                close = np.hypot(x[a][:, None] - x[b][None, :], y[a][:, None] - y[b][None, :]) < r
+                for i, j in zip(*np.nonzero(close)):
+                    ri, rj = root(a[i]), root(b[j])
+                    if ri != rj:
+                        parent[ri] = rj
+    roots = np.array([root(i) for i in range(n)])
+    return roots == np.bincount(roots).argmax()
+
+
 def front_isoline(x, y, V, h, kind="wendland", floor=0.0, level=0.5, step=None):
     """Surge front of a 2D frame as the furthest x at which the fluid's kernel sum
     c(x, y) = sum_j V_j W(x - x_j) (ALGORITHM.md 1, the sum behind varphi) reaches `level`
@@ -105,10 +136,10 @@ def front_isoline(x, y, V, h, kind="wendland", floor=0.0, level=0.5, step=None):
     resolved surface. The floor mirrors each particle (x_j, 2 floor - y_j), so c is about 1 at a
     free-slip floor under resting fluid. A measure of the front that does not depend on one
     particle's position, against max x + l/2: for a film thinner than h they differ.
-    Spray does not count: the front is the furthest sample of the region c >= level that is
-    connected (through neighbouring samples) to the fluid up to the furthest particle that has
-    a neighbour within 2h and whose own kernel sum reaches `level`; a lone particle, or a
-    droplet that a gap below `level` separates from that fluid, is left out.
+    Spray does not count: only the largest body of particles linked by pairs closer than 2h
+    enters c (a film on the floor belongs to it, a droplet of any size apart from it does
+    not), and the front is the furthest sample of the region c >= level connected to that
+    body's furthest particle whose own kernel sum reaches `level`.
     x, y, V: the fluid particles (arrays); step: the sampling distance (default h/20)."""
     from .lattice import kernel
 
@@ -124,20 +155,33 @@ def front_isoline(x, y, V, h, kind="wendland", floor=0.0, level=0.5, step=None):
         return (Vs * (W(np.hypot(dx, py[:, None] - ys))
                       + W(np.hypot(dx, py[:, None] + ys - 2 * floor)))).sum(axis=1)
 
+    # the body the front belongs to: the largest set of particles linked by pairs closer than
+    # 2h (the kernel's support); spray and droplets of any size outside it do not count
+    body = _largest_cluster(x, y, 2 * h)
+    x, y, V = x[body], y[body], V[body]
     anchor = None
-    for i in np.argsort(-x, kind="stable"):  # spray first: few particles to pass
-        d = np.hypot(x - x[i], y - y[i])
-        lone = np.count_nonzero(d < 2 * h) < 2  # no other particle in reach: a droplet
-        if not lone and csum(x[i:i + 1], y[i:i + 1], x, y, V)[0] >= level:
+    for i in np.argsort(-x, kind="stable"):  # the furthest particle of it that reaches level
+        if csum(x[i:i + 1], y[i:i + 1], x, y, V)[0] >= level:
             anchor = x[i]
             break
     _need(anchor is not None, "front_isoline", f"the kernel sum nowhere reaches {level} "
           "(is V the particles' volume and h the pair style's?)")
     near = x > anchor - 6 * h  # the particles that reach the samples (x >= anchor - 4h)
-    xs, ys, Vs = x[near], y[near], V[near]
+    order = np.argsort(y[near], kind="stable")
+    xs, ys, Vs = x[near][order], y[near][order], V[near][order]
+    # the region c >= level ends within the support of the particles, all at x <= x.max()
     gx = np.arange(anchor - 4 * h, x.max() + 2 * h, step)
     gy = np.arange(floor, ys.max() + 2 * h, step)
-    inside = np.array([csum(gx, np.full_like(gx, yy), xs, ys, Vs) >= level for yy in gy])
+
+    def row(yy):  # c along the row: the particles within 2h of it, and those whose image is
+        a, b = np.searchsorted(ys, [yy - 2 * h, yy + 2 * h])
+        c = np.searchsorted(ys, 2 * floor - yy + 2 * h)  # images within 2h: ys < 2 floor - yy + 2h
+        dx = gx[:, None] - xs[a:b]
+        out = (Vs[a:b] * W(np.hypot(dx, yy - ys[a:b]))).sum(axis=1)
+        dx = gx[:, None] - xs[:c]
+        return out + (Vs[:c] * W(np.hypot(dx, yy + ys[:c] - 2 * floor))).sum(axis=1)
+
+    inside = np.array([row(yy) >= level for yy in gy])
     # the region connected to the samples at or behind the anchor (4-neighbour flood fill)
     reach = inside & (gx <= anchor)[None, :]
     while True:
@@ -379,11 +423,11 @@ def _nearest(a, b, skip_self=False):
     """For each row of a, the distance to the nearest row of b (skip_self: a is b, the row
     itself left out); in chunks, never the whole matrix (a 3D frame of 64k particles)."""
     out = np.empty(len(a))
-    for k in range(0, len(a), 256):
-        d = np.linalg.norm(a[k:k + 256, None, :] - b[None, :, :], axis=2)
+    for k in range(0, len(a), 64):  # 64 x 32k x 3 doubles: 50 MB at a time
+        d = np.linalg.norm(a[k:k + 64, None, :] - b[None, :, :], axis=2)
         if skip_self:
             d[np.arange(len(d)), np.arange(k, k + len(d))] = np.inf
-        out[k:k + 256] = d.min(axis=1)
+        out[k:k + 64] = d.min(axis=1)
     return out
 
 

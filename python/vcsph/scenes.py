@@ -239,8 +239,9 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
     for what, size in (("a", a),) + ((("D", D if D is not None else a / 2),) if dim == 3 else ()):
         n = size / l
         if abs(n - round(n)) > 1e-6 * n:
+            note = " (D defaults to a/2)" if what == "D" and D is None else ""
             raise ValueError(f"dam_break: {what}/l must be a whole number of particles, got {what}/l = {n:.6g} "
-                             f"(the column would be {math.floor(n + 0.5) * l:.6g} m, not {what} = {size:g})")
+                             f"(the column would be {math.floor(n + 0.5) * l:.6g} m, not {what} = {size:g}){note}")
     walls, post, comment = (), "", f"a={a} l={l}: front x/a against t sqrt(2g/a)"
     if gate is not None:
         if dim != 2 or gate <= 0:

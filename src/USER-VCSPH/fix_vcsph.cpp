@@ -101,9 +101,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0),
     wall_movers(0), vel_sent(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), vtens(nullptr),
     nmax_vtens(0), virial_now(0), virial_at_init(0), static_walls(0), boundary_new(0),
-    stepped_file(0), warned_start(0), warned_inputs(0), created_since(0), xlist(nullptr),
-    maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1),
-    rows_lastcall(-1)
+    stepped_file(0), warned_start(0), warned_inputs(0), warned_others(0), created_since(0),
+    xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1),
+    rows_nall(-1), rows_lastcall(-1)
 {
   table = new VCSPH::DeltaTable();
   dp = new VCSPH::DruckerPrager();
@@ -141,6 +141,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   vref_done = 0;
   vref_from_file = 0;
   spacing_given = 0;
+  steps_total = setup_steps_total = 0;
+  setup_nfluid = -1;
+  warned_gshrink = 0;
   ratio_atom = vol_new = nullptr;
   nmax_ratio = 0;
 
@@ -406,7 +409,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   warned_dt_given = 0;
   vrate_step = 0.0;
   gmean[0] = gmean[1] = gmean[2] = 0.0;
-  warned_rate = warned_band_lo = warned_band_hi = warned_gshrink = 0;
+  warned_rate = warned_band_lo = warned_band_hi = 0;
   nsteps_run = niter_run = nfail_run = 0;
   boundary_stale = 1;
   vb_valid = vb_kernel = vb_sig_valid = vb_check = 0;
@@ -596,7 +599,7 @@ void FixVCSPH::check_run_setup()
         atom->atom_style);
   if (dim != domain->dimension)
     error->all(FLERR, "Fix vcsph: the dimension changed since the fix was defined");
-  warned_rate = warned_band_lo = warned_band_hi = warned_gshrink = 0;
+  warned_rate = warned_band_lo = warned_band_hi = 0;
   if (group->dynamic[igroup])
     error->all(FLERR,
                "Fix vcsph: fluid group {} is dynamic; fix vcsph needs a static fluid group (its "
@@ -885,7 +888,8 @@ void FixVCSPH::check_orphans()
     }
   MPI_Allreduce(n, all, 2, MPI_LMP_BIGINT, MPI_SUM, world);
   const tagint who[2] = {all[0] ? lowest_tag(first[0]) : NO_ATOM,
-                         (all[1] && !warned_inputs) ? lowest_tag(first[1]) : NO_ATOM};
+                         (all[1] && !warned_others) ? lowest_tag(first[1]) : NO_ATOM};
+  if (all[1]) warned_others = 1;
   if (comm->me) return;
   if (all[0])
     error->warning(
@@ -922,11 +926,12 @@ void FixVCSPH::check_inputs_once()
   }
   MPI_Allreduce(mine.data(), all.data(), ns + 1, MPI_LMP_BIGINT, MPI_SUM, world);
   if (comm->me) return;
+  // (a fluid that fix deposit or pour fills later, or a dynamic group, may get atoms later)
   for (int k = 0; k < ns; k++)
-    if (all[k] == 0)
+    if (all[k] == 0 && all[ns] > 0 && !group->dynamic[schedules[k].igroup])
       error->warning(FLERR,
-                     "Fix vcsph: volume group {} holds no atom of the fluid group {}, so its "
-                     "schedule v_{} changes no volume",
+                     "Fix vcsph: at the start volume group {} holds no atom of the fluid group "
+                     "{}, so its schedule v_{} changes no volume",
                      schedules[k].group, group->names[igroup], schedules[k].var);
   // after read_restart the file's V_ref stand (the Per-particle state of doc/fix_vcsph.md)
   if (vref_from_file && !vref_var.empty())
@@ -937,7 +942,7 @@ void FixVCSPH::check_inputs_once()
                    vref_var);
   const double va = pow(spacing, dim);
   if (vref_from_file && spacing_given && vanchor > 0.0 && !vanchor_h &&
-      fabs(va - vanchor) > 1e-12 * vanchor)
+      fabs(va - vanchor) > 1e-6 * vanchor)    // a spacing typed from 6 printed digits
     error->warning(FLERR,
                    "Fix vcsph: keyword spacing {} gives l^{} = {:.6g} only to fluid atoms without "
                    "a volume; the {} fluid atoms keep the V_ref of the restart file (its l^{} "
@@ -1050,8 +1055,15 @@ void FixVCSPH::setup(int vflag)
                      who, 100.0 * err_max, 100.0 * err_avg);
   }
   if (!stepped) warned_start = 1;
-  // every later setup (also after a first `run 0`), from the density at x^n
-  if (!first_check) check_crowding();
+  // later setups (also after a first `run 0`), from the density at x^n, where the fluid moved
+  // (steps) or gained atoms since the last setup: not a second `run 0` or a rerun snapshot,
+  // which would repeat the first setup's word, nor a volume jump, which the rate check names
+  const bigint nfluid = fluid_atoms_in(groupbit);
+  if (!first_check && (steps_total != setup_steps_total || nfluid != setup_nfluid) &&
+      !(vrate_step > tol))
+    check_crowding();
+  setup_steps_total = steps_total;
+  setup_nfluid = nfluid;
   // adapt: this run's first dt from the state now; the same as the last step's end_of_step
   // chose unless something changed between the runs (v, skin, mu, adapt's values, timestep)
   dt_at_setup[0] = update->dt;
@@ -2407,6 +2419,7 @@ void FixVCSPH::final_integrate()
   niter_last = out.iter;
   stepped = 1;
   nsteps_run++;
+  steps_total++;
   niter_run += out.iter;
 
   if (out.done)

@@ -147,7 +147,7 @@ class FixVCSPH : public Fix {
   double *ratio_atom, *vol_new;    // an atom-style schedule's r; the step's new V
   int nmax_ratio;
   int warned_rate, warned_band_lo, warned_band_hi;
-  int warned_gshrink;    // a schedule shrank granular atoms (once per run)
+  int warned_gshrink;    // a schedule shrank granular atoms (once per fix)
   double vrate_step;     // largest |ln(V'/V)| of this step's schedules (for the convergence hint)
 
   // scratch (local + ghost, not migrated)
@@ -172,6 +172,8 @@ class FixVCSPH : public Fix {
   int lost_ignore;    // keyword lost: 1 leaves atoms beyond an f face to LAMMPS's lost-atom rule
   double err_avg, err_max, vol_total, acc_max_last, gmean[3];
   bigint nsteps_run, niter_run, nfail_run;
+  bigint steps_total;    // steps of this fix's life (the crowding check: any since the last setup?)
+  bigint setup_steps_total, setup_nfluid;    // steps_total and the fluid count at the last setup
   int boundary_stale, table_ready;
   // the V_b of the boundary atoms were computed with this h and kernel (vb_valid), for walls
   // whose signature (boundary_signature) at the last V_b or the end of
@@ -196,6 +198,7 @@ class FixVCSPH : public Fix {
   int stepped_file;      // read from a restart file written after steps of the writing fix
   int warned_start;      // the start density check ran (once per fix)
   int warned_inputs;     // the once-per-fix checks of inputs that have no effect ran
+  int warned_others;     // atoms of non-fluid types in neither group were named (once per fix)
   int created_since;     // a fluid atom was created since the last volume update
   int fluid_new;         // this step: some fluid atom is new (created, or joined the group)
   int step_open;         // a step began and did not reach its end (an error stopped it)
