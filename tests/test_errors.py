@@ -835,7 +835,7 @@ def test_an_atom_crowded_in_between_runs_warns_at_the_next_setup(workdir, np_, f
     # once: the next run's setup, after the first step parted the pair (atom 140 is the new one,
     # or its partner at the same error); 22 % at the first setup, threshold 15 %
     assert len(m) == 1, out[-1500:]
-    assert int(m[0][0]) in range(1, 141) and 15 < float(m[0][1]) < 30, m
+    assert int(m[0][0]) in (1, 140) and 15 < float(m[0][1]) < 30, m  # the new atom or atom 1, 0.3 l away
     # the control: later runs of the lattice alone are silent
     rc, log, out = run_deck(deck().replace("run 2", f"{first}\nrun 2\nrun 1"), workdir / "plain",
                             np=np_, check=False)
