@@ -3,7 +3,8 @@ k = pi/W (vcsph.scenes.sloshing: water settled under a fix viscous, then given t
 mode's velocity; omega from a damped-cosine fit of the fluid's mean x velocity,
 vcsph.analysis.oscillation_fit). Rows vary one thing at a time from W = 0.2 m, H = 0.1 m
 (kH = pi/2), A k = 0.1, l = H/20: the spacing, the amplitude, the tank's shape, the kernel,
-the smoothing length and the free-surface treatment; then LAMMPS's weakly compressible SPH on
+the smoothing length, the free-surface treatment, the iterations per step and a periodic
+channel without side walls; then LAMMPS's weakly compressible SPH on
 the same particles (sph/taitwater at c = 20 and 40 m/s, dt = 0.125 h/c; alpha = 0.02 lost atoms,
 as in the dam break). Prints a Markdown table and writes bench/sloshing.md and
 bench/sloshing.png (about 3 minutes).
@@ -40,6 +41,8 @@ CASES = [  # (label, builder keywords, extra fix words)
     ("tol 0.1 %", dict(tol=0.001), ""),
     ("adapt dtmax 2.5e-4", dict(adapt=(2.5e-4, 0.25)), ""),
     ("surface relative", {}, " surface relative"),
+    ("iter 10 50 (10 iterations a step)", {}, " iter 10 50"),
+    ("periodic channel 2W, floor only (no side walls)", dict(periodic=True), ""),
     ("LAMMPS WCSPH (sph/taitwater), c 20 m/s, alpha 0.1", dict(wcsph=(20.0, 0.1)), ""),
     ("LAMMPS WCSPH (sph/taitwater), c 40 m/s, alpha 0.1", dict(wcsph=(40.0, 0.1)), ""),
 ]
@@ -62,8 +65,34 @@ def wcsph(deck, c, alpha, hfac, l):
     return "\n".join(lines) + "\n"
 
 
+def periodic(deck, W, H):
+    """The same mode without side walls: a channel periodic in x, 2W long, with only the floor;
+    the standing wave cos(kx), k = pi/W, has the tank's mode shape on [0, W] (its walls sit at
+    antinodes of u, where u = 0), so c_umean is the mean x velocity over 0 < x < W (over the
+    whole channel it is 0)."""
+    lines = deck.splitlines()
+    replace_line(lines, "boundary", ["boundary        p fm p"])
+    replace_line(lines, "region          box", [
+        f"region          box block 0 {2 * W!r} $(-v_nb-v_l) {1.5 * H * 1.5!r} $(-0.5*v_l) $(0.5*v_l) units box"])
+    replace_line(lines, "region          fluid", [f"region          fluid block 0.0 {2 * W!r} 0.0 {H!r} INF INF units box"])
+    replace_line(lines, "region          inner", [])
+    replace_line(lines, "region          outer", [])
+    replace_line(lines, "region          wall", ["region          wall block INF INF -${nb} 0 INF INF units box"])
+    replace_line(lines, "displace_atoms  fluid", ["displace_atoms  fluid move 0 ${gap} 0 units box"])
+    for key in ("region          farx", "group           farxr", "group           farx ", "displace_atoms  farx"):
+        replace_line(lines, key, [])
+    replace_line(lines, "variable        xr atom", ["variable        xr atom v_kk*x"])
+    replace_line(lines, "compute         umean", [
+        f"region          half block 0 {W!r} INF INF INF INF units box",
+        "compute         umean fluid reduce/region half ave vx"])
+    return "\n".join(lines) + "\n"
+
+
 def run(kw, extra, workdir):
-    if "wcsph" in kw:
+    if kw.get("periodic"):
+        kw = {k: v for k, v in kw.items() if k != "periodic"}
+        deck = periodic(scenes.sloshing(**kw), kw.get("W", 0.2), kw.get("H", 0.1))
+    elif "wcsph" in kw:
         kw = dict(kw)
         c, alpha = kw.pop("wcsph")
         deck = wcsph(scenes.sloshing(**kw), c, alpha, kw.get("hfac", 1.2), kw.get("l", 0.005))
@@ -103,7 +132,7 @@ def main():
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.5))
     res = [(kw.get("l", 0.005), r["ratio"]) for lbl, kw, r in rows
-           if set(kw) <= {"l"} and not lbl.startswith("surface")]
+           if set(kw) <= {"l"} and not lbl.startswith(("surface", "iter"))]
     res.sort()
     ax[0].semilogx([0.1 / a for a, _ in res], [b for _, b in res], "o-")
     ax[0].set_xlabel("H / l")

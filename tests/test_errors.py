@@ -849,6 +849,24 @@ def test_an_atom_crowded_in_between_runs_warns_at_the_next_setup(workdir, np_, f
     assert "WARNING: Fix vcsph: at the start atom" in out
 
 
+def test_atoms_that_the_steps_pair_warn_and_atoms_placed_on_one_another_stop(workdir):
+    # h = 2 l in the sloshing tank: during the settling two zero-pressure surface particles pair
+    # (atoms 737 and 777, 2.5e-6 m apart at step 2000, y within l of the surface) and move as
+    # one; the coincidence check of the next run's setup stopped the deck with an error that
+    # blamed create_atoms (found when rerunning bench/sloshing.py). It now warns, once
+    from vcsph import scenes
+
+    text = scenes.sloshing(hfac=2.0, periods=0.05)
+    rc, log, out = run_deck(text, workdir / "paired", check=False)
+    assert rc == 0, out[-1500:]
+    assert out.count("the steps brought them together, as zero-pressure particles at a free surface") == 1
+    # an atom created on top of another between runs is still the input mistake
+    at = "create_atoms 1 single $(x[1]) $(y[1]) 0 units box\ngroup fluid type 1\n"  # on atom 1 (needs the map)
+    d = deck().replace("atom_style atomic", "atom_style atomic\natom_modify map array")
+    rc, log, out = run_deck(d.replace("run 2", f"run 2\n{at}run 2"), workdir / "placed", check=False)
+    assert rc != 0 and "remove one with delete_atoms overlap" in out, out[-1500:]
+
+
 def test_an_atom_moved_beyond_a_fixed_face_between_runs_is_named_at_setup(workdir):
     # a set command (or a step that an ERROR stopped, which leaves its state) put fluid atom 5
     # above the box's f face between two runs: the run's setup exchanges atoms before any step,

@@ -144,6 +144,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   steps_total = setup_steps_total = 0;
   setup_nfluid = -1;
   warned_gshrink = 0;
+  warned_paired = 0;
   ratio_atom = vol_new = nullptr;
   nmax_ratio = 0;
 
@@ -1017,7 +1018,10 @@ void FixVCSPH::setup(int vflag)
     store_accel_stats(amx, asum);
     if (adaptive) check_later_forces();
   }
-  check_coincident();
+  // two atoms at one place: an input mistake, unless this fix's steps since the last setup
+  // brought them together with no atom added (zero-pressure surface particles that pair)
+  const bigint nfluid = fluid_atoms_in(groupbit);
+  check_coincident(steps_total != setup_steps_total && nfluid == setup_nfluid);
   const double deficit = state_stats(!stepped);
   // a start far from rest density (the examples start below 0.5 %): volumes that do not match
   // the spacing of the positions; the first step removes that error at once and throws the
@@ -1058,7 +1062,6 @@ void FixVCSPH::setup(int vflag)
   // later setups (also after a first `run 0`), from the density at x^n, where the fluid moved
   // (steps) or gained atoms since the last setup: not a second `run 0` or a rerun snapshot,
   // which would repeat the first setup's word, nor a volume jump, which the rate check names
-  const bigint nfluid = fluid_atoms_in(groupbit);
   if (!first_check && (steps_total != setup_steps_total || nfluid != setup_nfluid) &&
       !(vrate_step > tol))
     check_crowding();
@@ -1131,7 +1134,7 @@ tagint FixVCSPH::max_error_atom() const
 // two atoms at one place (a create_atoms command run twice, overlapping regions): the kernel
 // gradient vanishes there, so no pressure ever parts them (measured: 1.4e-10 m apart after
 // 200 steps); checked at each run's setup, one pass over the rows
-void FixVCSPH::check_coincident()
+void FixVCSPH::check_coincident(bool by_steps)
 {
   double **x = atom->x;
   const tagint *tag = atom->tag;
@@ -1155,6 +1158,18 @@ void FixVCSPH::check_coincident()
   double info[2] = {0.0, 0.0}, all[2];
   if (mine[0] == who) info[0] = (double) mine[1], info[1] = rmine;
   MPI_Allreduce(info, all, 2, MPI_DOUBLE, MPI_SUM, world);
+  if (by_steps) {
+    // the last run went on with them (they move as one); said once per fix
+    if (!warned_paired && comm->me == 0)
+      error->warning(FLERR,
+                     "Fix vcsph: atoms {} and {} are {:.3g} apart at step {}, closer than 1e-3 of "
+                     "the spacing: the steps brought them together, as zero-pressure particles at "
+                     "a free surface can pair (more of them at large h/l); they move as one. "
+                     "surface relative makes approaching surface particles repel",
+                     who, (tagint) all[0], all[1], update->ntimestep);
+    warned_paired = 1;
+    return;
+  }
   error->all(FLERR,
              "Fix vcsph: atoms {} and {} are {:.3g} apart at step {}, closer than 1e-3 of the "
              "spacing: no pressure parts two atoms at one place (a create_atoms command run "

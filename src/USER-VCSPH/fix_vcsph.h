@@ -148,6 +148,7 @@ class FixVCSPH : public Fix {
   int nmax_ratio;
   int warned_rate, warned_band_lo, warned_band_hi;
   int warned_gshrink;    // a schedule shrank granular atoms (once per fix)
+  int warned_paired;     // the steps brought two atoms to one place (once per fix)
   double vrate_step;     // largest |ln(V'/V)| of this step's schedules (for the convergence hint)
 
   // scratch (local + ghost, not migrated)
@@ -252,7 +253,7 @@ class FixVCSPH : public Fix {
   void wall_friction(int i, double *vel, double dt) const;
   int nperatom() const { return granular ? 17 : 5; }
   void check_stability();
-  void check_coincident();
+  void check_coincident(bool by_steps);
   void check_later_forces();
   void check_fixed_faces(int setup);
   std::string overfull_hint() const;
