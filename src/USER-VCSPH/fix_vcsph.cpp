@@ -399,7 +399,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   atom->add_callback(Atom::RESTART);
   for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
 
-  niter_last = nfail_consec = warned_fail = stepped = 0;
+  niter_last = nfail_consec = warned_fail = 0;
   err_avg = err_max = vol_total = acc_max_last = 0.0;
   dt_chosen = 0;
   dt_last_chosen = dt_step = dt_grow_from = 0.0;
@@ -482,6 +482,15 @@ inline bool FixVCSPH::has_boundary_volume(int i) const
 // inline: it is asked of every atom in each prediction of the PCISPH loop
 inline bool FixVCSPH::moved_wall(int i) const
 { return wall_movers && (atom->mask[i] & bgroupbit) && (atom->mask[i] & wall_movers); }
+
+// the lowest ID among the owned fluid atoms i with pred(i), on all ranks (collective)
+template <class Pred> tagint FixVCSPH::lowest_fluid_tag(Pred pred) const
+{
+  tagint mine = NO_ATOM;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & groupbit) && pred(i)) mine = MIN(mine, atom->tag[i]);
+  return lowest_tag(mine);
+}
 
 // neigh_modify exclude (like special_bonds) acts on LAMMPS lists only: say so when it names
 // pairs that the SPH sums hold (fluid-fluid, fluid-boundary)
@@ -969,10 +978,9 @@ void FixVCSPH::check_crowding()
     if (mask[i] & groupbit) emx = MAX(emx, e_of(i));
   MPI_Allreduce(&emx, &gmx, 1, MPI_DOUBLE, MPI_MAX, world);
   if (!(gmx > 0.15)) return;
-  tagint mine = NO_ATOM;
-  for (int i = 0; i < nlocal; i++)
-    if ((mask[i] & groupbit) && e_of(i) == gmx) mine = MIN(mine, atom->tag[i]);
-  const tagint who = lowest_tag(mine);
+  const tagint who = lowest_fluid_tag([&](int i) {
+    return e_of(i) == gmx;
+  });
   if (comm->me == 0)
     error->warning(FLERR,
                    "Fix vcsph: at the start of this run atom {} is {:.3g} % above its rest "
@@ -1022,14 +1030,14 @@ void FixVCSPH::setup(int vflag)
   // brought them together with no atom added (zero-pressure surface particles that pair)
   const bigint nfluid = fluid_atoms_in(groupbit);
   check_coincident(steps_total != setup_steps_total && nfluid == setup_nfluid);
-  const double deficit = state_stats(!stepped);
+  const double deficit = state_stats(!stepped());
   // a start far from rest density (the examples start below 0.5 %): volumes that do not match
   // the spacing of the positions; the first step removes that error at once and throws the
   // particles apart, which then reads as an instability
   // checked once per fix, at its first setup (a second run 0 is silent); a fix defined after
   // read_restart checks the file's state, which its steps converged to within tol
   const double far = MAX(0.02, 2.0 * tol);
-  const int first_check = !stepped && !warned_start;
+  const int first_check = !stepped() && !warned_start;
   if (first_check && comm->me == 0) {
     if (err_avg > far)
       error->warning(
@@ -1058,7 +1066,7 @@ void FixVCSPH::setup(int vflag)
                      "(overlapping regions?), which the first step pushes apart",
                      who, 100.0 * err_max, 100.0 * err_avg);
   }
-  if (!stepped) warned_start = 1;
+  if (!stepped()) warned_start = 1;
   // later setups (also after a first `run 0`), from the density at x^n, where the fluid moved
   // (steps) or gained atoms since the last setup: not a second `run 0` or a rerun snapshot,
   // which would repeat the first setup's word, nor a volume jump, which the rate check names
@@ -1077,7 +1085,7 @@ void FixVCSPH::setup(int vflag)
   // left it (the steady error grows like dt^2, ALGORITHM.md 9), and the first short steps remove
   // the excess at once, with velocities that grow like 1/dt (examples/hydrostatic, dt cut 10x:
   // ke 0.36 -> 48 J; 2x: 0.36 -> 1.3 J; by 0.7x per 50 steps it stays below 0.46 J)
-  if ((stepped || stepped_file) && dt_step > 0.0 && update->dt < 0.5 * dt_step &&
+  if ((stepped() || stepped_file) && dt_step > 0.0 && update->dt < 0.5 * dt_step &&
       err_avg > 0.1 * tol && comm->me == 0)
     error->warning(FLERR,
                    "Fix vcsph: this run's time step {:.4g} is {:.3g} times below the last step's "
@@ -1125,10 +1133,9 @@ bigint FixVCSPH::fluid_atoms_in(int bit) const
 // the lowest ID among the fluid atoms whose density error is err_max (collective)
 tagint FixVCSPH::max_error_atom() const
 {
-  tagint mine = NO_ATOM;
-  for (int i = 0; i < atom->nlocal; i++)
-    if ((atom->mask[i] & groupbit) && err[i] == err_max) mine = MIN(mine, atom->tag[i]);
-  return lowest_tag(mine);
+  return lowest_fluid_tag([&](int i) {
+    return err[i] == err_max;
+  });
 }
 
 // two atoms at one place (a create_atoms command run twice, overlapping regions): the kernel
@@ -1332,7 +1339,7 @@ void FixVCSPH::begin_step()
     if (any) choose_dt(DT_CREATED);
   }
   // a later run's setup reports the last step's (before any step, e.g. after run 0, the deck's)
-  if (!setup || dt_step == 0.0 || (!stepped && !stepped_file)) dt_step = update->dt;
+  if (!setup || dt_step == 0.0 || (!stepped() && !stepped_file)) dt_step = update->dt;
   if (adaptive && !setup) {
     // a step run with adapt's choice: later choices grow from it by at most 1.2x
     dt_chosen = 1;
@@ -1455,7 +1462,7 @@ void FixVCSPH::update_volumes(int setup)
     mx[0] = MAX(mx[0], vol[i]);
     // at the setup of a later run: the jump from the last run's end (reset_timestep, a changed
     // variable), which the first step must absorb like a schedule step
-    if ((!setup || stepped || stepped_file) && vol_old[i] > 0.0)
+    if ((!setup || stepped() || stepped_file) && vol_old[i] > 0.0)
       mx[1] = MAX(mx[1], fabs(log(vol[i] / vol_old[i])));
     if (gshrink && (mask[i] & ggroupbit) && vol[i] < vol_old[i])
       mx[2] = 1.0, shrunk = MIN(shrunk, atom->tag[i]);
@@ -1489,12 +1496,10 @@ void FixVCSPH::update_volumes(int setup)
     warned_rate = 1;
     // name the atom (lowest ID among the largest changes): a new atom starts at V_ref, so a
     // schedule far from 1 jumps it at once (fix deposit, or create_atoms and group between runs)
-    tagint mine = NO_ATOM;
-    for (int i = 0; i < nlocal; i++)
-      if ((mask[i] & groupbit) && vol[i] > 0.0 && std::isfinite(vol[i]) && vol_old[i] > 0.0 &&
-          fabs(log(vol[i] / vol_old[i])) == gmx[1])
-        mine = MIN(mine, atom->tag[i]);
-    const tagint who = lowest_tag(mine);
+    const tagint who = lowest_fluid_tag([&](int i) {
+      return vol[i] > 0.0 && std::isfinite(vol[i]) && vol_old[i] > 0.0 &&
+          fabs(log(vol[i] / vol_old[i])) == gmx[1];
+    });
     if (comm->me == 0 && setup)
       error->warning(
           FLERR,
@@ -2432,7 +2437,6 @@ void FixVCSPH::final_integrate()
   check_list_reach(dt, out.reach_half, out.xlist_ok);
 
   niter_last = out.iter;
-  stepped = 1;
   nsteps_run++;
   steps_total++;
   niter_run += out.iter;
@@ -3215,8 +3219,8 @@ void FixVCSPH::write_restart(FILE *fp)
   else
     for (int k = 0; k < NSIG; k++) sig[k] = vb_sig[k];
   const int vb_ok = vb_valid && (update->whichflag || vb_sig_valid);
-  const int bits = vref_done + 2 * dt_chosen + 4 * (stepped || stepped_file) + 8 * (va > 0.0) + 16 +
-      32 + 64 * vb_ok;
+  const int bits = vref_done + 2 * dt_chosen + 4 * (stepped() || stepped_file) + 8 * (va > 0.0) +
+      16 + 32 + 64 * vb_ok;
   const double tnow = update->atime + (update->ntimestep - update->atimestep) * update->dt;
   double list[24] = {acc_max_last,      gmean[0], gmean[1],     gmean[2],
                      (double) bits,     va,       tnow,         (double) update->ntimestep,

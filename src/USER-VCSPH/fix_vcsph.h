@@ -169,11 +169,12 @@ class FixVCSPH : public Fix {
 
   // statistics (global, reduced)
   int niter_last, nfail_consec, warned_fail;
-  int stepped;        // 1 once this fix has taken a step (a later run's setup keeps p, e)
   int lost_ignore;    // keyword lost: 1 leaves atoms beyond an f face to LAMMPS's lost-atom rule
   double err_avg, err_max, vol_total, acc_max_last, gmean[3];
   bigint nsteps_run, niter_run, nfail_run;
-  bigint steps_total;    // steps of this fix's life (the crowding check: any since the last setup?)
+  bigint steps_total;    // steps of this fix's life: any (a later run's setup keeps p, e), any
+                         // since the last setup (the crowding and coincidence checks)
+  bool stepped() const { return steps_total > 0; }
   bigint setup_steps_total, setup_nfluid;    // steps_total and the fluid count at the last setup
   int boundary_stale, table_ready;
   // the V_b of the boundary atoms were computed with this h and kernel (vb_valid), for walls
@@ -272,6 +273,7 @@ class FixVCSPH : public Fix {
   bool outside_fixed_face(const double *xi) const;
   tagint lowest_tag(tagint mine) const;
   tagint max_error_atom() const;
+  template <class Pred> tagint lowest_fluid_tag(Pred pred) const;
   bigint fluid_atoms_in(int bit) const;
   void comm_ghosts(int mode);
 };
