@@ -410,24 +410,25 @@ def plot_frames(frames, path, color="c_sph[1]", titles=()):
     plt.close(fig)
 
 
+def _distance_rows(a, b, rows):
+    """(k, distances from rows k .. k+rows-1 of a to every row of b), chunk after chunk."""
+    for k in range(0, len(a), rows):
+        yield k, np.linalg.norm(a[k:k + rows, None, :] - b[None, :, :], axis=2)
+
+
 def _pairs_within(a, b, r):
     """Distance matrix between the rows of a and b (brute force in chunks: small scenes)."""
-    out = []
-    for k in range(0, len(a), 256):
-        d = np.linalg.norm(a[k:k + 256, None, :] - b[None, :, :], axis=2)
-        out.append(d)
-    return np.concatenate(out, axis=0)
+    return np.concatenate([d for _, d in _distance_rows(a, b, 256)], axis=0)
 
 
 def _nearest(a, b, skip_self=False):
     """For each row of a, the distance to the nearest row of b (skip_self: a is b, the row
     itself left out); in chunks, never the whole matrix (a 3D frame of 64k particles)."""
     out = np.empty(len(a))
-    for k in range(0, len(a), 64):  # 64 x 32k x 3 doubles: 50 MB at a time
-        d = np.linalg.norm(a[k:k + 64, None, :] - b[None, :, :], axis=2)
+    for k, d in _distance_rows(a, b, 64):  # 64 x 32k x 3 doubles: 50 MB at a time
         if skip_self:
             d[np.arange(len(d)), np.arange(k, k + len(d))] = np.inf
-        out[k:k + 64] = d.min(axis=1)
+        out[k:k + len(d)] = d.min(axis=1)
     return out
 
 
