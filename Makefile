@@ -18,7 +18,7 @@ all: setup
 $(DEPS):
 	$(PYTHON) -m venv $(VENV) || { apt-get update -qq && apt-get install -y -qq python3-venv && $(PYTHON) -m venv $(VENV); }
 	$(VPY) -m pip install -q --upgrade pip
-	$(VPY) -m pip install -q "lammps[mpi]==2025.7.22.4.0" mpi4py numpy matplotlib pytest \
+	$(VPY) -m pip install -q "lammps[mpi]==2025.7.22.4.0" mpi4py numpy matplotlib pytest docutils \
 	    "scikit-build-core>=0.10" "cmake>=3.16" ninja "clang-format==23.1.5"
 	touch $@
 

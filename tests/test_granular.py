@@ -1,4 +1,4 @@
-"""Granular mode of fix vcsph (ALGORITHM.md 8; experimental, see doc/fix_vcsph.md)."""
+"""Granular mode of fix vcsph (ALGORITHM.md 8; experimental, see doc/fix_vcsph.rst)."""
 import math
 
 import numpy as np
@@ -204,7 +204,7 @@ def test_strain_rate_is_the_symmetric_deviator(probe):
 @pytest.mark.parametrize("extra", ["", " pressurememory yes"])
 def test_granular_restart_continues_run(tmp_path, extra):
     # the kept stress, beta, the wall force (and with pressurememory the kept pressure) go into
-    # the restart file (ALGORITHM.md 8, doc/fix_vcsph.md): 100 + 100 steps across
+    # the restart file (ALGORITHM.md 8, doc/fix_vcsph.rst): 100 + 100 steps across
     # write_restart / read_restart must equal 200 steps of a slumping heap to round-off
     deck = scenes.sand_pile(phi=30.0, theta0=60.0, dump=200, extra_fix=extra)
     head, body = deck.split("pair_style", 1)

@@ -167,7 +167,7 @@ run             400
 
 
 def test_restart_written_before_the_first_run_continues_alike(tmp_path):
-    # the delta table's grid anchor is the fix's l^d (doc/fix_vcsph.md); a restart file written
+    # the delta table's grid anchor is the fix's l^d (doc/fix_vcsph.rst); a restart file written
     # before any run must carry it, since the reading deck defines no lattice (before, the
     # reading fix fell back to h^d and interpolated the table differently: Z off by 1.5e-5
     # relative within 25 steps). Same rank count, atoms by ID: round-off only, 1e-8 l as above.

@@ -232,7 +232,7 @@ def test_impulsive_ramp_names_the_schedule_in_the_convergence_warning(tmp_path):
     # The lower Rayleigh-Taylor layer doubling linearly in 0.1 s from t = 0.005 s changes V by
     # at most 0.5 % per step (no rate warning), yet 3 iterations leave a growing error behind
     # (lifting the 20 kg/m upper layer is a slow long-wavelength mode) until step 15 does not
-    # converge in 50 iterations (measured; doc/fix_vcsph.md "Volume schedule"). The warning
+    # converge in 50 iterations (measured; doc/fix_vcsph.rst "Volume schedule"). The warning
     # then names the schedule's change in that step. The same ramp over 0.5 s converges at
     # every step: no such warning.
     from vcsph import scenes

@@ -203,7 +203,7 @@ def test_loader_never_raises(monkeypatch):
 
 
 def test_volumes_survive_write_data_through_property_atom_and_vref(tmp_path):
-    # the recipe of doc/fix_vcsph.md "Data files": the volumes after a schedule (half the
+    # the recipe of doc/fix_vcsph.rst "Data files": the volumes after a schedule (half the
     # column at V = 1.01 l^2) copied into a fix property/atom vector before write_data, read
     # back with read_data ... fix, and given to a new fix vcsph by `vref`: every fluid atom's V
     # equals the written one bit for bit (write_data prints the shortest round-trip form; the
@@ -243,7 +243,7 @@ def test_vref_applies_to_a_restart_written_before_the_first_run(tmp_path):
     # the first setup): read back by a deck with the same vref, every fluid atom must get
     # vref = 2e-4 = 2 l^2 as in the uninterrupted deck (it kept 1e-4: the file's volumes were
     # taken as final). One written after a run keeps the file's V_ref: a vref of 3e-4 in the
-    # reading deck is then not applied (doc/fix_vcsph.md, order of precedence)
+    # reading deck is then not applied (doc/fix_vcsph.rst, order of precedence)
     deck = scenes.hydrostatic(dim=2, nsteps=0)
     deck = deck.replace("fix             sph fluid vcsph boundary wall tol 0.01",
                         "variable        vr equal 2e-4\n"

@@ -421,7 +421,7 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
     its volume over `ramp` and rises through the upper one (type 3, group upper).
     density: weighted (paper Eq. 8 and 10) or unweighted (Solenthaler & Pajarola 2008).
     surface: fix vcsph keyword `surface` (relative: no pairing of zero-pressure surface
-    particles where the rising layer reaches the free surface; doc/fix_vcsph.md)."""
+    particles where the rising layer reaches the free surface; doc/fix_vcsph.rst)."""
     _common("rayleigh_taylor", dim, adapt, l=l, W=W, H1=H1, H=H, ratio=ratio, hfac=hfac, t_end=t_end, dt=dt, D=D)
     _below("rayleigh_taylor", "H1", "H", H1=H1, H=H)
     _choice("rayleigh_taylor", "density", density, ("weighted", "unweighted"))
@@ -521,7 +521,7 @@ def cohesive_cut(height=0.5, a=0.05, phi=30.0, cohesion=200.0, memory=True, t_en
                  name="cohesive-cut", **kw):
     """Issue 4 item 4: a free-standing cohesive column (a vertical cut) `height` times the
     Mohr-Coulomb critical height high, a wide, at the back wall, released at t = 0 (2D).
-    memory: `pressurememory yes`, with which a cut below H_c stands (doc/fix_vcsph.md).
+    memory: `pressurememory yes`, with which a cut below H_c stands (doc/fix_vcsph.rst).
     No cohesion loss (rate 0), so the cut keeps its strength while it deforms."""
     _positive("cohesive_cut", height=height, a=a, cohesion=cohesion)
     Hc = critical_height(cohesion, phi)

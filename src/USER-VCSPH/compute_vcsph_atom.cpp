@@ -1,5 +1,5 @@
 /* ----------------------------------------------------------------------
-   VCSPH: compute vcsph/atom (see doc/compute_vcsph_atom.md)
+   VCSPH: compute vcsph/atom (see doc/compute_vcsph_atom.rst)
 ------------------------------------------------------------------------- */
 
 #include "compute_vcsph_atom.h"

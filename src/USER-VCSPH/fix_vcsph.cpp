@@ -1,5 +1,5 @@
 /* ----------------------------------------------------------------------
-   VCSPH: fix vcsph (see doc/fix_vcsph.md)
+   VCSPH: fix vcsph (see doc/fix_vcsph.rst)
 ------------------------------------------------------------------------- */
 
 #include "fix_vcsph.h"
@@ -943,7 +943,7 @@ void FixVCSPH::check_inputs_once()
                      "Fix vcsph: at the start volume group {} holds no atom of the fluid group "
                      "{}, so its schedule v_{} changes no volume",
                      schedules[k].group, group->names[igroup], schedules[k].var);
-  // after read_restart the file's V_ref stand (the Per-particle state of doc/fix_vcsph.md)
+  // after read_restart the file's V_ref stand (the Per-particle state of doc/fix_vcsph.rst)
   if (vref_from_file && !vref_var.empty())
     error->warning(FLERR,
                    "Fix vcsph: keyword vref is not applied: the restart file gave the fluid "
@@ -1803,7 +1803,7 @@ void FixVCSPH::boundary_volumes()
 // varphi_i = sum_j V_j W(pos_i - pos_j), self and boundary included (ALGORITHM.md 3, 6);
 // unweighted (Solenthaler & Pajarola 2008): fluid neighbours count with V_i instead of V_j
 // gout (x^n pass only): gradient-consistency factor G_i = (1/d) sum_j V_j r_ij (-dW/dr),
-// each neighbour's own V_j in both density forms (doc/compute_vcsph_atom.md),
+// each neighbour's own V_j in both density forms (doc/compute_vcsph_atom.rst),
 // the SPH gradient of a linear field on this neighbourhood; p G / varphi^2 is the pressure
 // that the pressure force actually applies (ALGORITHM.md 5), for output. The same pass
 // caches gradW_ij at x^n for every fluid i and neighbour j inside 2h: the viscosity and the
@@ -2494,7 +2494,7 @@ void FixVCSPH::prepare_step()
       for (int c = 0; c < 6; c++) sgr[i][c] = 0.0;
     }
     // free-surface floor (ALGORITHM.md 7) and the deficit at x^n of surface relative (a
-    // VCSPH extension, doc/fix_vcsph.md)
+    // VCSPH extension, doc/fix_vcsph.rst)
     efloor[i] = error_floor(surface_floor, vol[i], vol_old[i]);
     if (surface_floor == SURFACE_RELATIVE) edef[i] = error_deficit(vphi[i], siglat[i], efloor[i]);
   }

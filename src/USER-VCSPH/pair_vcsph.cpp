@@ -1,5 +1,5 @@
 /* ----------------------------------------------------------------------
-   VCSPH: pair_style vcsph (see doc/pair_vcsph.md)
+   VCSPH: pair_style vcsph (see doc/pair_vcsph.rst)
 ------------------------------------------------------------------------- */
 
 #include "pair_vcsph.h"

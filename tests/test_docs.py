@@ -1,0 +1,92 @@
+"""The style pages are LAMMPS doc pages (reStructuredText as in LAMMPS's doc/src) and list the
+keywords the styles parse."""
+import io
+import re
+
+import docutils.core
+import docutils.nodes
+import pytest
+from docutils.parsers.rst import Directive, directives, roles
+
+from conftest import ROOT
+
+DOC = ROOT / "doc"
+PAGES = sorted(DOC.glob("*.rst"))
+STYLES = {"fix_vcsph": "fix vcsph", "pair_vcsph": "pair_style vcsph", "compute_vcsph_atom": "compute vcsph/atom"}
+# the sections of a LAMMPS style page, in LAMMPS's order; the info section's title differs by
+# kind of style (fix: "Restart, fix_modify, ...", pair: "Mixing, shift, ...", compute: "Output info")
+SECTIONS = ["Syntax", "Examples", "Description", None, "Restrictions", "Related commands", "Default"]
+
+
+class _Index(Directive):
+    # Sphinx's index directive, which docutils alone does not know: it only feeds the index
+    required_arguments, final_argument_whitespace = 1, True
+
+    def run(self):
+        return []
+
+
+directives.register_directive("index", _Index)
+roles.register_generic_role("doc", docutils.nodes.reference)  # Sphinx's :doc: cross-reference
+
+
+def _parse(path):
+    warnings = io.StringIO()
+    tree = docutils.core.publish_doctree(
+        path.read_text(), source_path=str(path),
+        settings_overrides={"report_level": 2, "halt_level": 5, "warning_stream": warnings,
+                            "syntax_highlight": "none"})
+    return tree, warnings.getvalue()
+
+
+def test_the_style_pages_and_the_limits_page_are_rst():
+    assert {p.stem for p in PAGES} == set(STYLES) | {"granular_limits"}
+
+
+@pytest.mark.parametrize("path", PAGES, ids=lambda p: p.name)
+def test_page_parses_without_warnings(path):
+    # every docutils warning (a broken table, an unclosed literal, a title underline too short)
+    # is a page Sphinx would render wrong
+    _, warnings = _parse(path)
+    assert warnings == ""
+
+
+@pytest.mark.parametrize("stem", sorted(STYLES))
+def test_style_page_has_lammps_layout(stem):
+    text = (DOC / f"{stem}.rst").read_text()
+    assert text.startswith(f".. index:: {STYLES[stem]}\n")
+    tree, _ = _parse(DOC / f"{stem}.rst")
+    title = tree.next_node(docutils.nodes.title).astext()
+    assert title == f"{STYLES[stem]} command"
+    # docutils lifts the page title to the document's; its sections are then the top level
+    sections = [s[0].astext() for s in tree.children if isinstance(s, docutils.nodes.section)]
+    assert len(sections) == len(SECTIONS), sections
+    for got, want in zip(sections, SECTIONS):
+        assert want is None or got == want, sections
+
+
+def test_cross_references_to_vcsph_pages_resolve():
+    # :doc:`text <target>` to one of our pages must name a page that exists here (those to
+    # LAMMPS's own pages resolve in LAMMPS's doc tree)
+    ours = {p.stem for p in PAGES}
+    for path in PAGES:
+        for target in re.findall(r":doc:`(?:[^`<]*<)?([^`>]+)>?`", path.read_text()):
+            if "vcsph" in target or "granular" in target:
+                assert target in ours, (path.name, target)
+
+
+def _parsed_keywords(source):
+    return set(re.findall(r'strcmp\(arg\[iarg\], "([a-z]+)"\) == 0', (ROOT / "src/USER-VCSPH" / source).read_text()))
+
+
+def _documented_keywords(stem):
+    # the Syntax bullet "keyword = ``a`` or ``b`` ...", which may wrap over lines
+    m = re.search(r"^- keyword = (.*?)\n\n", (DOC / f"{stem}.rst").read_text(), re.S | re.M)
+    return set(re.findall(r"``([a-z]+)``", m.group(1)))
+
+
+@pytest.mark.parametrize("stem,source", [("fix_vcsph", "fix_vcsph.cpp"), ("pair_vcsph", "pair_vcsph.cpp")])
+def test_syntax_lists_exactly_the_keywords_the_style_parses(stem, source):
+    parsed, documented = _parsed_keywords(source), _documented_keywords(stem)
+    assert len(parsed) >= 2  # the pattern still matches the parser's keyword tests
+    assert parsed == documented, (parsed - documented, documented - parsed)
