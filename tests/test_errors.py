@@ -187,6 +187,15 @@ CASES = {
                           "the solver is unstable: reduce the time step (or raise omega 1e-06 toward 1)"),
     "new fix with run pre no": (deck() + "unfix sph\nfix sph fluid vcsph boundary wall\nrun 2 pre no post no\n",
                                 "fix vcsph or the pair style was redefined since the last setup; run with `pre yes`"),
+    # user review: a new pair_style vcsph h with run pre no kept the old kernel, delta table
+    # and rows (only the viscosity saw the new h); pair_coeff 1 2 none under hybrid was ignored
+    # (the fix's rows pair every fluid and wall atom)
+    "new pair style with run pre no": (deck() + "pair_style vcsph 0.013\npair_coeff * *\nrun 2 pre no post no\n",
+                                       "a pair_style command changed h or the kernel since the last setup"),
+    "hybrid map without vcsph for fluid-wall": (
+        deck().replace("pair_style vcsph 0.012\npair_coeff * *\n",
+                       "pair_style hybrid vcsph 0.012 zero 0.01\npair_coeff * * vcsph\npair_coeff 1 2 zero\n"),
+        "pair_style hybrid does not give type pair 1 2 to vcsph"),
     # fourth fuzzing pass: pair_modify compute no crashed at setup (the step's start is in the
     # pair's compute: no delta table); fix adapt of h was accepted and ignored, and of mu with
     # no viscosity form changed nothing

@@ -419,6 +419,10 @@ DUMP = "dump d wall custom 1 dump.vb id c_c[1]\ndump_modify d sort id format flo
     "pair_style vcsph 0.014\npair_coeff * *\n",            # another h
     "pair_style vcsph 0.012 kernel cubic\npair_coeff * *\n",  # another kernel
     "change_box all x final -0.05 0.16 units box\n",     # another period for a periodic floor
+    # the periodic floor made non-periodic (its edge atoms lose their images) and a tilt of a box
+    # periodic in y (the images across y shift by it): the signature held neither (user review)
+    "change_box all boundary f f p\n",
+    "change_box all xy final 0.005 units box\n",
 ])
 def test_boundary_volumes_are_taken_again_when_the_walls_change_between_runs(tmp_path, change):
     # a later run keeps the V_b of the last one only while h, the kernel, the walls and the box
@@ -428,6 +432,12 @@ def test_boundary_volumes_are_taken_again_when_the_walls_change_between_runs(tmp
     if "change_box" in change:  # a floor across the periodic x: its edge atoms see their images
         deck = VB.replace("boundary f f p", "boundary p f p").replace(
             "region wl block -0.03 0 -0.03 0.1", "region wl block INF INF -0.03 0")
+    if "xy final" in change:  # periodic in y too, with a ceiling: walls face their images across y
+        deck = deck.replace("boundary p f p", "boundary p p p").replace(
+            "region box block -0.05 0.15 -0.05 0.15 -0.5 0.5", "region box prism -0.05 0.15 -0.05 0.15 -0.5 0.5 0 0 0")
+        deck = deck.replace("region wl block INF INF -0.03 0", "region wl block INF INF INF 0")
+        deck = deck.replace("create_atoms 2 region wl\n", "create_atoms 2 region wl\n"
+                            "region wc block INF INF 0.12 0.15 INF INF units box\ncreate_atoms 2 region wc\n")
     before = DUMP.replace("dump d ", "dump d0 ").replace("d sort", "d0 sort").replace("dump.vb", "dump.before")
     run_deck(deck + before + "undump d0\n" + change + DUMP, tmp_path / "kept")
     run_deck(deck + change + DUMP, tmp_path / "fresh")

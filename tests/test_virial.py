@@ -65,7 +65,10 @@ def outer(a, b, dim):
     (x^n, where the step's forces act), f from frame b (after the step)."""
     x = [a["x"], a["y"], a.get("z", 0 * a["x"])]
     f = [b["fx"], b["fy"], b.get("fz", 0 * b["fx"])]
-    return np.array([(x[r] * f[c]).sum() for r, c in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
+    # the symmetric part: the Laplacian viscosity is not central, and the virial is the symmetric
+    # part of sum x_ij (x) F_ij (for central forces the sum is symmetric, so nothing changes)
+    return np.array([0.5 * ((x[r] * f[c]).sum() + (x[c] * f[r]).sum())
+                     for r, c in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))])
 
 
 @pytest.mark.parametrize("dim,visc,extra", [
@@ -255,7 +258,8 @@ def pair_sum_virial(a, b, weighted, granular, h=0.012):
                 byy = vv * (syy[i] * a_i + syy[sel] * a_j)
                 bxy = vv * (sxy[i] * a_i + sxy[sel] * a_j)
                 Fx, Fy = Fx + bxx * gx + bxy * gy, Fy + bxy * gx + byy * gy
-            W += [(dx[sel] * Fx).sum(), (dy[sel] * Fy).sum(), (dx[sel] * Fy).sum()]
+            # xy: the symmetric part (the friction force is not central)
+            W += [(dx[sel] * Fx).sum(), (dy[sel] * Fy).sum(), 0.5 * (dx[sel] * Fy + dy[sel] * Fx).sum()]
     return W
 
 
@@ -291,3 +295,48 @@ def test_fix_modify_virial_then_run_pre_no_is_an_error(workdir):
     first, second = read_thermo(log)
     assert first["c_pf[1]"][-1] != 0.0 and np.all(second["c_pf[1]"] == 0.0)
     assert np.all(second["c_pp[1]"] == 0.0)
+
+
+SHEAR = """units si
+dimension 2
+boundary p p p
+atom_style atomic
+atom_modify map array
+lattice sq 0.01 origin 0.5 0.5 0.0
+region box block 0 0.2 0 0.2 -0.005 0.005 units box
+create_box 1 box
+create_atoms 1 box
+mass * 0.1
+group fluid type 1
+pair_style vcsph 0.012 viscosity {visc} 0.01
+pair_coeff * *
+variable k equal 2*PI/0.2
+variable vx atom {vx}
+variable vy atom {vy}
+variable w atom cos(v_k*{coord})
+velocity all set v_vx v_vy 0 units box
+fix sph all vcsph surface bilateral
+fix_modify sph virial yes
+compute sa all stress/atom NULL pair
+variable sxyw atom c_sa[4]*v_w
+compute sw all reduce sum v_sxyw
+timestep 0.001
+thermo_style custom step c_sw
+thermo_modify format float %.17g
+run 0
+"""
+
+
+@pytest.mark.parametrize("visc", ["standard", "laplacian"])
+def test_viscous_shear_stress_is_the_same_for_both_orientations_of_a_shear(workdir, visc):
+    # a periodic lattice with the shear wave vx = U sin(ky) or, turned by 90 degrees, vy = U sin(kx):
+    # its pair shear stress projected on cos(k .) must not depend on the orientation. The
+    # Laplacian force is along v_j - v_i, not central, and its virial was tallied as x_ij (x) F_ij
+    # with xy = dx fy only, which is 0 for vx(y) (the whole stress lost) and not for vy(x)
+    # (user review); the symmetric part treats both alike. The lattice is symmetric under the
+    # turn, so the two sums hold the same terms: 1e-12 relative is round-off
+    s = []
+    for vx, vy, coord in (("0.05*sin(v_k*y)", "0.0", "y"), ("0.0", "0.05*sin(v_k*x)", "x")):
+        _, log, _ = run_deck(SHEAR.format(visc=visc, vx=vx, vy=vy, coord=coord), workdir / f"{visc}{coord}")
+        s.append(read_thermo(log)[-1]["c_sw"][0])
+    assert s[0] != 0.0 and abs(s[0] - s[1]) <= 1e-12 * abs(s[0]), s

@@ -556,6 +556,7 @@ void FixVCSPH::init()
   virial_at_init = thermo_virial;
   check_run_setup();
   init_boundary_group();
+  check_hybrid_map();
   double vmin, vmax;
   bigint nnovol;
   check_fluid_atoms(vmin, vmax, nnovol);
@@ -569,6 +570,30 @@ void FixVCSPH::init()
   vb_check = 1;    // unless the walls are those of the V_b kept (boundary_reusable)
   nsteps_run = niter_run = nfail_run = 0;
   warned_fail = 0;    // once per run; nfail_consec counts on across runs (run 1 loops)
+}
+
+// the rows pair every fluid atom with every fluid and boundary atom, whatever a pair_style
+// hybrid map says: a type pair of such atoms that the map gives to no vcsph (pair_coeff 1 2
+// none, or only to another sub-style) would be summed all the same; collective
+void FixVCSPH::check_hybrid_map()
+{
+  if (force->pair == pair) return;
+  const int nt = atom->ntypes;
+  std::vector<int> mine(2 * (nt + 1), 0), any(2 * (nt + 1), 0);
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (atom->mask[i] & groupbit) mine[atom->type[i]] = 1;
+    if (atom->mask[i] & (groupbit | bgroupbit)) mine[nt + 1 + atom->type[i]] = 1;
+  }
+  MPI_Allreduce(mine.data(), any.data(), 2 * (nt + 1), MPI_INT, MPI_MAX, world);
+  for (int it = 1; it <= nt; it++)
+    for (int jt = 1; jt <= nt; jt++)
+      if (any[it] && any[nt + 1 + jt] && !pair->assigned(it, jt))
+        error->all(FLERR,
+                   "Fix vcsph: pair_style hybrid does not give type pair {} {} to vcsph, but its "
+                   "atoms are fluid and fluid or boundary atoms, which the SPH sums pair "
+                   "whatever the hybrid map says; give vcsph every such pair (pair_coeff * * "
+                   "vcsph; pair_style hybrid/overlay adds other styles on top)",
+                   MIN(it, jt), MAX(it, jt));
 }
 
 // init: the styles, units, atom style, integrator, time step and skin that the solver needs
@@ -1651,7 +1676,7 @@ double FixVCSPH::spacing_anchor() const
 // the boundary atoms' count and sums of their unwrapped positions u (a periodic re-wrap at the
 // setup changes nothing): sum u (a shift), sum |u|^2 (a stretch), sum tag (u_x + u_y + u_z)
 // (atoms that trade places), with sum |u| and sum tag |u| for the tolerances, then the box
-// lengths (periodic images); collective
+// lengths, periodic flags and tilts (where the periodic images are, if any); collective
 void FixVCSPH::boundary_signature(double *sig)
 {
   double mine[8] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, u[3];
@@ -1670,6 +1695,10 @@ void FixVCSPH::boundary_signature(double *sig)
   }
   MPI_Allreduce(mine, sig, 8, MPI_DOUBLE, MPI_SUM, world);
   for (int d = 0; d < 3; d++) sig[8 + d] = domain->prd[d];
+  for (int d = 0; d < 3; d++) sig[11 + d] = (double) domain->periodicity[d];
+  sig[14] = domain->xy;
+  sig[15] = domain->xz;
+  sig[16] = domain->yz;
 }
 
 // at a run's setup: may the V_b kept from the last run (or read from a restart file) stay?
@@ -1698,8 +1727,9 @@ int FixVCSPH::boundary_reusable()
     if (!(fabs(sig[d] - vb_sig[d]) <= tol)) return 0;
   if (!(fabs(sig[5] - vb_sig[5]) <= 1e-10 * MAX(sig[5], vb_sig[5]))) return 0;
   if (!(fabs(sig[6] - vb_sig[6]) <= tolt)) return 0;
+  // (a file of an earlier version has no flags and tilts: NaN, not compared)
   for (int d = 8; d < NSIG; d++)
-    if (sig[d] != vb_sig[d]) return 0;
+    if (sig[d] != vb_sig[d] && !std::isnan(vb_sig[d])) return 0;
   // atoms in neither group hold no volume (as boundary_volumes leaves them)
   for (int i = 0; i < atom->nlocal; i++)
     if (!(atom->mask[i] & (groupbit | bgroupbit))) vol[i] = 0.0;
@@ -2137,15 +2167,20 @@ void FixVCSPH::tally_virial()
       const double cf = -pq[i];
       for (int c = 0; c < 6; c++) w[c] = cf * tu[c] + cw * tw[c];
     }
-    if (granular) {    // + V_i (T_i S_i)/varphi_i^2, T and S symmetric; LAMMPS keeps xy, xz, yz
+    if (granular) {    // + V_i (T_i S_i)/varphi_i^2, T and S symmetric, TS not: LAMMPS keeps
+      // one xy, xz, yz, so its symmetric part, as for the other force that is not central
+      // (pair vcsph's Laplacian viscosity)
       const double *S = sgr[i];
       const double a = Vi / (vphi[i] * vphi[i]);
       w[0] += a * (tf[0] * S[0] + tf[3] * S[3] + tf[4] * S[4]);
       w[1] += a * (tf[3] * S[3] + tf[1] * S[1] + tf[5] * S[5]);
       w[2] += a * (tf[4] * S[4] + tf[5] * S[5] + tf[2] * S[2]);
-      w[3] += a * (tf[0] * S[3] + tf[3] * S[1] + tf[4] * S[5]);
-      w[4] += a * (tf[0] * S[4] + tf[3] * S[5] + tf[4] * S[2]);
-      w[5] += a * (tf[3] * S[4] + tf[1] * S[5] + tf[5] * S[2]);
+      w[3] += 0.5 * a *
+          (tf[0] * S[3] + tf[3] * S[1] + tf[4] * S[5] + tf[3] * S[0] + tf[1] * S[3] + tf[5] * S[4]);
+      w[4] += 0.5 * a *
+          (tf[0] * S[4] + tf[3] * S[5] + tf[4] * S[2] + tf[4] * S[0] + tf[5] * S[3] + tf[2] * S[4]);
+      w[5] += 0.5 * a *
+          (tf[3] * S[4] + tf[1] * S[5] + tf[5] * S[2] + tf[4] * S[3] + tf[5] * S[1] + tf[2] * S[5]);
     }
     v_tally(i, w);
   }
@@ -3209,7 +3244,7 @@ void FixVCSPH::write_restart(FILE *fp)
   // lattice); one from h is taken again from the reading deck's h
   const double va = spacing_anchor();
   // + 64 (slots 11-23: the h and kernel of the V_b and the walls' signature, collective:
-  // every rank calls write_restart)
+  // every rank calls write_restart) + 128 (slots 24-29: the signature's periodic flags and tilts)
   // inside a run (the restart command) the walls now, which moving walls carry on from; between
   // runs the signature of the V_b, so that walls changed since (delete_atoms, displace_atoms)
   // do not match it and the reading deck computes V_b again
@@ -3220,14 +3255,14 @@ void FixVCSPH::write_restart(FILE *fp)
     for (int k = 0; k < NSIG; k++) sig[k] = vb_sig[k];
   const int vb_ok = vb_valid && (update->whichflag || vb_sig_valid);
   const int bits = vref_done + 2 * dt_chosen + 4 * (stepped() || stepped_file) + 8 * (va > 0.0) +
-      16 + 32 + 64 * vb_ok;
+      16 + 32 + 64 * vb_ok + 128;
   const double tnow = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  double list[24] = {acc_max_last,      gmean[0], gmean[1],     gmean[2],
-                     (double) bits,     va,       tnow,         (double) update->ntimestep,
-                     dt_last_chosen,    dt_step,  dt_grow_from, vb_h,
-                     (double) vb_kernel};
+  double list[13 + NSIG] = {acc_max_last,      gmean[0], gmean[1],     gmean[2],
+                            (double) bits,     va,       tnow,         (double) update->ntimestep,
+                            dt_last_chosen,    dt_step,  dt_grow_from, vb_h,
+                            (double) vb_kernel};
   for (int k = 0; k < NSIG; k++) list[13 + k] = sig[k];
-  const int n = 24;
+  const int n = 13 + NSIG;
   if (comm->me == 0) {
     int size = n * sizeof(double);
     fwrite(&size, sizeof(int), 1, fp);
@@ -3253,7 +3288,8 @@ void FixVCSPH::restart(char *buf)
     vb_valid = vb_sig_valid = 1;
     vb_h = list[11];
     vb_kernel = (int) list[12];
-    for (int k = 0; k < NSIG; k++) vb_sig[k] = list[13 + k];
+    const int nsig = ((((int) list[4]) >> 7) & 1) ? NSIG : NSIG_V1;
+    for (int k = 0; k < NSIG; k++) vb_sig[k] = k < nsig ? list[13 + k] : NAN;
   }
 }
 

@@ -181,7 +181,8 @@ class FixVCSPH : public Fix {
   // whose signature (boundary_signature) at the last V_b or the end of
   // the last run or in the restart file read is vb_sig (vb_sig_valid): a later run keeps them
   // while both still match, so that a split or restarted run is the uninterrupted one
-  static constexpr int NSIG = 11;
+  static constexpr int NSIG = 17;    // NSIG_V1 in files of earlier versions
+  static constexpr int NSIG_V1 = 11;
   int vb_valid, vb_kernel, vb_sig_valid, vb_check;
   bigint vb_count;    // boundary atoms at the last V_b (-1: not known yet)
   double vb_h, vb_sig[NSIG];
@@ -232,6 +233,7 @@ class FixVCSPH : public Fix {
   // init's pieces
   void check_run_setup();
   void init_boundary_group();
+  void check_hybrid_map();
   void check_fluid_atoms(double &vmin, double &vmax, bigint &nnovol);
   void check_other_fixes();
   void init_granular_group();

@@ -26,7 +26,7 @@
 using namespace LAMMPS_NS;
 using namespace VCSPH;
 
-PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr)
+PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr), ninited(0)
 {
   kernel = new VCSPH::Kernel();
   single_enable = 0;
@@ -150,11 +150,16 @@ void PairVCSPH::init_style()
                "Pair style vcsph requires fix vcsph (it owns the particle volumes and integrates)");
   fix = dynamic_cast<FixVCSPH *>(find_fix_by_style(modify, "vcsph"));
   kernel->setup(kernel_type, domain->dimension, h);
+  ninited = atom->ntypes + 1;
+  inited.assign((size_t) ninited * ninited, 0);
   // no LAMMPS neighbour list: fix vcsph builds the rows of the fluid atoms (vcsph_fluid_rows.h)
 }
 
-double PairVCSPH::init_one(int, int)
-{ return 2.0 * h; }
+double PairVCSPH::init_one(int i, int j)
+{
+  inited[std::min(i, j) * ninited + std::max(i, j)] = 1;
+  return 2.0 * h;
+}
 
 /* ----------------------------------------------------------------------
    density at x^n (ALGORITHM.md 3, step 1 of 7), ghosts get varphi,
@@ -172,6 +177,13 @@ void PairVCSPH::compute(int eflag, int vflag)
                "Pair style vcsph: {} since the last setup; run with `pre yes` (the default) "
                "after unfix, a new fix vcsph or a new pair style",
                now ? "fix vcsph or the pair style was redefined" : "fix vcsph was deleted");
+  // a new pair_style vcsph command is this instance with new settings, which the kernel, the
+  // fix's delta table and its rows follow only from init
+  if (kernel->h != h || kernel->type != kernel_type)
+    error->all(FLERR,
+               "Pair style vcsph: a pair_style command changed h or the kernel since the last "
+               "setup; run with `pre yes` (the default), so that the kernel, the delta table and "
+               "the neighbour rows follow");
   fix->begin_step();
   fix->density(fix->fluid_rows(), fix->positions_n(), fix->vphi, fix->gfac);
   fix->comm_varphi();
@@ -270,8 +282,8 @@ template <int VFLAG> void PairVCSPH::viscosity_laplacian(double **x, double **f)
       fy += s * (v[j][1] - v[i][1]);
       fz += s * (v[j][2] - v[i][2]);
       if (VFLAG)
-        add_virial(vir, dx, dy, dz, s * (v[j][0] - v[i][0]), s * (v[j][1] - v[i][1]),
-                   dim == 3 ? s * (v[j][2] - v[i][2]) : 0.0);
+        add_virial_sym(vir, dx, dy, dz, s * (v[j][0] - v[i][0]), s * (v[j][1] - v[i][1]),
+                       dim == 3 ? s * (v[j][2] - v[i][2]) : 0.0);
     }
     f[i][0] += fx;
     f[i][1] += fy;

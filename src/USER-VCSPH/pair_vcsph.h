@@ -14,6 +14,9 @@ PairStyle(vcsph,PairVCSPH);
 
 #include "pair.h"
 
+#include <algorithm>
+#include <vector>
+
 namespace VCSPH {
 struct Kernel;
 }
@@ -42,11 +45,16 @@ class PairVCSPH : public Pair {
   static constexpr double DEFAULT_H_OVER_L =
       1.2;    // h without an h argument: 1.2 x lattice spacing
   int kernel_type;
+  // LAMMPS set up type pair (i, j) for this style at the last init (init_one): all pairs, or
+  // under pair_style hybrid those the map gives to vcsph
+  bool assigned(int i, int j) const { return inited[std::min(i, j) * ninited + std::max(i, j)]; }
   int visc_form;    // the form the pair_style command asked for (computed while mu > 0)
   double mu;
 
  protected:
   FixVCSPH *fix;
+  std::vector<char> inited;
+  int ninited;
   void allocate();
   template <int VFLAG> void viscosity_standard(double **, double **);
   template <int VFLAG> void viscosity_laplacian(double **, double **);
@@ -61,6 +69,19 @@ class PairVCSPH : public Pair {
     vir[3] += 0.5 * dx * fy;
     vir[4] += 0.5 * dx * fz;
     vir[5] += 0.5 * dy * fz;
+  }
+  // the same for a force that is not central (the Laplacian form's, along v_j - v_i): the
+  // symmetric part of x_ij (x) F_ij, so that a shear vx(y) and a shear vy(x) tally alike; for a
+  // central force it is the tensor above
+  static void add_virial_sym(double *vir, double dx, double dy, double dz, double fx, double fy,
+                             double fz)
+  {
+    vir[0] += 0.5 * dx * fx;
+    vir[1] += 0.5 * dy * fy;
+    vir[2] += 0.5 * dz * fz;
+    vir[3] += 0.25 * (dx * fy + dy * fx);
+    vir[4] += 0.25 * (dx * fz + dz * fx);
+    vir[5] += 0.25 * (dy * fz + dz * fy);
   }
   void tally_row(int i, const double *vir);
 };
