@@ -410,6 +410,28 @@ def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, w
     ("scenes.sand_pile(L=0.05)", "sand_pile: the heap's base"),
     ("scenes.dam_break(a=0.1, l=0.003)", "dam_break: a/l must be a whole number of particles, got a/l = 33.3333"),
     ("scenes.dam_break(dim=3, a=0.1, l=0.01, D=0.045)", "dam_break: D/l must be a whole number"),
+    # Python review: a bucket 37.5 l0 wide put its inner face on lattice sites that the fluid
+    # and the wall blocks both filled (atoms 0.06 l0 apart, "instability at step 1"); other
+    # builders rounded their blocks silently (hydrostatic W = 0.205 built 0.200, a column
+    # 0.05 wide at l = 0.003 built 0.051 and measured its runout against a = 0.05)
+    ("scenes.bucket(Wb=0.1875)", "bucket: Wb/l must be a whole number of particles, got Wb/l = 37.5"),
+    ("scenes.bucket(dim=3, l0=0.01, Wb=0.1, D=0.105, H150=0.06, Hb=0.07)", "bucket: D/l must be a whole number"),
+    ("scenes.hydrostatic(W=0.205)", "hydrostatic: W/l must be a whole number"),
+    ("scenes.column_collapse(a=0.05, l=0.003)", "column_collapse: a/l must be a whole number"),
+    ("scenes.instant_snow(H=0.0625)", "instant_snow: H/l must be a whole number"),
+    ("scenes.sloshing(H=0.1025)", "sloshing: H/l must be a whole number"),
+    ("scenes.rayleigh_taylor(W=0.2025)", "rayleigh_taylor: W/l must be a whole number"),
+    # ... accepted and ignored, or refused by another name, or by LAMMPS mid-run
+    ("scenes.hydrostatic(dim=2, D=0.05)", "hydrostatic: D is the depth of a 3D scene"),
+    ("scenes.bucket(dim=2, D=0.05)", "bucket: D is the depth of a 3D scene"),
+    ("scenes.rayleigh_taylor(ramp=(0.6, 0.1))", "rayleigh_taylor: ramp is (t0, t1)"),
+    ("scenes.rayleigh_taylor(ramp=(0.6,))", "rayleigh_taylor: ramp is (t0, t1)"),
+    ("scenes.rayleigh_taylor(ramp=(0.1, 0.6, 0.9))", "rayleigh_taylor: ramp is (t0, t1)"),
+    ("scenes.instant_snow(ramp='0.2 1.2')", "instant_snow: ramp is (t0, t1)"),
+    ("scenes.rayleigh_taylor(A=float('nan'))", "rayleigh_taylor: A (interface amplitude, m) must be a finite number"),
+    ("scenes.instant_snow(ratio=6)", "instant_snow: at the largest volume (6 V_ref) h/l = 0.612 < 0.7"),
+    ("scenes.rayleigh_taylor(ratio=4)", "rayleigh_taylor: at the largest volume (4 V_ref) h/l = 0.65 < 0.7"),
+    ("scenes.bucket_x0(schedule=[])", "schedule_expr: no points"),
 ])
 def test_scene_builders_reject_bad_arguments(call, msg):
     # they used to write decks that LAMMPS refused obscurely, divide by zero, or allocate GiB
@@ -421,6 +443,61 @@ def test_scene_builders_reject_bad_arguments(call, msg):
 def test_read_thermo_of_a_missing_file_raises(tmp_path):
     with pytest.raises(FileNotFoundError):
         read_thermo(tmp_path / "no.log")
+    # a path with a space was taken for a log's text: [] and None, no error (Python review)
+    for f in (read_thermo, analysis.loop_time):
+        with pytest.raises(FileNotFoundError, match="no log file"):
+            f(str(tmp_path / "no such dir" / "log.lammps"))
+
+
+def test_bucket_faces_lie_on_cell_faces_and_the_deck_runs(workdir):
+    # a bucket 38 l0 wide: 0.2 Wb = 7.6 l0 of room beside it put its faces off the lattice's
+    # cell faces; the room is rounded up to 8 l0, so x0 is a whole number of spacings, and the
+    # deck runs (the review's 37.5 l0 wide bucket, whose faces sat on lattice sites, stopped at
+    # step 1 and is refused now)
+    from vcsph import scenes
+    x0 = scenes.bucket_x0(Wb=0.19)
+    assert abs(x0 / 0.005 - round(x0 / 0.005)) < 1e-9
+    # walls 3 l0 thick (2h = 2.1 l0 at r = 1.5); a whole room keeps its digits (the example decks)
+    assert scenes.bucket_x0() == 2 * (3 * 0.005) + 0.2 * 0.2
+    _, log, _ = run_deck(scenes.bucket(Wb=0.19, H150=0.05, Hb=0.07, t_end=0.005), workdir)
+    assert read_thermo(log)[-1]["f_sph[2]"].max() < 0.01
+
+
+def test_python_measures_refuse_what_they_would_misread(tmp_path):
+    # Python review: each of these returned a wrong or empty answer without a word
+    T, Z = analysis.reference_front("koshizuka-oka-1996")  # its one series, 0.146m (was: empty)
+    assert len(T) == 9 and T[0] == 0.0 and Z[-1] == 3.624
+    with pytest.raises(ValueError, match="no data for source 'martin-moyce-1952', series '9in'; the table holds "
+                                         "martin-moyce-1952 2.25in, martin-moyce-1952 1.125in, koshizuka-oka-1996 0.146m"):
+        analysis.reference_front("martin-moyce-1952", "9in")
+    # a 3D frame (z varies) measured as 2D, the default: a 5 x 4 x 3 block of 1 cm cells gave a
+    # fill volume 56 times too large and l_small 0.001 instead of 0.01
+    i, j, k = (a.ravel() for a in np.meshgrid(np.arange(5), np.arange(4), np.arange(3)))
+    fr = dict(x=(i + 0.5) * 0.01, y=(j + 0.5) * 0.01, z=(k + 0.5) * 0.01, type=np.where(k == 2, 3, 1),
+              **{"c_sph[1]": np.full(60, 1e-6)})
+    for call in (lambda: analysis.fill_volume(fr, 0.0, 0.05), lambda: analysis.interface_measures(fr),
+                 lambda: analysis.heap_angles(fr)):
+        with pytest.raises(ValueError, match="the frame's z varies"):
+            call()
+    assert analysis.fill_volume(fr, 0.0, 0.05, dim=3, y0=0.0, y1=0.04)[0] == pytest.approx(0.05 * 0.04 * 0.03)
+    assert analysis.interface_measures(fr, dim=3)["l_small"] == pytest.approx(0.01)
+    with pytest.raises(ValueError, match=re.escape("front_ZT: pass one thermo block, e.g. read_thermo(log)[-1], not a list")):
+        analysis.front_ZT([{"Time": np.zeros(1), "v_front": np.zeros(1)}], 0.1)
+    # thermo 0 (first and last step) became the builder's default interval
+    from vcsph import scenes
+    for deck in (scenes.dam_break(thermo=0), scenes.bucket(thermo=0), scenes.sand_pile(thermo=0),
+                 scenes.column_collapse(thermo=0), scenes.instant_snow(thermo=0), scenes.rayleigh_taylor(thermo=0)):
+        assert re.search(r"^thermo +0$", deck, re.M)
+    # the plots switched the session to Agg (an interactive user lost plt.show()); they draw on a
+    # Figure of their own now
+    import matplotlib
+    before = matplotlib.get_backend()
+    matplotlib.use("svg")  # a backend other than Agg, as a user's session may have
+    try:
+        analysis.plot_volume([0, 1], [1, 2], [1, 2], tmp_path / "v.png", dim=3)
+        assert matplotlib.get_backend() == "svg" and (tmp_path / "v.png").stat().st_size > 0
+    finally:
+        matplotlib.use(before)
 
 
 def test_instability_reports_step_and_atom(workdir):

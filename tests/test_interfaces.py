@@ -6,7 +6,7 @@ import pytest
 
 from conftest import run_deck, with_pressure_average
 from vcsph import scenes
-from vcsph.analysis import _pairs_within, interface_measures, read_dump, read_thermo
+from vcsph.analysis import _distances, interface_measures, read_dump, read_thermo
 
 
 @pytest.fixture(scope="module")
@@ -58,10 +58,10 @@ def test_rt_interface_quality(rt_runs):
     for f in rt_runs["weighted"][1:]:
         P = np.stack([f["x"], f["y"]], 1)
         S, L = P[f["type"] == 3], P[f["type"] == 1]
-        d = _pairs_within(S, L, 0)
+        d = _distances(S, L)
         close += int((d < 0.5 * 0.005).sum())
         mins.append(d.min() / 0.005)
-        dss = _pairs_within(S, S, 0)[np.triu_indices(len(S), 1)]
+        dss = _distances(S, S)[np.triu_indices(len(S), 1)]
         for key, dd in (("SL", d.ravel()), ("SS", dss)):
             rate[key][0] += int((dd < 0.5 * 0.005).sum())
             rate[key][1] += int((dd < 2 * 1.3 * 0.005).sum())
@@ -99,7 +99,7 @@ def _interface_spacing(f, l=0.01):
         bulk = (t == typ) & (dist > 3 * ll) & (dist < 8 * ll) & side & (y > 3 * l) & (y < y.max() - 3 * l2)
         res = []
         for sel in (near, bulk):
-            d = _pairs_within(P[sel], P[t == typ], 0)
+            d = _distances(P[sel], P[t == typ])
             d[d == 0] = np.inf
             res.append(d.min(axis=1).mean() / ll)
         out[typ] = res

@@ -1,4 +1,5 @@
-"""Measurements on VCSPH runs: thermo logs, dam-break front, pressure profiles, plots."""
+"""Measurements on VCSPH runs: thermo logs, dump frames, dam-break front, fill volume,
+interfaces, piles, plots."""
 import csv
 import math
 import os
@@ -14,14 +15,22 @@ def _need(cond, what, msg):
         raise ValueError(f"{what}: {msg}")
 
 
+def _planar(what, frame, dim):
+    """ValueError where a 2D measure (dim=2, the default) is given a frame whose z varies: a
+    dump always has z, so a 3D frame would be measured in its x-y projection."""
+    if dim == 2 and "z" in frame and len(frame["z"]) and np.ptp(frame["z"]) > 0:
+        raise ValueError(f"{what}: the frame's z varies (a 3D frame); pass dim=3" +
+                         ("" if what in ("fill_volume", "interface_measures") else ", which this measure does not take"))
+
+
 def _log_text(name, path_or_text):
     """The text of a log given by its path or as the text itself."""
     if os.path.exists(str(path_or_text)):
         return Path(path_or_text).read_text()
     text = str(path_or_text)
-    # one word that is no file: a mistyped path (a log's text has lines, or at least spaces)
-    if text and "\n" not in text and not any(c.isspace() for c in text):
-        raise FileNotFoundError(f"{name}: no log file {path_or_text!r} (and not a log's text)")
+    # one line that is no file: a mistyped path, spaces or not (a log's text has lines)
+    if text and "\n" not in text:
+        raise FileNotFoundError(f"{name}: no log file {path_or_text!r} (and not a log's text, which has lines)")
     return text
 
 
@@ -76,22 +85,27 @@ def group_count(path_or_text, group):
     return int(m.group(1))
 
 
-def reference_front(source="martin-moyce-1952", series="2.25in", data=None):
+def reference_front(source="martin-moyce-1952", series=None, data=None):
     """(T, Z) of the dam-break reference data: vcsph/data/dam-break-front.csv, the project's
-    shared/data table (Martin & Moyce 1952, Koshizuka & Oka 1996) shipped with the package."""
+    shared/data table (Martin & Moyce 1952, Koshizuka & Oka 1996) shipped with the package.
+    series: the column size of the source ("2.25in" or "1.125in" for Martin & Moyce, "0.146m"
+    for Koshizuka & Oka); None takes the source's first series in the table (2.25in, 0.146m)."""
     data = data or Path(__file__).resolve().parent / "data" / "dam-break-front.csv"
-    T, Z = [], []
     with open(data) as f:
-        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
-    for r in rows[1:]:
-        if r[0] == source and (series is None or r[1] == series):
-            T.append(float(r[2]))
-            Z.append(float(r[3]))
-    return np.array(T), np.array(Z)
+        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))][1:]
+    pairs = list(dict.fromkeys((r[0], r[1]) for r in rows))
+    if series is None:
+        series = next((ser for src, ser in pairs if src == source), None)
+    sel = [r for r in rows if r[0] == source and r[1] == series]
+    _need(sel, "reference_front", f"no data for source {source!r}, series {series!r}; the table holds "
+          + ", ".join(f"{src} {ser}" for src, ser in pairs))
+    return np.array([float(r[2]) for r in sel]), np.array([float(r[3]) for r in sel])
 
 
 def front_ZT(thermo, a, g=9.81):
     """Dimensionless (T, Z) from a dam-break thermo block (columns Time, v_front)."""
+    _need(isinstance(thermo, dict), "front_ZT", "pass one thermo block, e.g. read_thermo(log)[-1], "
+          f"not a {type(thermo).__name__}")
     missing = [c for c in ("Time", "v_front") if c not in thermo]
     _need(not missing, "front_ZT", f"the thermo block has no column {', '.join(missing)} "
           "(a dam-break deck prints time and v_front)")
@@ -278,6 +292,7 @@ def pair_forces_2d(x, y, V, vphi, p, sxx, syy, sxy, h, kind="wendland", period_x
     from .lattice import kernel
 
     _, dW = kernel(kind, 2, h)
+    x, y, V, vphi, p, sxx, syy, sxy = (np.asarray(a, dtype=float) for a in (x, y, V, vphi, p, sxx, syy, sxy))
     Fp, Fs = np.zeros((len(x), 2)), np.zeros((len(x), 2))
     for i in range(len(x)):
         dx, dy = x[i] - x, y[i] - y
@@ -322,12 +337,10 @@ def read_dump(path, frame=-1):
 
 def plot_particles(frame, path, color="c_sph[4]", title=""):
     """PNG picture of a 2D frame (x, y), coloured by `color` (boundaries grey)."""
-    import matplotlib
+    from matplotlib.figure import Figure  # no pyplot: the caller's backend stays as it is
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig = Figure(figsize=(8, 4))
+    ax = fig.subplots()
     wall = frame["type"] == 2
     ax.scatter(frame["x"][wall], frame["y"][wall], s=2, c="0.6")
     sc = ax.scatter(frame["x"][~wall], frame["y"][~wall], s=3, c=frame[color][~wall], cmap="viridis")
@@ -336,13 +349,13 @@ def plot_particles(frame, path, color="c_sph[4]", title=""):
     ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
-def fill_volume(frame, x0, x1, dim=2, depth=None, y0=None, y1=None):
+def fill_volume(frame, x0, x1, dim=2, y0=None, y1=None):
     """Fluid volume in a bucket measured from the free surface: the mean over columns of
     width 2l (2l x 2l in 3D) of the highest particle, plus l/2, times the bucket's area (l =
     V^(1/d) of the particles). x0, x1 (and y0, y1 in 3D) are the inner faces of the bucket."""
+    _planar("fill_volume", frame, dim)
     up = "y" if dim == 2 else "z"
     fl = frame["type"] != 2
     x, z = frame["x"][fl], frame[up][fl]
@@ -371,32 +384,28 @@ def fill_volume(frame, x0, x1, dim=2, depth=None, y0=None, y1=None):
     return H * area, H, l
 
 
-def plot_volume(t, target, measured, path, title="bucket: scheduled and measured volume"):
-    import matplotlib
+def plot_volume(t, target, measured, path, title="bucket: scheduled and measured volume", dim=2):
+    """PNG of the scheduled (line) and measured (points) fluid volume against time (m^dim)."""
+    from matplotlib.figure import Figure  # no pyplot: the caller's backend stays as it is
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 3.5))
+    fig = Figure(figsize=(6, 3.5))
+    ax = fig.subplots()
     ax.plot(t, target, "-", label="schedule  r(t) N V_ref")
     ax.plot(t, measured, "o", ms=3, label="measured (fill height x width)")
     ax.set_xlabel("t (s)")
-    ax.set_ylabel("fluid volume (m^2)")
+    ax.set_ylabel(f"fluid volume (m^{dim})")
     ax.set_title(title)
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def plot_frames(frames, path, color="c_sph[1]", titles=()):
     """Several 2D frames side by side (fluid coloured by `color`, boundaries grey)."""
-    import matplotlib
+    from matplotlib.figure import Figure  # no pyplot: the caller's backend stays as it is
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, len(frames), figsize=(4.2 * len(frames), 3.4), squeeze=False)
+    fig = Figure(figsize=(4.2 * len(frames), 3.4))
+    axes = fig.subplots(1, len(frames), squeeze=False)
     for ax, fr, t in zip(axes[0], frames, list(titles) + [""] * len(frames)):
         wall = fr["type"] == 2
         ax.scatter(fr["x"][wall], fr["y"][wall], s=1, c="0.6")
@@ -407,7 +416,6 @@ def plot_frames(frames, path, color="c_sph[1]", titles=()):
         ax.set_yticks([])
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def _distance_rows(a, b, rows):
@@ -416,7 +424,7 @@ def _distance_rows(a, b, rows):
         yield k, np.linalg.norm(a[k:k + rows, None, :] - b[None, :, :], axis=2)
 
 
-def _pairs_within(a, b, r):
+def _distances(a, b):
     """Distance matrix between the rows of a and b (brute force in chunks: small scenes)."""
     return np.concatenate([d for _, d in _distance_rows(a, b, 256)], axis=0)
 
@@ -444,6 +452,7 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
         keep their spacing, > 1 that they crowd together (paper Fig. 4b);
       crowding_bulk: the same for small particles far from every large one (reference);
       n_interface: how many small particles are at the interface."""
+    _planar("interface_measures", frame, dim)
     cols = ["x", "y"] if dim == 2 else ["x", "y", "z"]
     P = np.stack([frame[c] for c in cols], axis=1)
     t = frame["type"]
@@ -470,6 +479,7 @@ def surface_columns(frame, dim=2):
     boundary particles left out), its centre x and its highest particle + l/2. Returns
     (x centres, surface heights, l, particle x). 2D frames only (y is the height)."""
     _need(dim == 2, "surface_columns", f"measures a 2D pile (y up); got dim={dim!r}")
+    _planar("surface_columns", frame, dim)
     fl = frame["type"] != 2
     x, y = frame["x"][fl], frame["y"][fl]
     _need(fl.any(), "surface_columns", "the frame holds no particle that is not a boundary (type 2)")

@@ -15,18 +15,26 @@ import numpy as np
 from . import analysis, scenes
 
 
-def measure(dump, x0, x1, thermo):
-    """(t, target, measured) for every dump frame; measured from the fill height, and only
-    while the fluid stays inside the bucket (it overflows late in the 200 % ramp)."""
+def measure(dump, x0, x1, thermo, schedule=scenes.PAPER_BUCKET, l0=0.005, dim=2):
+    """(t, target, measured) for every dump frame of a 2D bucket run (scenes.bucket with this
+    schedule and l0); measured from the fill height, and only while the fluid stays inside the
+    bucket (it overflows late in the 200 % ramp). The target is the schedule r(t) N V_ref at
+    the frame's own time, t interpolated from thermo's (Step, Time) rows (exact where a thermo
+    row is at the frame's step; between rows the adaptive dt may vary a little). Taking the
+    target of the nearest thermo row instead, up to 50 steps away, put up to 3.9 % of
+    schedule into the error (review)."""
     n = Path(dump).read_text().count("ITEM: TIMESTEP")
+    tk, rk = zip(*schedule)
+    vref = l0**dim / schedule[0][1]
     out = []
     for k in range(n):
         fr = analysis.read_dump(dump, k)
-        i = int(np.argmin(np.abs(thermo["Step"] - fr["_step"])))
-        inside = (fr["type"] != 2) & (fr["x"] > x0) & (fr["x"] < x1)
-        frac = inside.sum() / max(1, (fr["type"] != 2).sum())
+        t = float(np.interp(fr["_step"], thermo["Step"], thermo["Time"]))
+        fluid = fr["type"] != 2
+        inside = fluid & (fr["x"] > x0) & (fr["x"] < x1)
+        frac = inside.sum() / max(1, fluid.sum())
         vol, H, l = analysis.fill_volume(fr, x0, x1)
-        out.append((thermo["Time"][i], thermo["v_target"][i], vol if frac > 0.999 else np.nan))
+        out.append((t, float(np.interp(t, tk, rk)) * fluid.sum() * vref, vol if frac > 0.999 else np.nan))
     return np.array(out)
 
 
@@ -37,14 +45,19 @@ def main(argv=None):
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    deck = scenes.bucket(dim=2, dump=100)
+    deck = scenes.bucket(dim=2, dump=100, thermo=100)  # a thermo row at every frame: its time
     (out / "in.bucket").write_text(deck)
     bindir = Path(sys.executable).parent
     cmd = [str(bindir / "lmp"), "-in", "in.bucket", "-log", "log.bucket"]
     if args.np > 1:
         cmd = [str(bindir / "mpirun"), "-np", str(args.np)] + cmd
     print("running:", " ".join(cmd), "in", out, flush=True)
-    subprocess.run(cmd, cwd=out, check=True, stdout=subprocess.DEVNULL)
+    run = subprocess.run(cmd, cwd=out, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if run.returncode:
+        log = out / "log.bucket"
+        errors = [l for l in (log.read_text().splitlines() if log.exists() else []) if "ERROR" in l]
+        sys.exit(f"vcsph.demo: LAMMPS failed (exit {run.returncode}): "
+                 + ("\n".join(errors[-3:]) or run.stderr.strip()[-2000:] or "no message") + f"\nlog: {log}")
     th = analysis.read_thermo(out / "log.bucket")[-1]
     dump = out / "dump.bucket.lammpstrj"
     n = dump.read_text().count("ITEM: TIMESTEP")

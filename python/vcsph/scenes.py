@@ -46,10 +46,13 @@ def _choice(name, key, value, allowed):
 
 
 def _common(name, dim, adapt=None, **values):
-    """Checks shared by the builders: dim, the positive sizes and times, adapt's pair."""
+    """Checks shared by the builders: dim, the positive sizes and times, adapt's pair, no
+    depth D in 2D."""
     if isinstance(dim, bool) or not isinstance(dim, numbers.Integral):
         raise ValueError(f"{name}: dim must be the integer 2 or 3, got {dim!r}")
     _choice(name, "dim", dim, (2, 3))
+    if dim == 2 and values.get("D") is not None:
+        raise ValueError(f"{name}: D is the depth of a 3D scene; a 2D scene has none (got D={values['D']!r})")
     _positive(name, **values)
     if adapt:
         if not (isinstance(adapt, (tuple, list)) and len(adapt) == 2):
@@ -57,6 +60,43 @@ def _common(name, dim, adapt=None, **values):
         _positive(name, adapt_dtmax=adapt[0], adapt_cfl=adapt[1])
         if adapt[1] > 1:
             raise ValueError(f"{name}: adapt's cfl must be in (0, 1] (fix vcsph refuses more), got {adapt[1]!r}")
+
+
+def _whole(name, l, note="", **sizes):
+    """ValueError unless each size is a whole number of spacings l: the blocks are filled with
+    lattice sites at (i + 1/2) l, so a size of 32.8 l holds 33 sites (0.99 a for a = 32.8 l),
+    and a face on a site is claimed by both blocks that meet there (fluid and wall atoms 0.06 l
+    apart after the standoff shift)."""
+    for key, size in sizes.items():
+        n = size / l
+        if abs(n - round(n)) > 1e-6 * max(n, 1.0):
+            raise ValueError(f"{name}: {key}/l must be a whole number of particles, got {key}/l = {n:.6g} "
+                             f"(the block would be {math.floor(n + 0.5) * l:.6g} m, not {key} = {size:g}){note}")
+
+
+def _on_lattice(x, l):
+    """x moved up to a whole number of spacings l, unless it is one already (then x itself, so
+    that the decks of whole sizes keep their digits)."""
+    n = x / l
+    return x if abs(n - round(n)) <= 1e-6 * max(n, 1.0) else math.ceil(n) * l
+
+
+def _ramp(name, ramp):
+    """ValueError unless ramp is (t0, t1) with finite 0 <= t0 < t1."""
+    if not (isinstance(ramp, (tuple, list)) and len(ramp) == 2 and all(_finite(t) for t in ramp)
+            and 0 <= ramp[0] < ramp[1]):
+        raise ValueError(f"{name}: ramp is (t0, t1), the times the volume change starts and ends, "
+                         f"with 0 <= t0 < t1, got {ramp!r}")
+
+
+def _band_at_largest(name, hfac, ratio, dim):
+    """ValueError if h/l falls below fix vcsph's 0.7 at the largest volume, ratio x V_ref
+    (h/l = hfac / ratio^(1/d)): the run would stop there."""
+    hl = hfac / max(ratio, 1.0) ** (1.0 / dim)
+    if hl < 0.7:
+        raise ValueError(f"{name}: at the largest volume ({max(ratio, 1.0):g} V_ref) h/l = {hl:.3g} < 0.7, "
+                         f"where fix vcsph stops; raise hfac to at least {0.7 * max(ratio, 1.0) ** (1.0 / dim):.3g} "
+                         "or lower ratio")
 
 
 def _below(name, lower, upper, **values):
@@ -202,6 +242,7 @@ def hydrostatic(dim=2, l=0.01, W=0.2, H=0.4, hfac=1.2, kernel="wendland", mu=WAT
                 tol=0.01, dt=1.0e-3, nsteps=1000, thermo=100, dump=0, D=None):
     """Resting water column of width W and height H (depth D in 3D) in a tank."""
     _common("hydrostatic", dim, l=l, W=W, H=H, hfac=hfac, dt=dt, D=D)
+    _whole("hydrostatic", l, W=W, H=H, **({"D": D if D is not None else W} if dim == 3 else {}))
     if dim == 2:
         fluid, tank = (0, W, 0, H), (W, H * 1.2)
     else:
@@ -236,12 +277,9 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
         raise ValueError(f"dam_break: needs a > 0 and a tank longer than the column (L > 1), got a={a}, L={L}")
     # the column holds whole lattice cells: a/l = 32.8 made it 33 l = 0.99 a wide, and Z = x/a
     # then starts at 0.99
-    for what, size in (("a", a),) + ((("D", D if D is not None else a / 2),) if dim == 3 else ()):
-        n = size / l
-        if abs(n - round(n)) > 1e-6 * n:
-            note = " (D defaults to a/2)" if what == "D" and D is None else ""
-            raise ValueError(f"dam_break: {what}/l must be a whole number of particles, got {what}/l = {n:.6g} "
-                             f"(the column would be {math.floor(n + 0.5) * l:.6g} m, not {what} = {size:g}){note}")
+    _whole("dam_break", l, a=a)
+    if dim == 3:
+        _whole("dam_break", l, " (D defaults to a/2)" if D is None else "", D=D if D is not None else a / 2)
     walls, post, comment = (), "", f"a={a} l={l}: front x/a against t sqrt(2g/a)"
     if gate is not None:
         if dim != 2 or gate <= 0:
@@ -252,7 +290,7 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
         else:
             dt = min(dt, 0.25 * l / gate)
     nsteps = int(round(t_end / dt))  # with adapt, t_end is reached earlier (dt grows)
-    thermo = thermo or max(1, nsteps // 50)
+    thermo = thermo if thermo is not None else max(1, nsteps // 50)
     if dim == 2:
         fluid, tank = (0, a, 0, 2 * a), (L * a, 2.4 * a)
     else:
@@ -302,6 +340,7 @@ def sloshing(W=0.2, H=0.1, l=0.005, steepness=0.1, periods=1.6, settle=1.0, hfac
             settle=settle, hfac=hfac, dt=dt)
     if steepness >= 0.5:
         raise ValueError(f"sloshing: steepness A k must be small (linear theory), got {steepness!r}")
+    _whole("sloshing", l, W=W, H=H)
     k = math.pi / W
     omega = sloshing_omega(W, H)
     period = 2.0 * math.pi / omega
@@ -366,10 +405,14 @@ def bucket_x0(dim=2, l0=0.005, Wb=0.2, hfac=1.3, schedule=None):
     """x of the bucket's inner left face in scenes.bucket (its right face is x0 + Wb)."""
     _choice("bucket_x0", "dim", dim, (2, 3))
     _positive("bucket_x0", l0=l0, Wb=Wb, hfac=hfac)
-    r0 = (schedule or PAPER_BUCKET)[0][1]
+    schedule = PAPER_BUCKET if schedule is None else schedule
+    schedule_expr(schedule)    # checks the points
+    r0 = schedule[0][1]
     h = hfac * l0 / r0 ** (1.0 / dim)
     nb = math.ceil(2.0 * h / l0 - 1e-9) * l0
-    return 2 * nb + 0.2 * Wb  # room for the overflow beside the bucket
+    # room for the overflow beside the bucket, on a cell face (not on a lattice site, which the
+    # fluid and the wall blocks meeting there would both claim)
+    return 2 * nb + _on_lattice(0.2 * Wb, l0)
 
 
 PAPER_BUCKET = [(0.0, 1.5), (0.3, 1.5), (0.8, 1.0), (1.2, 1.0), (1.7, 2.0)]
@@ -383,6 +426,7 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
     V_ref = l0^d / r0, h = hfac * V_ref^(1/d); masses rho V_ref."""
     _common("bucket", dim, adapt, l0=l0, Wb=Wb, H150=H150, Hb=Hb, hfac=hfac, dt=dt, t_end=t_end, D=D)
     _below("bucket", "H150", "Hb", H150=H150, Hb=Hb)
+    _whole("bucket", l0, Wb=Wb, H150=H150, **({"D": D if D is not None else Wb} if dim == 3 else {}))
     schedule_expr(schedule)    # checks the points
     r0 = schedule[0][1]
     h = hfac * l0 / r0 ** (1.0 / dim)
@@ -390,7 +434,7 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
     nb = math.ceil(2.0 * h / l0 - 1e-9) * l0
     L = 2 * x0 + Wb
     nsteps = int(round(t_end / dt))
-    thermo = thermo or max(1, nsteps // 100)
+    thermo = thermo if thermo is not None else max(1, nsteps // 100)
     if dim == 2:
         fluid, tank = (x0, x0 + Wb, 0, H150), (L, Hb * 1.6)
         walls = [(x0 - nb, x0, 0, Hb), (x0 + Wb, x0 + Wb + nb, 0, Hb)]
@@ -426,9 +470,14 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
     _below("rayleigh_taylor", "H1", "H", H1=H1, H=H)
     _choice("rayleigh_taylor", "density", density, ("weighted", "unweighted"))
     _choice("rayleigh_taylor", "surface", surface, ("floor", "relative", "bilateral"))
+    if not _finite(A):
+        raise ValueError(f"rayleigh_taylor: A (interface amplitude, m) must be a finite number, got {A!r}")
+    _ramp("rayleigh_taylor", ramp)
+    _band_at_largest("rayleigh_taylor", hfac, ratio, dim)
+    _whole("rayleigh_taylor", l, W=W, H=H, **({"D": D if D is not None else W} if dim == 3 else {}))
     up = "y" if dim == 2 else "z"
     nsteps = int(round(t_end / dt))
-    thermo = thermo or max(1, nsteps // 100)
+    thermo = thermo if thermo is not None else max(1, nsteps // 100)
     h = hfac * l
     if dim == 2:
         fluid, tank = (0, W, 0, H), (W, 2.2 * H)
@@ -463,6 +512,7 @@ def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.6, kernel="wend
         raise ValueError("two_layer_column: 2D only")
     _common("two_layer_column", dim, l=l, W=W, H1=H1, H=H, hfac=hfac, dt=dt)
     _below("two_layer_column", "H1", "H", H1=H1, H=H)
+    _whole("two_layer_column", l, W=W, H1=H1)
     _choice("two_layer_column", "density", density, ("weighted", "unweighted"))
     l2 = l * 2.0 ** (1.0 / dim)
     oy = (H1 / l2 + 0.5) % 1.0
@@ -482,10 +532,12 @@ def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.6, kernel="wend
 def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesion=0.0, rate=1.0,
                     hfac=1.3, kernel="wendland", tol=0.01, t_end=1.0, dt=2.0e-4,
                     adapt=(5.0e-4, 0.25), thermo=None, dump=0, D=None, extra_fix="", name=None, comment=None):
-    """Granular column collapse (2D planar): a column a wide and aspect*a high at the back
-    wall of a long tank, released at t = 0. Granular mode of fix vcsph (ALGORITHM.md 8):
-    friction angle phi (deg), cohesion (Pa), cohesion-intensity rate (1/s); no viscosity.
-    Thermo column v_front is the deposit's front x (m); the runout is (front - a)/a."""
+    """Granular column collapse (2D planar, or 3D with depth D, default a): a column a wide
+    and aspect*a high at the back wall of a long tank, released at t = 0. Granular mode of fix
+    vcsph (ALGORITHM.md 8): friction angle phi (deg), cohesion (Pa), cohesion-intensity rate
+    (1/s); no viscosity. a (and D) must be whole numbers of l; the height is filled with whole
+    rows, round(aspect a / l) of them. Thermo column v_front is the deposit's front x (m); the
+    runout is (front - a)/a."""
     _common("column_collapse", dim, adapt, a=a, aspect=aspect, l=l, L=L, hfac=hfac, t_end=t_end, dt=dt, D=D)
     _granular("column_collapse", phi, cohesion, rate)
     H = aspect * a
@@ -493,8 +545,9 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
     L = L if L is not None else max(4.0, 3.0 * aspect + 2.0)
     if not L > 1:  # L is the tank's length in column widths
         raise ValueError(f"column_collapse: the tank must be longer than the column (L > 1), got L={L!r}")
+    _whole("column_collapse", l, a=a, **({"D": D if D is not None else a} if dim == 3 else {}))
     nsteps = int(round(t_end / dt))
-    thermo = thermo or max(1, nsteps // 50)
+    thermo = thermo if thermo is not None else max(1, nsteps // 50)
     if dim == 2:
         fluid, tank = (0, a, 0, H), (L * a, 1.2 * H)
     else:
@@ -520,7 +573,8 @@ def critical_height(cohesion, phi, rho=RHO_WATER):
 def cohesive_cut(height=0.5, a=0.05, phi=30.0, cohesion=200.0, memory=True, t_end=1.5, dump=0,
                  name="cohesive-cut", **kw):
     """Issue 4 item 4: a free-standing cohesive column (a vertical cut) `height` times the
-    Mohr-Coulomb critical height high, a wide, at the back wall, released at t = 0 (2D).
+    Mohr-Coulomb critical height high, a wide, at the back wall, released at t = 0 (2D; kw go
+    to column_collapse).
     memory: `pressurememory yes`, with which a cut below H_c stands (doc/fix_vcsph.rst).
     No cohesion loss (rate 0), so the cut keeps its strength while it deforms."""
     _positive("cohesive_cut", height=height, a=a, cohesion=cohesion)
@@ -534,23 +588,28 @@ def cohesive_cut(height=0.5, a=0.05, phi=30.0, cohesion=200.0, memory=True, t_en
 def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi=35.0,
                  cohesion=0.0, rate=1.0, hfac=1.5, t_end=1.6, dt=2.0e-4, adapt=(5.0e-4, 0.25),
                  L=None, thermo=None, dump=0, D=None):
-    """Paper Fig. 3, 'instant snow': a granular pile (a wide, H high, centred on a floor)
-    whose particles grow to `ratio` times their volume over `ramp`; it must spread, not
-    compress. h = hfac l stays inside the safe band at the largest volume (h/l = hfac/r^(1/d))."""
+    """Paper Fig. 3, 'instant snow': a granular pile (a wide, H high, centred on a floor, its
+    faces on cell faces of the lattice) whose particles grow to `ratio` times their volume over
+    `ramp`; it must spread, not compress. h = hfac l must stay at h/l >= 0.7 at the largest
+    volume (h/l = hfac/r^(1/d); the default hfac and ratio give 1.04 in 2D), or the builder
+    refuses."""
     _common("instant_snow", dim, adapt, a=a, H=H, l=l, ratio=ratio, hfac=hfac, t_end=t_end, dt=dt, L=L, D=D)
     _granular("instant_snow", phi, cohesion, rate)
+    _ramp("instant_snow", ramp)
+    _band_at_largest("instant_snow", hfac, ratio, dim)
+    _whole("instant_snow", l, a=a, H=H)
     L = L if L is not None else 8.0 * a
     _below("instant_snow", "a", "L", a=a, L=L)  # the pile inside the floor's length
     if dim == 3 and D is not None:
         _below("instant_snow", "a", "D", a=a, D=D)
     nsteps = int(round(t_end / dt))
-    thermo = thermo or max(1, nsteps // 80)
-    x0 = 0.5 * (L - a)
+    thermo = thermo if thermo is not None else max(1, nsteps // 80)
+    x0 = _on_lattice(0.5 * (L - a), l)
     if dim == 2:
         fluid, tank = (x0, x0 + a, 0, H), (L, 2.0 * H)
     else:
         D = D if D is not None else L
-        y0 = 0.5 * (D - a)
+        y0 = _on_lattice(0.5 * (D - a), l)
         fluid, tank = (x0, x0 + a, y0, y0 + a, 0, H), (L, D, 2.0 * H)
     pre = (f"variable        ratio equal {schedule_expr([(ramp[0], 1.0), (ramp[1], ratio)])}\n"
            "variable        target equal v_ratio*count(fluid)*${l}^" + str(dim) + "\n"
@@ -582,7 +641,7 @@ def sand_pile(dim=2, H=0.09, theta0=60.0, l=0.003, phi=30.0, cohesion=0.0, rate=
                          f"than the floor L, got L={L!r}")
     xc = 0.5 * L
     nsteps = int(round(t_end / dt))
-    thermo = thermo or max(1, nsteps // 50)
+    thermo = thermo if thermo is not None else max(1, nsteps // 50)
     t, c = math.sin(math.radians(theta0)), math.cos(math.radians(theta0))
     cut = (f"region          flankL plane {_fmt(xc)} {_fmt(H)} 0 {-t:.6g} {c:.6g} 0 units box\n"
            f"region          flankR plane {_fmt(xc)} {_fmt(H)} 0 {t:.6g} {c:.6g} 0 units box\n"
