@@ -28,9 +28,10 @@ def _log_text(name, path_or_text):
     if os.path.exists(str(path_or_text)):
         return Path(path_or_text).read_text()
     text = str(path_or_text)
-    # one line that is no file: a mistyped path, spaces or not (a log's text has lines)
-    if text and "\n" not in text:
-        raise FileNotFoundError(f"{name}: no log file {path_or_text!r} (and not a log's text, which has lines)")
+    # one line that is no file and has a path separator or no space: a mistyped path (a log's
+    # text has lines; one line of it, "Loop time of ...", has spaces and no separator)
+    if text and "\n" not in text and (os.sep in text or not any(c.isspace() for c in text)):
+        raise FileNotFoundError(f"{name}: no log file {path_or_text!r} (and not a log's text)")
     return text
 
 

@@ -535,13 +535,16 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
     """Granular column collapse (2D planar, or 3D with depth D, default a): a column a wide
     and aspect*a high at the back wall of a long tank, released at t = 0. Granular mode of fix
     vcsph (ALGORITHM.md 8): friction angle phi (deg), cohesion (Pa), cohesion-intensity rate
-    (1/s); no viscosity. a (and D) must be whole numbers of l; the height is filled with whole
+    (1/s); no viscosity. a (and D) must be whole numbers of l (default l: a / ceil(12 a /
+    min(a, H)), at least 12 spacings across the smaller side); the height is filled with whole
     rows, round(aspect a / l) of them. Thermo column v_front is the deposit's front x (m); the
     runout is (front - a)/a."""
     _common("column_collapse", dim, adapt, a=a, aspect=aspect, l=l, L=L, hfac=hfac, t_end=t_end, dt=dt, D=D)
     _granular("column_collapse", phi, cohesion, rate)
     H = aspect * a
-    l = l if l is not None else min(a, H) / 12.0
+    # at least 12 spacings across the smaller side, and a whole number across a (a low column,
+    # H = 0.7 a: a / 18, not H / 12, which gave a/l = 17.1 and a rounded column width)
+    l = l if l is not None else a / math.ceil(12.0 * a / min(a, H) - 1e-9)
     L = L if L is not None else max(4.0, 3.0 * aspect + 2.0)
     if not L > 1:  # L is the tank's length in column widths
         raise ValueError(f"column_collapse: the tank must be longer than the column (L > 1), got L={L!r}")
