@@ -1,5 +1,5 @@
 """Creep of a short cohesive cut (issue 4, item 4: "stands when short"): the 0.25 H_c column of
-tests/test_granular.py (C = 200 Pa, phi = 30 deg, a = 0.05 m, H = 0.035 m, l = H/12) run for
+tests/test_granular.py (C = 200 Pa, phi = 30 deg, a = 0.05 m, H = 0.035 m, l = a/17, 12 rows in H) run for
 1.5 s while one setting changes at a time: the time step cap, the stress factor, the PCISPH
 iteration floor, a cohesion 100 times larger (H = 0.0025 H_c, never yields), and the kept
 granular pressure (`pressurememory yes`). Front advance
@@ -43,7 +43,7 @@ CASES = [
 
 
 def main():
-    l = H / 12.0
+    l = A / math.ceil(12.0 * A / H - 1e-9)  # the builder's spacing (scenes.column_collapse)
     mass = RHO * l * l
     lines = ["| case | front advance / a at 1.5 s | rate over the last 0.5 s (a/s) | rms speed at 1.5 s (mm/s) "
              "| iterations | wall (s) |", "|---|---|---|---|---|---|"]
