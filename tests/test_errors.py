@@ -998,3 +998,14 @@ def test_a_fluid_that_evaporates_under_a_schedule_leaves_the_delta_table_alone(w
     nwall = int(re.search(r"(\d+) atoms in group wall", out).group(1))
     assert f"for 30 steps with {nwall} atoms" in out  # every fluid atom went
     assert "delta table extended" not in out
+
+
+def test_demo_shows_the_lammps_error_when_the_run_fails(tmp_path, monkeypatch):
+    # with the plugin not loaded the demo's lmp stops at pair_style vcsph; the demo printed only
+    # a CalledProcessError traceback, the cause hidden in the log (Python review). It must exit
+    # non-zero with LAMMPS's ERROR line and the log's path
+    monkeypatch.setenv("VCSPH_NO_AUTOLOAD", "1")
+    p = run_python(["-m", "vcsph.demo", "--out", str(tmp_path / "d")], tmp_path)
+    assert p.returncode != 0
+    assert "vcsph.demo: LAMMPS failed" in p.stdout and "ERROR: Unrecognized pair style 'vcsph'" in p.stdout, p.stdout[-2000:]
+    assert "Traceback" not in p.stdout and f"log: {tmp_path / 'd' / 'log.bucket'}" in p.stdout
