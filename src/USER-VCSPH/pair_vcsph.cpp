@@ -157,7 +157,8 @@ void PairVCSPH::init_style()
 
 double PairVCSPH::init_one(int i, int j)
 {
-  inited[std::min(i, j) * ninited + std::max(i, j)] = 1;
+  if (std::max(i, j) < ninited)
+    inited[std::min(i, j) * ninited + std::max(i, j)] = 1;    // after init_style
   return 2.0 * h;
 }
 
