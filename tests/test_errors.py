@@ -183,13 +183,22 @@ CASES = {
     "gravity along z in 2D": (deck(extra="fix g fluid gravity 9.81 vector 0 0 -1\n"),
                               "the non-pressure force on atom 1 (pair viscosity, fix gravity and other fixes) "
                               "is not finite at step 1"),
-    "omega far below 1": (deck(fix="omega 1e-6 tol 1e-4 maxfail 1", extra="velocity fluid set 0 -1 0\n"),
+    # the fluid driven into the wall at 20 m/s (0.2 l a step): mean error 1.4 %, max 18 %, above
+    # what a healthy run leaves, so "unstable" (at 1 m/s, 0.3 % and 5 %, the stall message)
+    "omega far below 1": (deck(fix="omega 1e-6 tol 1e-4 maxfail 1", extra="velocity fluid set -20 0 0 units box\n"),
                           "the solver is unstable: reduce the time step (or raise omega 1e-06 toward 1)"),
     "new fix with run pre no": (deck() + "unfix sph\nfix sph fluid vcsph boundary wall\nrun 2 pre no post no\n",
                                 "fix vcsph or the pair style was redefined since the last setup; run with `pre yes`"),
     # user review: a new pair_style vcsph h with run pre no kept the old kernel, delta table
     # and rows (only the viscosity saw the new h); pair_coeff 1 2 none under hybrid was ignored
     # (the fix's rows pair every fluid and wall atom)
+    # doc review: tol 1e-9 with iter 3 4 stalled at a mean error of 6e-3, called "unstable";
+    # viscosity none 1e-3 said "Unknown keyword 1e-3"; fix pour with adapt offered fix move's remedy
+    "iteration cap below a tight tol": (deck(fix="tol 1e-9 iter 3 4 maxfail 2",
+                                             extra="fix g fluid gravity 9.81 vector 0 -1 0\n").replace("run 2", "run 5"),
+                                        "the error stays this small, so this is no instability: raise iter max (now 4)"),
+    "viscosity none with a value": (BASE.format(style="atomic") + "pair_style vcsph 0.012 viscosity none 1e-3\n",
+                                    "viscosity none takes no mu (got 1e-3); for a viscous fluid use viscosity standard 1e-3"),
     "new pair style with run pre no": (deck() + "pair_style vcsph 0.013\npair_coeff * *\nrun 2 pre no post no\n",
                                        "a pair_style command changed h or the kernel since the last setup"),
     "hybrid map without vcsph for fluid-wall": (
@@ -210,7 +219,9 @@ CASES = {
                                        "mu can change only with a viscosity form"),
     "only tolmax fails": (deck(fix="tol 0.5 tolmax 1e-9 iter 3 3 maxfail 2",
                                extra="fix g fluid gravity 9.81 vector 0 -1 0\n").replace("run 2", "run 5"),
-                          "; only the max is above tolmax 1e-09 (the average meets tol 0.5)); the solver is unstable"),
+                          # an unreachable tolmax on a healthy column is no instability (doc review)
+                          "; only the max is above tolmax 1e-09 (the average meets tol 0.5)); the error stays "
+                          "this small, so this is no instability"),
     "fix adapt of mu below 0": (deck(h="0.012 viscosity standard 0").replace(
                                 "fix sph fluid", "variable m equal -1\nfix ad all adapt 1 pair vcsph mu * * v_m\nfix sph fluid"),
                                 "fix adapt set the viscosity mu to -1"),
@@ -973,7 +984,7 @@ def test_a_tolerance_below_what_the_iterations_reach_is_not_called_an_instabilit
     assert rc != 0
     err = [l for l in out.splitlines() if l.startswith("ERROR")][0]
     avg = float(re.search(r"average error (\S+),", err).group(1))
-    assert avg < 1e-4, err  # the condition of the wording
+    assert avg < 1e-2, err  # the condition of the wording (mean 1 %, max 10 %)
     # the cap on iterations may be the cause as well (a review: tol 2e-5 with iter 3 5 stopped
     # so, and iter 3 50 met it), so the stop names both
     assert ("the error stays this small, so this is no instability: raise iter max (now 50) "

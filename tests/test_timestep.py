@@ -219,7 +219,7 @@ def test_atoms_created_in_a_step_bound_its_dt(tmp_path):
         "run             ${nsteps}")
     _, log, out = run_deck(deck, tmp_path, variables={"nsteps": 12})
     th = read_thermo(log)[-1]
-    assert "atoms created in step 1 (fix deposit or pour) ask for a time step" in out
+    assert "atoms created in step 1 (fix deposit) ask for a time step" in out
     assert "walls that other fixes move" not in out  # none do here
     dt = th["f_sph[4]"]
     assert dt[1] <= 0.25 * 0.005 / 12.0 * (1 + 1e-9)

@@ -329,7 +329,11 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       lost_ignore = choice({"error", "ignore"});
       iarg += 2;
     } else
-      error->all(FLERR, "Unknown fix vcsph keyword: {}", arg[iarg]);
+      error->all(FLERR,
+                 "Unknown fix vcsph keyword: {} (the keywords: tol tolmax iter boundary spacing "
+                 "volume vref vrange density omega samples kgrid surface adapt maxfail lost "
+                 "granular dpfit wallfriction stressfactor stressmemory pressurememory)",
+                 arg[iarg]);
   }
 
   // V_ref of new fluid atoms = spacing^d; after read_restart the volumes come from the file
@@ -600,7 +604,7 @@ void FixVCSPH::check_hybrid_map()
 void FixVCSPH::check_run_setup()
 {
   if (count_fix_by_style(modify, "vcsph") > 1)
-    error->all(FLERR, "Only one fix vcsph may be defined");
+    error->all(FLERR, "Only one fix vcsph may be defined: unfix the other before a run");
   pair = dynamic_cast<PairVCSPH *>(force->pair_match("vcsph", 1));
   if (!pair && force->pair_match("vcsph", 1, 2))
     error->all(FLERR,
@@ -633,7 +637,9 @@ void FixVCSPH::check_run_setup()
         "atomic, sph or sphere",
         atom->atom_style);
   if (dim != domain->dimension)
-    error->all(FLERR, "Fix vcsph: the dimension changed since the fix was defined");
+    error->all(FLERR,
+               "Fix vcsph: the dimension changed since the fix was defined; define the fix "
+               "again (unfix, fix) after the dimension command");
   warned_rate = warned_band_lo = warned_band_hi = 0;
   if (group->dynamic[igroup])
     error->all(FLERR,
@@ -738,7 +744,11 @@ void FixVCSPH::check_fluid_atoms(double &vmin, double &vmax, bigint &nnovol)
                "the groups must not overlap",
                all, group->names[igroup], bgroup_id);
   MPI_Allreduce(&nfluid, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
-  if (all == 0) error->all(FLERR, "Fix vcsph: fluid group {} has no atoms", group->names[igroup]);
+  if (all == 0)
+    error->all(FLERR,
+               "Fix vcsph: fluid group {} has no atoms; create the fluid atoms before the run, "
+               "or give the fix the group that holds them",
+               group->names[igroup]);
 }
 
 // init: the other fixes that integrate, constrain or re-time fluid or boundary atoms
@@ -761,9 +771,14 @@ void FixVCSPH::check_other_fixes()
          utils::strmatch(other->style, "^pour$") || utils::strmatch(other->style, "^plumed$")))
       error->all(FLERR,
                  "Fix vcsph: keyword adapt changes the time step, which fix {} ({}) does not "
-                 "allow; drop adapt, or for walls at constant velocity use velocity + fix nve + "
-                 "fix setforce 0 0 0 instead of fix move",
-                 other->id, other->style);
+                 "allow; drop adapt{}",
+                 other->id, other->style,
+                 utils::strmatch(other->style, "move$")
+                     ? ", or for walls at constant velocity use velocity + fix nve + fix "
+                       "setforce 0 0 0 instead of fix move"
+                     : (utils::strmatch(other->style, "^pour$")
+                            ? ", or insert the atoms with fix deposit, which adapt follows"
+                            : ""));
     // these call the pair's compute outside the time step to measure energies; there it begins
     // a step of the solver (schedules, adapt's dt, the density at x^n), and the SPH has no energy
     // (utils::strmatch has no alternation: one pattern each)
@@ -1576,7 +1591,8 @@ static double outward4(double x, bool up)
 {
   if (!(x > 0.0) || !std::isfinite(x)) return x;
   const double u = pow(10.0, floor(log10(x)) - 3.0);
-  return (up ? ceil(x / u) : floor(x / u)) * u;
+  // a bound that has 4 digits (0.85 x 0.01) prints as itself, not one unit beyond
+  return (up ? ceil(x / u - 1e-9) : floor(x / u + 1e-9)) * u;
 }
 
 // resolution limits of ALGORITHM.md 1, at the largest and the smallest volume
@@ -2364,7 +2380,7 @@ void FixVCSPH::choose_dt(int when)
     update->atimestep = update->ntimestep - 1;
     if (!warned_created && comm->me == 0)
       error->warning(FLERR,
-                     "Fix vcsph: atoms created in step {} (fix deposit or pour) ask for a time "
+                     "Fix vcsph: atoms created in step {} (fix deposit) ask for a time "
                      "step of {:.4g} against the {:.4g} chosen at the end of the step before: such "
                      "steps take the smaller one (said once){}",
                      update->ntimestep, dt, dt_old,
@@ -2554,7 +2570,7 @@ void FixVCSPH::prepare_step()
     MPI_Allreduce(&vmine, &vwho, 1, MPI_DOUBLE, MPI_MAX, world);
     error->all(FLERR,
                "Fix vcsph: {} particle volumes left the delta table [{:.4g}, {:.4g}] at step {} "
-               "(atom {}: V = {:.4g})",
+               "(atom {}: V = {:.4g}); give keyword vrange the range of the volume schedule",
                anyout, table->vmin(), table->vmax(), update->ntimestep, who, vwho);
   }
 }
@@ -2775,9 +2791,10 @@ void FixVCSPH::report_unconverged()
         ? fmt::format("; only the max is above tolmax {:.3g} (the average meets tol {:.3g})",
                       tolmax, tol)
         : "";
-    // an error that stays this small is not an instability but a tol (or tolmax) below what
-    // the iterations reach (tol 1e-12 stalls near 1e-7)
-    const bool small = err_avg < 1e-4 && err_max < 1e-2;
+    // an error no larger than a healthy run's at the default tol (mean 1 %, max 10 %) is not an
+    // instability but a tol (or tolmax) below what the iterations reach (tol 1e-12 stalls near
+    // 1e-7; tol 1e-9 with iter 3 4 near 6e-3)
+    const bool small = err_avg < 1e-2 && err_max < 1e-1;
     if (stop)
       error->all(FLERR,
                  "Fix vcsph: PCISPH did not converge for {} consecutive steps (step {}, average "
@@ -2839,10 +2856,14 @@ void FixVCSPH::build_rows()
   if (bad >= 0)
     error->one(FLERR,
                "Fix vcsph: atom {} is at ({:.6g}, {:.6g}, {:.6g}) at the neighbour build of "
-               "step {}: the run went unstable; {}",
+               "step {}: {}",
                atom->tag[bad], x[bad][0], x[bad][1], x[bad][2], update->ntimestep,
-               adaptive ? "lower the adapt cfl or dtmax"
-                        : "use a smaller time step or keyword adapt");
+               (atom->mask[bad] & bgroupbit)
+                   ? "it is a boundary atom, which fix vcsph does not move: check the fix or "
+                     "command that moves the walls"
+                   : (adaptive ? "the run went unstable; lower the adapt cfl or dtmax"
+                               : "the run went unstable; use a smaller time step or keyword "
+                                 "adapt"));
 }
 
 // the box's edge lengths and tilts, which set the ghosts' periodic image shifts

@@ -104,6 +104,11 @@ void PairVCSPH::settings(int narg, char **arg)
       if (iarg + 2 > narg)
         error->all(FLERR, "Illegal pair_style vcsph command: keyword viscosity needs a form");
       if (strcmp(arg[iarg + 1], "none") == 0) {
+        if (iarg + 2 < narg && utils::is_double(arg[iarg + 2]))
+          error->all(FLERR,
+                     "Pair style vcsph: viscosity none takes no mu (got {}); for a viscous "
+                     "fluid use viscosity standard {} (or laplacian)",
+                     arg[iarg + 2], arg[iarg + 2]);
         visc_form = VISC_NONE;
         mu = 0.0;
         iarg += 2;
