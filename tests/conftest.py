@@ -9,6 +9,20 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
+
+# a periodic 2D box of 20 x 20 fluid atoms on a 1 cm lattice (m = 0.1 kg, V = l^2): the shear
+# tests of test_viscosity and test_virial add the pair style and the flow
+PERIODIC_2D = """units si
+dimension 2
+boundary p p p
+atom_style atomic
+atom_modify map array
+lattice sq 0.01 origin 0.5 0.5 0.0
+region box block 0 0.2 0 0.2 -0.005 0.005 units box
+create_box 1 box
+create_atoms 1 box
+mass * 0.1
+"""
 sys.path.insert(0, str(ROOT / "python"))
 
 

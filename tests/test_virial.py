@@ -3,7 +3,7 @@ pressure force of fix vcsph (and its granular friction) and the viscosity of pai
 import numpy as np
 import pytest
 
-from conftest import run_deck
+from conftest import PERIODIC_2D, run_deck
 from vcsph.analysis import read_dump, read_thermo
 
 STEPS = 20
@@ -297,17 +297,7 @@ def test_fix_modify_virial_then_run_pre_no_is_an_error(workdir):
     assert np.all(second["c_pp[1]"] == 0.0)
 
 
-SHEAR = """units si
-dimension 2
-boundary p p p
-atom_style atomic
-atom_modify map array
-lattice sq 0.01 origin 0.5 0.5 0.0
-region box block 0 0.2 0 0.2 -0.005 0.005 units box
-create_box 1 box
-create_atoms 1 box
-mass * 0.1
-group fluid type 1
+SHEAR = PERIODIC_2D + """group fluid type 1
 pair_style vcsph 0.012 viscosity {visc} 0.01
 pair_coeff * *
 variable k equal 2*PI/0.2

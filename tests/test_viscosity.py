@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import run_deck
+from conftest import PERIODIC_2D, run_deck
 from vcsph.analysis import read_thermo
 from vcsph.lattice import shear_viscosity_factor
 
@@ -81,18 +81,7 @@ def test_shear_wave_decay(tmp_path, form, dim, kind, hl):
     assert np.all(th["f_sph[1]"][1:] == 3)
 
 
-LEES_EDWARDS = """
-units si
-dimension 2
-boundary p p p
-atom_style atomic
-atom_modify map array
-lattice sq 0.01 origin 0.5 0.5 0.0
-region box block 0 0.2 0 0.2 -0.005 0.005 units box
-create_box 1 box
-create_atoms 1 box
-mass * 0.1
-pair_style vcsph 0.012 kernel wendland viscosity standard 10
+LEES_EDWARDS = "\n" + PERIODIC_2D + """pair_style vcsph 0.012 kernel wendland viscosity standard 10
 pair_coeff * *
 neighbor 0.01 bin
 region top block INF INF 0.15 0.2 INF INF units box
