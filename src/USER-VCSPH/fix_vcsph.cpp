@@ -715,7 +715,7 @@ void FixVCSPH::check_fluid_atoms(double &vmin, double &vmax, bigint &nnovol)
     if (mask[i] & bgroupbit) nover++;
     // joined the fluid group after it was created: V_ref = spacing^d like a new atom
     if (vref[i] == 0.0 && vref_var.empty() && spacing > 0.0) vref[i] = vol[i] = pow(spacing, dim);
-    // no volume at all; a schedule's failed step may leave V <= 0, which setup takes anew from V_ref
+    // no volume at all; a schedule's failed step may leave V <= 0, which setup resets from V_ref
     if (!(vol[i] > 0.0) && !(vref[i] > 0.0)) nnovol++;
     vmin = MIN(vmin, vol[i]);
     vmax = MAX(vmax, vol[i]);
@@ -1319,7 +1319,8 @@ void FixVCSPH::begin_step()
   // with `run ... pre no`, which skips the setup that would give them their volume, created or
   // moved between groups since. Fluid atoms without V_ref (update_volumes gives them one);
   // boundary atoms created, without V_b or from the fluid (V_ref > 0): every V_b again, on
-  // every rank (those near the new atoms change too). One reduction per step (adapt's created-atom check reduces apart)
+  // every rank (those near the new atoms change too). One reduction per step (adapt's check of
+  // created atoms reduces apart)
   if (!update->setupflag) {
     step_open = 1;
     const int *mask = atom->mask;
@@ -2093,7 +2094,7 @@ void FixVCSPH::grow_gradient_cache(const VCSPH::FluidRows &list)
     if (cand) memory->grow(cand_num, maxlocal_cache, "vcsph:cand_num");
   }
   const bigint total = list.npairs();
-  // the cache is indexed by int (3 entries per pair in cache_g): 1.2 total + 16 must stay far from INT_MAX
+  // the cache is indexed by int (3 entries per pair in cache_g): 1.2 total + 16 stays << INT_MAX
   if (total > MAXSMALLINT / 4)
     error->one(FLERR,
                "Fix vcsph: {} pairs on one rank overflow the pair cache's int indices; run on more "
@@ -2160,8 +2161,8 @@ void FixVCSPH::pressure_accel()
 // each pair is in two rows (on one rank or two), so sum_pairs b_ij (dW/r) x_ij (x) x_ij =
 // sum_i V_i q_i sum_j V_j (dW/r) x_ij (x) x_ij: atom i holds the part of its own pressure (SP08:
 // q_i times the bare sum); a wall pair, whose wall takes no force, is all i's. The friction
-// bracket V_i V_j (S_i/varphi_i^2 + S_j/varphi_j^2) splits the same way, into V_i T_i S_i/varphi_i^2.
-// After the loop: pq, press, sgr hold the last iteration's values
+// bracket V_i V_j (S_i/varphi_i^2 + S_j/varphi_j^2) splits the same way, into V_i T_i
+// S_i/varphi_i^2. After the loop: pq, press, sgr hold the last iteration's values
 void FixVCSPH::tally_virial()
 {
   if (!virial_now)    // the x^n pass of this step did not take the sums (cannot happen: same test)
@@ -2231,8 +2232,8 @@ void FixVCSPH::stress_update(double dt, int first_iter)
     double *si = sgr[i];
     if (gmemory) {
       // return mapping of the whole trial s^n + sum_k Dinv D_k with this iteration's p: the
-      // small p of the first iterations (p restarts from zero by default) does not erase s^n; s^n turns
-      // with the material once per step (Jaumann, spin of the first prediction)
+      // small p of the first iterations (p restarts from zero by default) does not erase s^n; s^n
+      // turns with the material once per step (Jaumann, spin of the first prediction)
       double *st = strial[i];
       if (first_iter) jaumann_rotate(st, L, dt);
       for (int k = 0; k < 6; k++) si[k] = (st[k] += Dinv * ds[k]);
@@ -2576,8 +2577,8 @@ void FixVCSPH::prepare_step()
 }
 
 /* ----------------------------------------------------------------------
-   the PCISPH loop, ALGORITHM.md 7 step 5 (step 4, p = 0: prepare_step): predict, density error at x*, pressure update,
-   pressure force, until the criterion holds or kmax
+   the PCISPH loop, ALGORITHM.md 7 step 5 (step 4, p = 0: prepare_step): predict, density error at
+   x*, pressure update, pressure force, until the criterion holds or kmax
 ------------------------------------------------------------------------- */
 
 FixVCSPH::Outcome FixVCSPH::pcisph_loop(double dt)
@@ -3237,7 +3238,8 @@ void FixVCSPH::unpack_restart(int nlocal, int nth)
     for (int c = 0; c < 6; c++) sgr[nlocal][c] = extra[nlocal][m++];
     beta[nlocal] = extra[nlocal][m++];
   }
-  if (granular) {    // files written before the wall force / kept p existed: none (as for a new atom)
+  // files written before the wall force / kept p existed: none (as for a new atom)
+  if (granular) {
     for (int d = 0; d < 3; d++) fbnd[nlocal][d] = (n >= 13) ? extra[nlocal][m++] : 0.0;
     // the kept pressure only where it is kept: a file written with pressurememory yes, read
     // by a fix without it, leaves p^keep at 0

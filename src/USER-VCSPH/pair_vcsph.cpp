@@ -348,8 +348,8 @@ void PairVCSPH::read_restart_settings(FILE *fp)
   MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
 }
 
-// fix adapt may change mu (checked in compute, each step), not h: the neighbour rows, the kernel and
-// the delta table of fix vcsph are built for one h; a nullptr makes fix adapt stop with its
+// fix adapt may change mu (checked in compute, each step), not h: the neighbour rows, the kernel
+// and the delta table of fix vcsph are built for one h; a nullptr makes fix adapt stop with its
 // "param not supported" error, after the warning says why
 void *PairVCSPH::extract(const char *str, int &dim)
 {

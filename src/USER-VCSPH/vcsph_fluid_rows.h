@@ -6,8 +6,9 @@
    also builds one row per boundary atom, and walls three layers thick are most of a tank's
    atoms (91 % of the 3D dam break), so the rows are built here: bins of half the cutoff, the
    stencil of bins within the cutoff, j over the owned and ghost fluid and boundary atoms (in
-   ascending index within each bin). The layout mirrors NeighList (inum, ilist, numneigh, firstneigh) so the
-   loops read the same. Built by fix vcsph whenever LAMMPS rebuilds its lists (post_neighbor).
+   ascending index within each bin). The layout mirrors NeighList (inum, ilist, numneigh,
+   firstneigh) so the loops read the same. Built by fix vcsph whenever LAMMPS rebuilds its lists
+   (post_neighbor).
 ------------------------------------------------------------------------- */
 
 #ifndef VCSPH_FLUID_ROWS_H

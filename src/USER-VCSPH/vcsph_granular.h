@@ -112,7 +112,8 @@ VCSPH_INLINE int dp_return(double *s, double p, double c, const DruckerPrager &d
   return 1;
 }
 
-// friction force of ALGORITHM.md 5 (paper Eq. 11): F_i += V_i V_j (s_i/varphi_i^2 + s_j/varphi_j^2) . gradW_ij
+// friction force of ALGORITHM.md 5 (paper Eq. 11):
+// F_i += V_i V_j (s_i/varphi_i^2 + s_j/varphi_j^2) . gradW_ij
 VCSPH_INLINE void friction_pair(const double *si, double vi2inv, const double *sj, double vj2inv,
                                 double vv, const double *g, double *f)
 {
