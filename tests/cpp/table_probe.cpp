@@ -1,24 +1,24 @@
 // Test driver for the header-only pieces (vcsph_kernel.h, vcsph_delta_table.h,
 // vcsph_granular.h).
 // Built and run by tests/test_kernel_table.py; prints plain numbers.
-//   table_probe kernel TYPE DIM H           -> normalisation, max |dW/dr - FD|, max |gradW_ij + gradW_ji|
-//   table_probe sums TYPE DIM H V KGRID     -> S sigma_lat lambda_max deltahat neighbors
+//   table_probe kernel TYPE DIM H -> normalisation, max |dW/dr - FD|, max |gradW_ij + gradW_ji|
+//   table_probe sums TYPE DIM H V KGRID -> S sigma_lat lambda_max deltahat neighbors
 //   table_probe table TYPE DIM H VMIN VMAX SAMPLES KGRID
 //        -> node lines "N V deltahat sigma_lat S" and midpoint lines "M V deltahat sigma_lat S"
-//   table_probe rows DIM N SEED FAR          -> FluidRows against all pairs by brute force: "pairs
+//   table_probe rows DIM N SEED FAR -> FluidRows against all pairs by brute force: "pairs
 //        missing extra asymmetric unsorted reuse-failures" (FAR > 0 puts one boundary atom FAR
 //        cutoffs away, which coarsens the bins)
-//   table_probe rotate WDT NSTEPS           -> jaumann_rotate under a rigid spin about z (w dt =
+//   table_probe rotate WDT NSTEPS -> jaumann_rotate under a rigid spin about z (w dt =
 //        WDT per step) and about (1,1,1)/sqrt3 in turn: max |s - R s0 R^T|, |J2 / J2_0 - 1|, |tr s|
-//   table_probe anchor TYPE DIM H VA L      -> tables anchored at VA: |lookup(VA) / lattice sums - 1|
+//   table_probe anchor TYPE DIM H VA L -> tables anchored at VA: |lookup(VA) / lattice sums - 1|
 //        (deltahat, sigma), max |lookup difference| between a table and one built over a wider
 //        range (bitwise: 0), and max relative difference of sigma and deltahat / L^2 against the
 //        same scene in lengths scaled by L (h -> L h, V -> L^d V, VA -> L^d VA) over 200 volumes,
 //        and the same for tables anchored at V = 1 in both unit systems (a grid fixed in units)
-//   table_probe wall N SEED                 -> coulomb_wall on N random (v, F_b, mu dt / m), 3D and 2D:
+//   table_probe wall N SEED -> coulomb_wall on N random (v, F_b, mu dt / m), 3D and 2D:
 //        max |change of v.n|, max |change of |v_t| - expected|, max |v_t x v_t'|, max |v_z| after
 //        it in 2D (v_z = 0 before)|, fraction of cases stopped (|v_t'| = 0)
-//   table_probe strain N SEED               -> deviatoric_strain_rate of N random L: max |trace| (3D),
+//   table_probe strain N SEED -> deviatoric_strain_rate of N random L: max |trace| (3D),
 //        max |ds - dev sym L| written out by hand, max |ds| for a pure spin (antisymmetric L)
 #include "vcsph_delta_table.h"
 #include "vcsph_fluid_rows.h"
