@@ -542,3 +542,20 @@ def test_output_after_a_step_sees_the_ghosts_at_the_new_positions(tmp_path, np_,
     want = float(t["c_cs"][0])
     print(f"{how}, {np_} ranks: {seen} at step 5, {want} after run 0")
     assert seen == want
+
+
+def test_commands_that_initialise_outside_a_run_leave_the_fix_alone(tmp_path):
+    # write_data (like write_restart, balance, ...) calls LAMMPS's init outside a run: a deck that
+    # wrote its walls before creating the fluid stopped with "fluid group fluid has no atoms"
+    # (code review). The run after it must be the one of a deck without the write_data
+    head = BASE.format(style="atomic").replace("create_atoms 1 region fl\n", "")
+    tail = ("create_atoms 1 region fl\ngroup fluid type 1\ntimestep 1e-4\n"
+            "thermo_style custom step ke f_sph[2] f_sph[3]\nthermo_modify format float %.17g\nrun 5\n")
+    fix = "pair_style vcsph 0.012\npair_coeff * *\nfix sph fluid vcsph boundary wall\n"
+    _, log_w, _ = run_deck(head + fix + "write_data walls.data\nwrite_restart walls.rst\n" + tail, tmp_path / "w")
+    _, log_p, _ = run_deck(head + fix + tail, tmp_path / "p")
+    a, b = read_thermo(log_w)[-1], read_thermo(log_p)[-1]
+    assert (tmp_path / "w" / "walls.data").exists() and (tmp_path / "w" / "walls.rst").exists()
+    for c in ("KinEng", "f_sph[2]", "f_sph[3]"):
+        assert np.array_equal(a[c], b[c]), c
+    assert b["f_sph[2]"][-1] > 0  # the fluid is there and compressed

@@ -478,13 +478,9 @@ FixVCSPH::~FixVCSPH()
 int FixVCSPH::setmask()
 { return FINAL_INTEGRATE | PRE_EXCHANGE | POST_NEIGHBOR | END_OF_STEP; }
 
-// a boundary atom's V_b is its own: set (> 0) by boundary_volumes, which leaves V_ref 0 (a new
-// atom has V 0, one from the fluid V_ref > 0)
-inline bool FixVCSPH::has_boundary_volume(int i) const
-{ return vol[i] > 0.0 && vref[i] == 0.0; }
-
-// inline: it is asked of every atom in each prediction of the PCISPH loop
-inline bool FixVCSPH::moved_wall(int i) const
+// asked of every atom in each prediction of the PCISPH loop (this file's only: no inline, the
+// compiler inlines it here)
+bool FixVCSPH::moved_wall(int i) const
 { return wall_movers && (atom->mask[i] & bgroupbit) && (atom->mask[i] & wall_movers); }
 
 // the lowest ID among the owned fluid atoms i with pred(i), on all ranks (collective)
@@ -557,7 +553,11 @@ double FixVCSPH::mass_of(int i) const
 
 void FixVCSPH::init()
 {
-  virial_at_init = thermo_virial;
+  virial_at_init = thermo_virial;    // computes (compute pressure) list the virial fixes here
+  // write_data, write_restart, balance, delete_atoms, velocity, ... call init outside a run
+  // (whichflag 0): the run's checks, volumes and per-run state wait for the run (a deck that
+  // wrote its walls before creating the fluid stopped with "fluid group has no atoms")
+  if (update->whichflag == 0) return;
   check_run_setup();
   init_boundary_group();
   check_hybrid_map();
@@ -603,6 +603,12 @@ void FixVCSPH::check_hybrid_map()
 // init: the styles, units, atom style, integrator, time step and skin that the solver needs
 void FixVCSPH::check_run_setup()
 {
+  // a fix that is not kokkosable gets KOKKOS's host/device syncs around its calls, but the x it
+  // moves inside final_integrate is sent to ghosts there (output_follows) before the sync
+  if (lmp->kokkos)
+    error->all(FLERR,
+               "Fix vcsph has no Kokkos variant yet: run LAMMPS without -k on (KOKKOS's device "
+               "copy of x would go stale inside the fix's step)");
   if (count_fix_by_style(modify, "vcsph") > 1)
     error->all(FLERR, "Only one fix vcsph may be defined: unfix the other before a run");
   pair = dynamic_cast<PairVCSPH *>(force->pair_match("vcsph", 1));
@@ -1550,18 +1556,18 @@ void FixVCSPH::update_volumes(int setup)
           "file whose time differs, or atoms new to the fluid group, which start at V_ref?); the "
           "first "
           "step must absorb that jump (|ln(V'/V)| should stay below tol = {:.3g}): continue the "
-          "schedule's time, or ramp the change over at least {} steps",
-          update->ntimestep, 100.0 * (exp(gmx[1]) - 1.0), who, tol, (int) ceil(gmx[1] / tol));
+          "schedule's time, or ramp the change over at least {:.0f} steps",
+          update->ntimestep, 100.0 * (exp(gmx[1]) - 1.0), who, tol, ceil(gmx[1] / tol));
     else if (comm->me == 0)
       error->warning(FLERR,
                      "Fix vcsph: the volume schedule changes V by {:.3g} % in one step at step {} "
                      "(atom {}{}), faster than the solver follows (|ln(V'/V)| should stay below "
                      "tol = {:.3g}): "
-                     "a doubling needs at least {} steps",
+                     "a doubling needs at least {:.0f} steps",
                      100.0 * (exp(gmx[1]) - 1.0), update->ntimestep, who,
                      created ? "; atoms were created in this step, and a new atom starts at V_ref"
                              : "",
-                     tol, (int) ceil(log(2.0) / tol));
+                     tol, ceil(log(2.0) / tol));
   }
   // no fluid atom left anywhere (lost ignore, fix evaporate): no volume for the table to cover
   if (gmn > gmx[0]) return;
@@ -1577,10 +1583,13 @@ void FixVCSPH::apply_vref(int all)
   const int *mask = atom->mask;
   vref_ivar = find_variable(vref_var, "vref", vref_atomstyle);
   double r = 0.0;
+  // as the schedules' evaluation: computes the variable reads are invoked afresh
+  modify->clearstep_compute();
   if (vref_atomstyle)
     input->variable->compute_atom(vref_ivar, igroup, ratio_atom, 1, 0);
   else
     r = input->variable->compute_equal(vref_ivar);
+  modify->addstep_compute(update->ntimestep + 1);
   for (int i = 0; i < nlocal; i++)
     if ((mask[i] & groupbit) && (all || vref[i] == 0.0))
       vol[i] = vref[i] = vref_atomstyle ? ratio_atom[i] : r;
@@ -1855,7 +1864,7 @@ void FixVCSPH::boundary_volumes()
 // that the pressure force actually applies (ALGORITHM.md 5), for output. The same pass
 // caches gradW_ij at x^n for every fluid i and neighbour j inside 2h: the viscosity and the
 // forces of every PCISPH iteration reuse them (ALGORITHM.md 5, 7): the kernel is evaluated
-// once per step per row entry at x^n (a half-pair version measured slower, doc/architecture.md),
+// once per step per row entry at x^n (a half-pair version measured slower, doc/internals.md),
 // and once per pair in each prediction (density_half)
 void FixVCSPH::density(const VCSPH::FluidRows &list, double **pos, double *out, double *gout,
                        int cand)
@@ -1865,9 +1874,11 @@ void FixVCSPH::density(const VCSPH::FluidRows &list, double **pos, double *out, 
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++)    // boundary: 1 keeps p_b/varphi_b^2 = 0/1 finite
     out[i] = (mask[i] & groupbit) ? vol[i] * w0 : 1.0;
-  if (gout)
+  if (gout) {
+    // G of atoms without a row (joined the fluid under run pre no) is 0, not stale scratch
+    for (int i = 0; i < nlocal; i++) gout[i] = 0.0;
     density_gradients(list, pos, out, gout);
-  else
+  } else
     density_half(list, pos, out, cand);
 }
 

@@ -262,8 +262,10 @@ class FixVCSPH : public Fix {
   std::string overfull_hint() const;
   void check_list_reach(double dt, double half, int xlist_ok);
   // a boundary atom that another fix moves (predicted at x + dt v)
-  bool moved_wall(int i) const;
-  bool has_boundary_volume(int i) const;
+  bool moved_wall(int i) const;    // defined (and inlined) in fix_vcsph.cpp, its only user
+  // a boundary atom's V_b is its own: set (> 0) by boundary_volumes, which leaves V_ref 0 (a
+  // new atom has V 0, one from the fluid V_ref > 0)
+  bool has_boundary_volume(int i) const { return vol[i] > 0.0 && vref[i] == 0.0; }
   bool output_follows() const;
   void check_orphans();
   void check_inputs_once();
