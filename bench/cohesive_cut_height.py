@@ -89,7 +89,7 @@ def main():
     write_table(lines, "cohesive_cut_height.md",
                 "# Cohesive cut against height (bench/cohesive_cut_height.py)\n\n"
                 "Front advance (front(t) - front(0))/a of a vertical cut released at t = 0, C = 200 Pa, phi = 30 deg,\n"
-                "H_c = 0.141 m, a = 0.05 m, l = min(a, H)/12; iterations: mean of the thermo samples of f_sph[1]; 1 rank, this machine. Plot: cohesive_cut_height.png.\n\n")
+                "H_c = 0.141 m, a = 0.05 m, l = a / ceil(12 a / min(a, H)) (scenes.column_collapse); iterations: mean of the thermo samples of f_sph[1]; 1 rank, this machine. Plot: cohesive_cut_height.png.\n\n")
 
 
 if __name__ == "__main__":

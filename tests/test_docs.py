@@ -90,3 +90,8 @@ def test_syntax_lists_exactly_the_keywords_the_style_parses(stem, source):
     parsed, documented = _parsed_keywords(source), _documented_keywords(stem)
     assert len(parsed) >= 2  # the pattern still matches the parser's keyword tests
     assert parsed == documented, (parsed - documented, documented - parsed)
+    if stem == "fix_vcsph":  # the unknown-keyword ERROR lists them too (a third copy)
+        text = (ROOT / "src/USER-VCSPH" / source).read_text()
+        m = re.search(r'Unknown fix vcsph keyword: \{\} \(the keywords: (.*?)\)",', text, re.S)
+        listed = set(re.sub(r'"\s*"', "", m.group(1)).split())
+        assert listed == parsed, (listed - parsed, parsed - listed)

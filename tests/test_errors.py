@@ -201,6 +201,11 @@ CASES = {
                                     "viscosity none takes no mu (got 1e-3); for a viscous fluid use viscosity standard 1e-3"),
     "new pair style with run pre no": (deck() + "pair_style vcsph 0.013\npair_coeff * *\nrun 2 pre no post no\n",
                                        "a pair_style command changed h or the kernel since the last setup"),
+    # ... and with a command that initialises outside a run (write_data) in between, which
+    # set the new kernel up but not the fix's table: the run went on silently (diff review)
+    "new pair style, write_data, run pre no": (deck() + "pair_style vcsph 0.013\npair_coeff * *\n"
+                                               "write_data x.data\nrun 2 pre no post no\n",
+                                               "a pair_style command changed h or the kernel since the last setup"),
     "hybrid map without vcsph for fluid-wall": (
         deck().replace("pair_style vcsph 0.012\npair_coeff * *\n",
                        "pair_style hybrid vcsph 0.012 zero 0.01\npair_coeff * * vcsph\npair_coeff 1 2 zero\n"),
@@ -443,6 +448,7 @@ def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, w
     ("scenes.instant_snow(ratio=6)", "instant_snow: at the largest volume (6 V_ref) h/l = 0.612 < 0.7"),
     ("scenes.rayleigh_taylor(ratio=4)", "rayleigh_taylor: at the largest volume (4 V_ref) h/l = 0.65 < 0.7"),
     ("scenes.bucket_x0(schedule=[])", "schedule_expr: no points"),
+    ("scenes.rayleigh_taylor(ratio=0.1, hfac=1.5)", "at the smallest volume (0.1 V_ref) h/l = 4.74 > 4"),
 ])
 def test_scene_builders_reject_bad_arguments(call, msg):
     # they used to write decks that LAMMPS refused obscurely, divide by zero, or allocate GiB

@@ -559,3 +559,17 @@ def test_commands_that_initialise_outside_a_run_leave_the_fix_alone(tmp_path):
     for c in ("KinEng", "f_sph[2]", "f_sph[3]"):
         assert np.array_equal(a[c], b[c]), c
     assert b["f_sph[2]"][-1] > 0  # the fluid is there and compressed
+
+
+def test_a_restart_written_outside_a_run_carries_the_volumes_of_atoms_that_joined_the_fluid(tmp_path):
+    # fluid atoms created after the fix and added to its group, then write_restart before any
+    # run: the file held V_ref = 0 for them once init stopped giving volumes outside a run, and a
+    # deck reading it (no lattice: read_restart restores none) stopped with "fluid particles
+    # without a volume" (diff review). It must hold l^d = 1e-4 for each of the 100 atoms
+    head = BASE.format(style="atomic").replace("create_atoms 1 region fl\n", "")
+    run_deck(head + "pair_style vcsph 0.012\npair_coeff * *\nfix sph fluid vcsph boundary wall\n"
+             "create_atoms 1 region fl\ngroup fluid type 1\nwrite_restart r.rst\n", tmp_path / "w")
+    _, log, _ = run_deck("read_restart ../w/r.rst\nfix sph fluid vcsph boundary wall\ntimestep 1e-4\n"
+                         "thermo_style custom step f_sph[5]\nthermo_modify format float %.17g\nrun 2\n",
+                         tmp_path / "r")
+    assert read_thermo(log)[-1]["f_sph[5]"][-1] == pytest.approx(100 * 1e-4, rel=1e-12)

@@ -51,7 +51,7 @@ compute pp all pressure NULL pair
 compute sa all stress/atom NULL virial
 compute ss all reduce sum c_sa[1] c_sa[2] c_sa[3] c_sa[4] c_sa[5] c_sa[6]
 thermo_style custom step vol c_pv[1] c_pv[2] c_pv[3] c_pv[4] c_pv[5] c_pv[6] c_pf[1] c_pp[1] &
-  c_ss[1] c_ss[2] c_ss[3] c_ss[4] c_ss[5] c_ss[6] f_sph[1]
+  c_pp[2] c_pp[3] c_pp[4] c_pp[5] c_pp[6] c_ss[1] c_ss[2] c_ss[3] c_ss[4] c_ss[5] c_ss[6] f_sph[1]
 thermo_modify format float %.17g
 thermo 5
 dump d all custom 1 d.txt id {xyz} {fxyz}
@@ -89,6 +89,11 @@ def test_virial_is_the_pair_sum_of_the_applied_forces(workdir, dim, visc, extra)
         vol = th["Volume"][k]
         W = np.array([th[f"c_pv[{c}]"][k] for c in range(1, 7)]) * vol
         ref = outer(a, b, dim)
+        if "laplacian" in visc:
+            # the Laplacian viscosity tallies W + W^T of its pairs, the Newtonian 2 mu D (see the
+            # shear test below), not their symmetric part, which outer() holds: its pair virial
+            # is twice that part, so the sum of the applied forces gets the other half on top
+            ref = ref + 0.5 * np.array([th[f"c_pp[{c}]"][k] for c in range(1, 7)]) * vol
         scale = np.abs(ref[:dim]).max()
         # the forces did work: a pressure of the 1 % compression (fix part) and viscosity
         assert th["c_pf[1]"][k] != 0.0 and th["c_pp[1]"][k] != 0.0
@@ -318,15 +323,23 @@ run 0
 
 
 @pytest.mark.parametrize("visc", ["standard", "laplacian"])
-def test_viscous_shear_stress_is_the_same_for_both_orientations_of_a_shear(workdir, visc):
+def test_viscous_shear_stress_is_the_newtonian_one_in_both_orientations(workdir, visc):
     # a periodic lattice with the shear wave vx = U sin(ky) or, turned by 90 degrees, vy = U sin(kx):
-    # its pair shear stress projected on cos(k .) must not depend on the orientation. The
-    # Laplacian force is along v_j - v_i, not central, and its virial was tallied as x_ij (x) F_ij
-    # with xy = dx fy only, which is 0 for vx(y) (the whole stress lost) and not for vy(x)
-    # (user review); the symmetric part treats both alike. The lattice is symmetric under the
-    # turn, so the two sums hold the same terms: 1e-12 relative is round-off
+    # its pair shear stress projected on cos(k .), sum_i sigma_xy,i cos(k y_i), is the Newtonian
+    # mu U k A / 2 (A the box's area) times the form's lattice factor (vcsph.lattice, an
+    # independent sum: 0.750 standard, 1.020 laplacian at h = 1.2 l). The Laplacian force is along
+    # v_j - v_i, not central: tallied as x_ij (x) F_ij with xy = dx fy it gave 0 for vx(y) and the
+    # whole stress for vy(x) (user review); its symmetric part gave half of it in both (diff
+    # review). Measured now: 0.983 (standard) and 0.962 (laplacian) of nominal x factor; the
+    # bound 5 % is the truncation of the projection on a 20-site period plus the factor's Taylor
+    # expansion. The turned lattice holds the same terms, so the two orientations agree to
+    # round-off (1e-12)
+    from vcsph.lattice import shear_viscosity_factor
+    nominal = 0.01 * 0.05 * (2 * np.pi / 0.2) * 0.04 / 2
+    factor = shear_viscosity_factor(visc, "wendland", 2, 0.012, 0.01)
     s = []
     for vx, vy, coord in (("0.05*sin(v_k*y)", "0.0", "y"), ("0.0", "0.05*sin(v_k*x)", "x")):
         _, log, _ = run_deck(SHEAR.format(visc=visc, vx=vx, vy=vy, coord=coord), workdir / f"{visc}{coord}")
         s.append(read_thermo(log)[-1]["c_sw"][0])
-    assert s[0] != 0.0 and abs(s[0] - s[1]) <= 1e-12 * abs(s[0]), s
+    assert abs(s[0] - s[1]) <= 1e-12 * abs(s[0]), s
+    assert abs(s[0] / (nominal * factor) - 1) < 0.05, (s[0], nominal * factor)

@@ -19,8 +19,8 @@ def _planar(what, frame, dim):
     """ValueError where a 2D measure (dim=2, the default) is given a frame whose z varies: a
     dump always has z, so a 3D frame would be measured in its x-y projection."""
     if dim == 2 and "z" in frame and len(frame["z"]) and np.ptp(frame["z"]) > 0:
-        raise ValueError(f"{what}: the frame's z varies (a 3D frame); pass dim=3" +
-                         ("" if what in ("fill_volume", "interface_measures") else ", which this measure does not take"))
+        raise ValueError(f"{what}: the frame's z varies (a 3D frame); " +
+                         ("pass dim=3" if what in ("fill_volume", "interface_measures") else "this measure is 2D only"))
 
 
 def _log_text(name, path_or_text):
@@ -28,9 +28,11 @@ def _log_text(name, path_or_text):
     if os.path.exists(str(path_or_text)):
         return Path(path_or_text).read_text()
     text = str(path_or_text)
-    # one line that is no file and has a path separator or no space: a mistyped path (a log's
-    # text has lines; one line of it, "Loop time of ...", has spaces and no separator)
-    if text and "\n" not in text and (os.sep in text or not any(c.isspace() for c in text)):
+    # one line that is no file and starts like a path or has no space: a mistyped path (a log's
+    # text has lines; one line of it, "Loop time of ..." or "Performance: ... tau/day", does not
+    # start like a path and has spaces)
+    looks_like_path = text.startswith(("/", "./", "../", "~")) or re.match(r"^[A-Za-z]:[\\/]", text)
+    if text and "\n" not in text and (looks_like_path or not any(c.isspace() for c in text)):
         raise FileNotFoundError(f"{name}: no log file {path_or_text!r} (and not a log's text)")
     return text
 
@@ -86,18 +88,19 @@ def group_count(path_or_text, group):
     return int(m.group(1))
 
 
-def reference_front(source="martin-moyce-1952", series=None, data=None):
+def reference_front(source="martin-moyce-1952", series="first", data=None):
     """(T, Z) of the dam-break reference data: vcsph/data/dam-break-front.csv, the project's
     shared/data table (Martin & Moyce 1952, Koshizuka & Oka 1996) shipped with the package.
     series: the column size of the source ("2.25in" or "1.125in" for Martin & Moyce, "0.146m"
-    for Koshizuka & Oka); None takes the source's first series in the table (2.25in, 0.146m)."""
+    for Koshizuka & Oka); "first" (default) takes the source's first series in the table
+    (2.25in, 0.146m), None all of its series."""
     data = data or Path(__file__).resolve().parent / "data" / "dam-break-front.csv"
     with open(data) as f:
         rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))][1:]
     pairs = list(dict.fromkeys((r[0], r[1]) for r in rows))
-    if series is None:
-        series = next((ser for src, ser in pairs if src == source), None)
-    sel = [r for r in rows if r[0] == source and r[1] == series]
+    if series == "first":
+        series = next((ser for src, ser in pairs if src == source), "first")
+    sel = [r for r in rows if r[0] == source and (series is None or r[1] == series)]
     _need(sel, "reference_front", f"no data for source {source!r}, series {series!r}; the table holds "
           + ", ".join(f"{src} {ser}" for src, ser in pairs))
     return np.array([float(r[2]) for r in sel]), np.array([float(r[3]) for r in sel])

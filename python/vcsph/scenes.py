@@ -90,13 +90,17 @@ def _ramp(name, ramp):
 
 
 def _band_at_largest(name, hfac, ratio, dim):
-    """ValueError if h/l falls below fix vcsph's 0.7 at the largest volume, ratio x V_ref
-    (h/l = hfac / ratio^(1/d)): the run would stop there."""
+    """ValueError if h/l leaves fix vcsph's [0.7, 4] at the largest or the smallest volume of a
+    schedule from V_ref to ratio x V_ref (h/l = hfac / r^(1/d)): the run would stop there."""
     hl = hfac / max(ratio, 1.0) ** (1.0 / dim)
     if hl < 0.7:
         raise ValueError(f"{name}: at the largest volume ({max(ratio, 1.0):g} V_ref) h/l = {hl:.3g} < 0.7, "
                          f"where fix vcsph stops; raise hfac to at least {0.7 * max(ratio, 1.0) ** (1.0 / dim):.3g} "
                          "or lower ratio")
+    hl = hfac / min(ratio, 1.0) ** (1.0 / dim)
+    if hl > 4.0:
+        raise ValueError(f"{name}: at the smallest volume ({min(ratio, 1.0):g} V_ref) h/l = {hl:.3g} > 4, "
+                         "where fix vcsph stops; lower hfac or raise ratio")
 
 
 def _below(name, lower, upper, **values):

@@ -423,6 +423,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   for (double &s : vb_sig) s = 0.0;
   for (double &b : boxlist) b = 0.0;
   table_ready = 0;
+  table_h = 0.0;
+  table_kernel = -1;
   comm_mode = 0;
 }
 
@@ -557,7 +559,11 @@ void FixVCSPH::init()
   // write_data, write_restart, balance, delete_atoms, velocity, ... call init outside a run
   // (whichflag 0): the run's checks, volumes and per-run state wait for the run (a deck that
   // wrote its walls before creating the fluid stopped with "fluid group has no atoms")
-  if (update->whichflag == 0) return;
+  if (update->whichflag == 0) {
+    give_joined_volumes();    // a restart file written now carries them (its reader may
+                              // define no lattice)
+    return;
+  }
   check_run_setup();
   init_boundary_group();
   check_hybrid_map();
@@ -707,8 +713,18 @@ void FixVCSPH::init_boundary_group()
 
 // init: every fluid atom has a mass and (2D) no z velocity, none is a boundary atom, the group
 // is not empty; returns the fluid's volume range and its count of atoms without a volume
+// atoms that joined the fluid group after they were created: V_ref = spacing^d like a new atom
+// (without a vref variable, which gives them theirs at the setup)
+void FixVCSPH::give_joined_volumes()
+{
+  if (!vref_var.empty() || !(spacing > 0.0)) return;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & groupbit) && vref[i] == 0.0) vref[i] = vol[i] = pow(spacing, dim);
+}
+
 void FixVCSPH::check_fluid_atoms(double &vmin, double &vmax, bigint &nnovol)
 {
+  give_joined_volumes();
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   bigint nover = 0, nfluid = 0;
@@ -719,8 +735,6 @@ void FixVCSPH::check_fluid_atoms(double &vmin, double &vmax, bigint &nnovol)
     if (!(mask[i] & groupbit)) continue;
     nfluid++;
     if (mask[i] & bgroupbit) nover++;
-    // joined the fluid group after it was created: V_ref = spacing^d like a new atom
-    if (vref[i] == 0.0 && vref_var.empty() && spacing > 0.0) vref[i] = vol[i] = pow(spacing, dim);
     // no volume at all; a schedule's failed step may leave V <= 0, which setup resets from V_ref
     if (!(vol[i] > 0.0) && !(vref[i] > 0.0)) nnovol++;
     vmin = MIN(vmin, vol[i]);
@@ -1370,6 +1384,14 @@ void FixVCSPH::begin_step()
                  "each solver step, no energy) does not support",
                  update->ntimestep);
     begun_step = update->ntimestep;
+    // a new pair_style vcsph command sets h or the kernel at once, but the delta table, the
+    // rows and V_b follow only at a run's init; `run ... pre no` (also after write_data and the
+    // like, which init outside a run) skips it
+    if (table_ready && (pair->h != table_h || pair->kernel_type != table_kernel))
+      error->all(FLERR,
+                 "Pair style vcsph: a pair_style command changed h or the kernel since the last "
+                 "setup; run with `pre yes` (the default), so that the kernel, the delta table and "
+                 "the neighbour rows follow");
   }
   if (!unstable.empty()) {
     // found at the end of the last step (choose_dt), raised here so that its output was written
@@ -1690,6 +1712,8 @@ void FixVCSPH::ensure_table(double vmin, double vmax, int setup)
   }
   table->build(*pair->kernel, lo, hi, samples, omega, kgrid, vanchor);
   table_ready = 1;
+  table_h = pair->h;
+  table_kernel = pair->kernel_type;
 }
 
 // the anchor kept (from the spacing or a restart file), else l^d of a known spacing, else 0

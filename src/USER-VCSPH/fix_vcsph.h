@@ -186,8 +186,10 @@ class FixVCSPH : public Fix {
   int vb_valid, vb_kernel, vb_sig_valid, vb_check;
   bigint vb_count;    // boundary atoms at the last V_b (-1: not known yet)
   double vb_h, vb_sig[NSIG];
-  double vanchor;     // a node volume of the delta table (its grid ln(V/vanchor) = k ln2/samples)
-  int vanchor_h;      // vanchor is h^d (no spacing known): chosen again at each setup
+  double vanchor;    // a node volume of the delta table (its grid ln(V/vanchor) = k ln2/samples)
+  int vanchor_h;     // vanchor is h^d (no spacing known): chosen again at each setup
+  double table_h;    // the h and kernel the delta table (and rows, V_b) were set up for
+  int table_kernel;
   int wall_movers;    // group bits of other fixes that integrate boundary atoms (moving walls)
   int vel_sent;       // ghost v sent in this force computation (comm_velocity)
   double dt_moved;    // the dt with which they moved them in this step's initial_integrate
@@ -234,6 +236,7 @@ class FixVCSPH : public Fix {
   void check_run_setup();
   void init_boundary_group();
   void check_hybrid_map();
+  void give_joined_volumes();
   void check_fluid_atoms(double &vmin, double &vmax, bigint &nnovol);
   void check_other_fixes();
   void init_granular_group();

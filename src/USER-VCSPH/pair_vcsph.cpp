@@ -183,13 +183,6 @@ void PairVCSPH::compute(int eflag, int vflag)
                "Pair style vcsph: {} since the last setup; run with `pre yes` (the default) "
                "after unfix, a new fix vcsph or a new pair style",
                now ? "fix vcsph or the pair style was redefined" : "fix vcsph was deleted");
-  // a new pair_style vcsph command is this instance with new settings, which the kernel, the
-  // fix's delta table and its rows follow only from init
-  if (kernel->h != h || kernel->type != kernel_type)
-    error->all(FLERR,
-               "Pair style vcsph: a pair_style command changed h or the kernel since the last "
-               "setup; run with `pre yes` (the default), so that the kernel, the delta table and "
-               "the neighbour rows follow");
   fix->begin_step();
   fix->density(fix->fluid_rows(), fix->positions_n(), fix->vphi, fix->gfac);
   fix->comm_varphi();
@@ -288,8 +281,8 @@ template <int VFLAG> void PairVCSPH::viscosity_laplacian(double **x, double **f)
       fy += s * (v[j][1] - v[i][1]);
       fz += s * (v[j][2] - v[i][2]);
       if (VFLAG)
-        add_virial_sym(vir, dx, dy, dz, s * (v[j][0] - v[i][0]), s * (v[j][1] - v[i][1]),
-                       dim == 3 ? s * (v[j][2] - v[i][2]) : 0.0);
+        add_virial_newtonian(vir, dx, dy, dz, s * (v[j][0] - v[i][0]), s * (v[j][1] - v[i][1]),
+                             dim == 3 ? s * (v[j][2] - v[i][2]) : 0.0);
     }
     f[i][0] += fx;
     f[i][1] += fy;

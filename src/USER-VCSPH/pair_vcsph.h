@@ -71,18 +71,19 @@ class PairVCSPH : public Pair {
     vir[4] += 0.5 * dx * fz;
     vir[5] += 0.5 * dy * fz;
   }
-  // the same for a force that is not central (the Laplacian form's, along v_j - v_i): the
-  // symmetric part of x_ij (x) F_ij, so that a shear vx(y) and a shear vy(x) tally alike; for a
-  // central force it is the tensor above
-  static void add_virial_sym(double *vir, double dx, double dy, double dz, double fx, double fy,
-                             double fz)
+  // the Laplacian form's force is along v_j - v_i, not central: its pair sum x_ij (x) F_ij is
+  // mu grad v (not symmetric: a shear vx(y) had no xy part), whose symmetric part is mu D, half
+  // the Newtonian stress 2 mu D whose divergence the force approximates (div v = 0). It tallies
+  // W + W^T, i.e. 2 mu D, so that both forms give the fluid's viscous stress
+  static void add_virial_newtonian(double *vir, double dx, double dy, double dz, double fx,
+                                   double fy, double fz)
   {
-    vir[0] += 0.5 * dx * fx;
-    vir[1] += 0.5 * dy * fy;
-    vir[2] += 0.5 * dz * fz;
-    vir[3] += 0.25 * (dx * fy + dy * fx);
-    vir[4] += 0.25 * (dx * fz + dz * fx);
-    vir[5] += 0.25 * (dy * fz + dz * fy);
+    vir[0] += dx * fx;
+    vir[1] += dy * fy;
+    vir[2] += dz * fz;
+    vir[3] += 0.5 * (dx * fy + dy * fx);
+    vir[4] += 0.5 * (dx * fz + dz * fx);
+    vir[5] += 0.5 * (dy * fz + dz * fy);
   }
   void tally_row(int i, const double *vir);
 };

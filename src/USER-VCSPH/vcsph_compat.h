@@ -15,7 +15,6 @@
 #include "update.h"
 #include "utils.h"
 
-#include <cctype>
 #include <string>
 
 // LAMMPS 2Jun2022 and later have an overloaded forward_comm and utils::logical; 29Sep2021 has
@@ -60,13 +59,12 @@ inline LAMMPS_NS::Fix *find_fix_by_style(LAMMPS_NS::Modify *modify, const std::s
   return nullptr;
 }
 
-// yes/no keyword value; 29Sep2021 has no utils::logical, so the same rule is spelled out (case
-// folded, as utils::logical does: YES is yes in both builds)
+// yes/no keyword value; 29Sep2021 has no utils::logical, so the same rule is spelled out
+// (lower case only, as 22Jul2025's utils::logical: YES is an error in both builds)
 inline int logical(const char *file, int line, const char *str, LAMMPS_NS::LAMMPS *lmp)
 {
 #if defined(VCSPH_LAMMPS_2021)
-  std::string s(str);
-  for (auto &c : s) c = (char) tolower((unsigned char) c);
+  const std::string s(str);
   if (s == "yes" || s == "on" || s == "true" || s == "1") return 1;
   if (s == "no" || s == "off" || s == "false" || s == "0") return 0;
   lmp->error->all(file, line, "Expected boolean parameter instead of '{}' in input script", s);
