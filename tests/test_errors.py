@@ -466,7 +466,7 @@ def test_read_thermo_of_a_missing_file_raises(tmp_path):
             f(str(tmp_path / "no such dir" / "log.lammps"))
 
 
-def test_bucket_faces_lie_on_cell_faces_and_the_deck_runs(workdir):
+def test_scene_faces_lie_on_cell_faces_and_the_bucket_deck_runs(workdir):
     # a bucket 38 l0 wide: 0.2 Wb = 7.6 l0 of room beside it put its faces off the lattice's
     # cell faces; the room is rounded up to 8 l0, so x0 is a whole number of spacings, and the
     # deck runs (the review's 37.5 l0 wide bucket, whose faces sat on lattice sites, stopped at
@@ -476,6 +476,11 @@ def test_bucket_faces_lie_on_cell_faces_and_the_deck_runs(workdir):
     assert abs(x0 / 0.005 - round(x0 / 0.005)) < 1e-9
     # walls 3 l0 thick (2h = 2.1 l0 at r = 1.5); a whole room keeps its digits (the example decks)
     assert scenes.bucket_x0() == 2 * (3 * 0.005) + 0.2 * 0.2
+    # instant_snow centres its pile on the floor and rounds its left face down to the lattice:
+    # rounded up, a floor a quarter spacing longer than the pile left it hanging over the end
+    x0, x1 = map(float, re.search(r"region +fluid block (\S+) (\S+)",
+                                   scenes.instant_snow(a=0.06, l=0.005, L=0.06125)).groups())
+    assert x0 == 0.0 and x1 == 0.06
     _, log, _ = run_deck(scenes.bucket(Wb=0.19, H150=0.05, Hb=0.07, t_end=0.005), workdir)
     assert read_thermo(log)[-1]["f_sph[2]"].max() < 0.01
 

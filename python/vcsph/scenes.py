@@ -74,11 +74,11 @@ def _whole(name, l, note="", **sizes):
                              f"(the block would be {math.floor(n + 0.5) * l:.6g} m, not {key} = {size:g}){note}")
 
 
-def _on_lattice(x, l):
-    """x moved up to a whole number of spacings l, unless it is one already (then x itself, so
-    that the decks of whole sizes keep their digits)."""
+def _on_lattice(x, l, down=False):
+    """x moved up (down) to a whole number of spacings l, unless it is one already (then x
+    itself, so that the decks of whole sizes keep their digits)."""
     n = x / l
-    return x if abs(n - round(n)) <= 1e-6 * max(n, 1.0) else math.ceil(n) * l
+    return x if abs(n - round(n)) <= 1e-6 * max(n, 1.0) else (math.floor(n) if down else math.ceil(n)) * l
 
 
 def _ramp(name, ramp):
@@ -611,12 +611,12 @@ def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi
         _below("instant_snow", "a", "D", a=a, D=D)
     nsteps = int(round(t_end / dt))
     thermo = thermo if thermo is not None else max(1, nsteps // 80)
-    x0 = _on_lattice(0.5 * (L - a), l)
+    x0 = _on_lattice(0.5 * (L - a), l, down=True)  # down: the pile stays on the floor
     if dim == 2:
         fluid, tank = (x0, x0 + a, 0, H), (L, 2.0 * H)
     else:
         D = D if D is not None else L
-        y0 = _on_lattice(0.5 * (D - a), l)
+        y0 = _on_lattice(0.5 * (D - a), l, down=True)
         fluid, tank = (x0, x0 + a, y0, y0 + a, 0, H), (L, D, 2.0 * H)
     pre = (f"variable        ratio equal {schedule_expr([(ramp[0], 1.0), (ramp[1], ratio)])}\n"
            "variable        target equal v_ratio*count(fluid)*${l}^" + str(dim) + "\n"
