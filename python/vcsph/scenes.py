@@ -17,6 +17,7 @@ from pathlib import Path
 from .lattice import wall_standoff
 
 RHO_WATER = 1000.0
+HL_MIN, HL_MAX = 0.7, 4.0    # fix vcsph's h/l band (ALGORITHM.md 1): it stops outside it
 G = 9.81
 WATER_MU = 1.0e-3
 
@@ -62,6 +63,11 @@ def _common(name, dim, adapt=None, **values):
             raise ValueError(f"{name}: adapt's cfl must be in (0, 1] (fix vcsph refuses more), got {adapt[1]!r}")
 
 
+def _is_whole(n):
+    """n is a whole number to 1e-6 relative (sizes in spacings: x / l)."""
+    return abs(n - round(n)) <= 1e-6 * max(n, 1.0)
+
+
 def _whole(name, l, note="", **sizes):
     """ValueError unless each size is a whole number of spacings l: the blocks are filled with
     lattice sites at (i + 1/2) l, so a size of 32.8 l holds 33 sites (0.99 a for a = 32.8 l),
@@ -69,7 +75,7 @@ def _whole(name, l, note="", **sizes):
     apart after the standoff shift)."""
     for key, size in sizes.items():
         n = size / l
-        if abs(n - round(n)) > 1e-6 * max(n, 1.0):
+        if not _is_whole(n):
             raise ValueError(f"{name}: {key}/l must be a whole number of particles, got {key}/l = {n:.6g} "
                              f"(the block would be {math.floor(n + 0.5) * l:.6g} m, not {key} = {size:g}){note}")
 
@@ -78,7 +84,7 @@ def _on_lattice(x, l, down=False):
     """x moved up (down) to a whole number of spacings l, unless it is one already (then x
     itself, so that the decks of whole sizes keep their digits)."""
     n = x / l
-    return x if abs(n - round(n)) <= 1e-6 * max(n, 1.0) else (math.floor(n) if down else math.ceil(n)) * l
+    return x if _is_whole(n) else (math.floor(n) if down else math.ceil(n)) * l
 
 
 def _ramp(name, ramp):
@@ -93,14 +99,20 @@ def _band_at_largest(name, hfac, ratio, dim):
     """ValueError if h/l leaves fix vcsph's [0.7, 4] at the largest or the smallest volume of a
     schedule from V_ref to ratio x V_ref (h/l = hfac / r^(1/d)): the run would stop there."""
     hl = hfac / max(ratio, 1.0) ** (1.0 / dim)
-    if hl < 0.7:
-        raise ValueError(f"{name}: at the largest volume ({max(ratio, 1.0):g} V_ref) h/l = {hl:.3g} < 0.7, "
-                         f"where fix vcsph stops; raise hfac to at least {0.7 * max(ratio, 1.0) ** (1.0 / dim):.3g} "
+    if hl < HL_MIN:
+        raise ValueError(f"{name}: at the largest volume ({max(ratio, 1.0):g} V_ref) h/l = {hl:.3g} < {HL_MIN:g}, "
+                         f"where fix vcsph stops; raise hfac to at least {HL_MIN * max(ratio, 1.0) ** (1.0 / dim):.3g} "
                          "or lower ratio")
     hl = hfac / min(ratio, 1.0) ** (1.0 / dim)
-    if hl > 4.0:
-        raise ValueError(f"{name}: at the smallest volume ({min(ratio, 1.0):g} V_ref) h/l = {hl:.3g} > 4, "
+    if hl > HL_MAX:
+        raise ValueError(f"{name}: at the smallest volume ({min(ratio, 1.0):g} V_ref) h/l = {hl:.3g} > {HL_MAX:g}, "
                          "where fix vcsph stops; lower hfac or raise ratio")
+
+
+def _interval(thermo, nsteps, rows):
+    """The thermo interval: the caller's (0 too: first and last step only), else about `rows`
+    rows over the run's step budget."""
+    return thermo if thermo is not None else max(1, nsteps // rows)
 
 
 def _below(name, lower, upper, **values):
@@ -141,9 +153,8 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
     if any(not (math.isfinite(x) and x > 0) for x in tank):
         raise ValueError(f"{name}: tank sizes must be finite and > 0, got {tank}")
     h = h if h is not None else hfac * l
-    # fix vcsph's band (ALGORITHM.md 1): h/l < 0.7 and h/l > 4 are errors there
-    if not 0.7 <= h / l <= 4.0:
-        raise ValueError(f"{name}: h/l = {h / l:.4g} is outside [0.7, 4] (fix vcsph stops outside it); "
+    if not HL_MIN <= h / l <= HL_MAX:
+        raise ValueError(f"{name}: h/l = {h / l:.4g} is outside [{HL_MIN:g}, {HL_MAX:g}] (fix vcsph stops outside it); "
                          "1.2 is a good default")
     if kernel not in ("wendland", "cubic"):
         raise ValueError(f"{name}: unknown kernel {kernel!r}; use 'wendland' or 'cubic'")
@@ -294,7 +305,7 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
         else:
             dt = min(dt, 0.25 * l / gate)
     nsteps = int(round(t_end / dt))  # with adapt, t_end is reached earlier (dt grows)
-    thermo = thermo if thermo is not None else max(1, nsteps // 50)
+    thermo = _interval(thermo, nsteps, 50)
     if dim == 2:
         fluid, tank = (0, a, 0, 2 * a), (L * a, 2.4 * a)
     else:
@@ -405,18 +416,22 @@ def _words(extra):
     return " " + " ".join(str(extra).split()) if str(extra).strip() else ""
 
 
-def bucket_x0(dim=2, l0=0.005, Wb=0.2, hfac=1.3, schedule=None):
-    """x of the bucket's inner left face in scenes.bucket (its right face is x0 + Wb)."""
-    _choice("bucket_x0", "dim", dim, (2, 3))
-    _positive("bucket_x0", l0=l0, Wb=Wb, hfac=hfac)
-    schedule = PAPER_BUCKET if schedule is None else schedule
+def _bucket_layout(dim, l0, Wb, hfac, schedule):
+    """(r0, h, wall thickness nb, inner left face x0) of scenes.bucket; checks the schedule."""
     schedule_expr(schedule)    # checks the points
     r0 = schedule[0][1]
     h = hfac * l0 / r0 ** (1.0 / dim)
     nb = math.ceil(2.0 * h / l0 - 1e-9) * l0
     # room for the overflow beside the bucket, on a cell face (not on a lattice site, which the
     # fluid and the wall blocks meeting there would both claim)
-    return 2 * nb + _on_lattice(0.2 * Wb, l0)
+    return r0, h, nb, 2 * nb + _on_lattice(0.2 * Wb, l0)
+
+
+def bucket_x0(dim=2, l0=0.005, Wb=0.2, hfac=1.3, schedule=None):
+    """x of the bucket's inner left face in scenes.bucket (its right face is x0 + Wb)."""
+    _choice("bucket_x0", "dim", dim, (2, 3))
+    _positive("bucket_x0", l0=l0, Wb=Wb, hfac=hfac)
+    return _bucket_layout(dim, l0, Wb, hfac, PAPER_BUCKET if schedule is None else schedule)[3]
 
 
 PAPER_BUCKET = [(0.0, 1.5), (0.3, 1.5), (0.8, 1.0), (1.2, 1.0), (1.7, 2.0)]
@@ -431,14 +446,10 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
     _common("bucket", dim, adapt, l0=l0, Wb=Wb, H150=H150, Hb=Hb, hfac=hfac, dt=dt, t_end=t_end, D=D)
     _below("bucket", "H150", "Hb", H150=H150, Hb=Hb)
     _whole("bucket", l0, Wb=Wb, H150=H150, **({"D": D if D is not None else Wb} if dim == 3 else {}))
-    schedule_expr(schedule)    # checks the points
-    r0 = schedule[0][1]
-    h = hfac * l0 / r0 ** (1.0 / dim)
-    x0 = bucket_x0(dim, l0, Wb, hfac, schedule)
-    nb = math.ceil(2.0 * h / l0 - 1e-9) * l0
+    r0, h, nb, x0 = _bucket_layout(dim, l0, Wb, hfac, schedule)
     L = 2 * x0 + Wb
     nsteps = int(round(t_end / dt))
-    thermo = thermo if thermo is not None else max(1, nsteps // 100)
+    thermo = _interval(thermo, nsteps, 100)
     if dim == 2:
         fluid, tank = (x0, x0 + Wb, 0, H150), (L, Hb * 1.6)
         walls = [(x0 - nb, x0, 0, Hb), (x0 + Wb, x0 + Wb + nb, 0, Hb)]
@@ -481,7 +492,7 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
     _whole("rayleigh_taylor", l, W=W, H=H, **({"D": D if D is not None else W} if dim == 3 else {}))
     up = "y" if dim == 2 else "z"
     nsteps = int(round(t_end / dt))
-    thermo = thermo if thermo is not None else max(1, nsteps // 100)
+    thermo = _interval(thermo, nsteps, 100)
     h = hfac * l
     if dim == 2:
         fluid, tank = (0, W, 0, H), (W, 2.2 * H)
@@ -554,7 +565,7 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
         raise ValueError(f"column_collapse: the tank must be longer than the column (L > 1), got L={L!r}")
     _whole("column_collapse", l, a=a, **({"D": D if D is not None else a} if dim == 3 else {}))
     nsteps = int(round(t_end / dt))
-    thermo = thermo if thermo is not None else max(1, nsteps // 50)
+    thermo = _interval(thermo, nsteps, 50)
     if dim == 2:
         fluid, tank = (0, a, 0, H), (L * a, 1.2 * H)
     else:
@@ -610,7 +621,7 @@ def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi
     if dim == 3 and D is not None:
         _below("instant_snow", "a", "D", a=a, D=D)
     nsteps = int(round(t_end / dt))
-    thermo = thermo if thermo is not None else max(1, nsteps // 80)
+    thermo = _interval(thermo, nsteps, 80)
     x0 = _on_lattice(0.5 * (L - a), l, down=True)  # down: the pile stays on the floor
     if dim == 2:
         fluid, tank = (x0, x0 + a, 0, H), (L, 2.0 * H)
@@ -648,7 +659,7 @@ def sand_pile(dim=2, H=0.09, theta0=60.0, l=0.003, phi=30.0, cohesion=0.0, rate=
                          f"than the floor L, got L={L!r}")
     xc = 0.5 * L
     nsteps = int(round(t_end / dt))
-    thermo = thermo if thermo is not None else max(1, nsteps // 50)
+    thermo = _interval(thermo, nsteps, 50)
     t, c = math.sin(math.radians(theta0)), math.cos(math.radians(theta0))
     cut = (f"region          flankL plane {_fmt(xc)} {_fmt(H)} 0 {-t:.6g} {c:.6g} 0 units box\n"
            f"region          flankR plane {_fmt(xc)} {_fmt(H)} 0 {t:.6g} {c:.6g} 0 units box\n"
