@@ -2220,8 +2220,7 @@ void FixVCSPH::tally_virial()
       for (int c = 0; c < 6; c++) w[c] = cf * tu[c] + cw * tw[c];
     }
     if (granular) {    // + V_i (T_i S_i)/varphi_i^2, T and S symmetric, TS not: LAMMPS keeps
-      // one xy, xz, yz, so its symmetric part, as for the other force that is not central
-      // (pair vcsph's Laplacian viscosity)
+      // one xy, xz, yz, so its symmetric part (exact where T is isotropic, as in the bulk)
       const double *S = sgr[i];
       const double a = Vi / (vphi[i] * vphi[i]);
       w[0] += a * (tf[0] * S[0] + tf[3] * S[3] + tf[4] * S[4]);

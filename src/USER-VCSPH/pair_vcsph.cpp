@@ -162,8 +162,7 @@ void PairVCSPH::init_style()
 
 double PairVCSPH::init_one(int i, int j)
 {
-  if (std::max(i, j) < ninited)
-    inited[std::min(i, j) * ninited + std::max(i, j)] = 1;    // after init_style
+  if (std::max(i, j) < ninited) inited[type_pair(i, j)] = 1;    // after init_style
   return 2.0 * h;
 }
 

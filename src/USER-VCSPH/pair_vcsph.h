@@ -47,8 +47,7 @@ class PairVCSPH : public Pair {
   int kernel_type;
   // LAMMPS set up type pair (i, j) for this style at the last init (init_one): all pairs, or
   // under pair_style hybrid those the map gives to vcsph
-  bool assigned(int i, int j) const
-  { return std::max(i, j) < ninited && inited[std::min(i, j) * ninited + std::max(i, j)]; }
+  bool assigned(int i, int j) const { return std::max(i, j) < ninited && inited[type_pair(i, j)]; }
   int visc_form;    // the form the pair_style command asked for (computed while mu > 0)
   double mu;
 
@@ -56,6 +55,7 @@ class PairVCSPH : public Pair {
   FixVCSPH *fix;
   std::vector<char> inited;
   int ninited;
+  int type_pair(int i, int j) const { return std::min(i, j) * ninited + std::max(i, j); }
   void allocate();
   template <int VFLAG> void viscosity_standard(double **, double **);
   template <int VFLAG> void viscosity_laplacian(double **, double **);
