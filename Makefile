@@ -31,8 +31,8 @@ setup: $(INST)
 demo: setup
 	$(VPY) -m vcsph.demo --out out/demo
 
-# LAMMPS 29Sep2021 + Open MPI for tests/test_installed_lammps.py, built once into a cache
-# outside the clone (about 4 minutes the first time); if it cannot be built, that test skips
+# LAMMPS 29Sep2021 + KOKKOS + Open MPI for tests/test_installed_lammps.py, built once into a
+# cache outside the clone (about 5 minutes the first time); if it cannot be built, that test skips
 LMP2021 ?= $(HOME)/.cache/vcsph/lammps-29Sep2021
 
 test: setup

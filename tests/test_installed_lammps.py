@@ -5,7 +5,8 @@ bin/lmp, built with PKG_PLUGIN; VCSPH_MPIRUN optionally, e.g. "/usr/bin/mpirun
 --allow-run-as-root -np 2"; VCSPH_LAMMPS_SRC=<lammps-src>/src for installs before 2022,
 which leave out the fmt headers); elsewhere it is reported as skipped, not passed. Measured
 here with Debian's LAMMPS 4Feb2025 source and with LAMMPS 29Sep2021 update 2 (Debian
-bookworm source), Open MPI, 2 ranks: thermo equal to the wheel's reference log within 1e-6.
+bookworm source, built with KOKKOS by cmake/lammps_2021.sh), Open MPI, 2 ranks: thermo equal to
+the wheel's reference log within 1e-6.
 """
 import os
 import shutil
@@ -146,3 +147,28 @@ def test_virial_on_installed_lammps(tmp_path, build):
     assert scale > 10.0  # the column's virial (about 125 N m at step 100)
     for c in ("v_wxx", "v_wyy", "v_wxy"):
         assert abs(th[c][-1] - ref[c][-1]) < 1e-6 * scale, (c, th[c][-1], ref[c][-1])
+
+
+@pytest.mark.skipif(not PREFIX, reason="VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
+def test_kokkos_mode_is_an_error_on_installed_lammps(tmp_path, build):
+    # make test's 29Sep2021 has KOKKOS (Serial, OpenMP): the tests above run the CPU styles in
+    # it without -k on. With -k on, fix vcsph (no /kk variant) would move x and send it to the
+    # ghosts inside final_integrate, between KOKKOS's host/device syncs, so the device copy of x
+    # would go stale: an ERROR on every rank before the first step, not a wrong run or a hang
+    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
+    lmp = f"{PREFIX}/bin/lmp"
+    info = subprocess.run([lmp, "-h"], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True).stdout
+    packages = info.split("Installed packages:")[-1].split("List of individual style options")[0].split()
+    if "KOKKOS" not in packages:
+        pytest.skip("that LAMMPS has no KOKKOS package")
+    deck = f"plugin load {build / 'vcsphplugin.so'}\n" + (ROOT / "examples/hydrostatic/in.hydrostatic").read_text()
+    (tmp_path / "in.k").write_text(deck)
+    cmd = [lmp, "-k", "on", "t", "1", "-sf", "kk", "-in", "in.k", "-log", "log.k", "-var", "nsteps", "20"]
+    mpirun = os.environ.get("VCSPH_MPIRUN")
+    if mpirun:
+        cmd = mpirun.split() + cmd
+    p = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                       timeout=120)
+    assert p.returncode != 0, p.stdout[-3000:]
+    assert "ERROR: Fix vcsph has no Kokkos variant yet: run LAMMPS without -k on" in p.stdout, p.stdout[-3000:]
+    assert "Step" not in (tmp_path / "log.k").read_text()  # stopped before any thermo output
