@@ -145,3 +145,29 @@ def test_lifted_gate_is_placed_like_the_walls_and_fast_gates_approach_instant_re
     assert Z[2.0][1.22] > 1.03 * Z[None][1.22]
     for t in (1.22, 2.0, 2.55):
         assert abs(Z[16.0][t] / Z[None][t] - 1) < 0.03
+
+
+def test_long_dam_break_needs_taller_walls_and_then_keeps_its_fluid(workdir):
+    # past t = 0.6 s the surge, back from the far wall, throws a jet up the back wall: with the
+    # default walls (2.4a) an atom falls outside and fix vcsph stops, naming it (measured: atom
+    # 80 at t = 0.61 s, 0.83 m up); walls 12a high (wall_h) keep every atom to t = 1.5 s (3515
+    # steps, 3 s), and the fluid's volume, the solver's sum of V at constant V, to round-off
+    a = 0.1
+    deck = scenes.dam_break(dim=2, a=a, t_end=1.5, thermo=100)
+    rc, log, out = run_deck(deck, workdir / "low", variables={"nsteps": 100000}, check=False)
+    assert rc != 0 and re.search(r"ERROR: Fix vcsph: atom \d+ left the box through a fixed \(f\) boundary", out), out[-2000:]
+    assert 0.5 < read_thermo(log)[-1]["Time"][-1] < 0.7
+    _, log, out = run_deck(scenes.dam_break(dim=2, a=a, t_end=1.5, thermo=100, wall_h=12), workdir / "tall",
+                           variables={"nsteps": 100000})
+    th = read_thermo(log)[-1]
+    # halted by the deck's fix halt at t >= 1.5 (thermo's last row is the last multiple of 100)
+    assert "Fix halt condition for fix-id stop met" in out and th["Time"][-1] > 1.45
+    assert group_count(out, "fluid") == 800
+    assert "Lost atoms" not in out
+    # the one warning measured: in the impact on the back wall (t = 0.81 s) one step's
+    # predictions reached past the neighbour list, which is then rebuilt (fix_vcsph.rst)
+    warnings = re.findall(r"^WARNING: (.*)$", out, re.M)
+    assert all("brought atoms up to" in w for w in warnings) and len(warnings) <= 2, warnings
+    assert abs(th["f_sph[5]"][-1] / th["f_sph[5]"][0] - 1) < 1e-12
+    # the solver held the density throughout (tol 1 %): mean error under tol at every thermo row
+    assert th["f_sph[2]"].max() < 0.01

@@ -395,6 +395,8 @@ def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, w
     ("scenes.two_layer_column(density='weigthed')", "density must be one of 'weighted', 'unweighted'"),
     ("scenes.hydrostatic(kernel='gauss')", "unknown kernel 'gauss'"),
     ("scenes.dam_break(L=0.5)", "tank longer than the column"),
+    ("scenes.dam_break(wall_h=2.0)", "wall_h (the walls' height in a) must exceed the column's 2, got 2.0"),
+    ("scenes.dam_break(wall_h=float('nan'))", "wall_h must be a finite number > 0"),
     ("scenes.schedule_expr([(0.0, 1.5), (0.0, 1.0)])", "the times must increase"),
     ("lattice.kernel('gauss', 2, 1.0)", "unknown kernel 'gauss'"),
     ("lattice.lattice_sums('wendland', 2, 2.0, 1e-4)", "h/l = 200 > 8"),

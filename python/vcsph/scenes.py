@@ -278,15 +278,21 @@ def _halt_at(t_end):
 
 def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER_MU, tol=0.01,
               dt=2.0e-4, t_end=0.25, thermo=None, dump=0, D=None, adapt=(5.0e-4, 0.25), fix_extra="",
-              gate=None):
+              gate=None, wall_h=2.4):
     """Martin & Moyce dam break: column a wide and 2a high at the back wall of a tank
     L*a long. Thermo column v_front is the surge-front position x (m). fix_extra: more
     fix vcsph keywords (e.g. "iter 1 50"). gate (2D): instead of releasing the column at
     once, hold it with a boundary plate as thick as the walls and 2.2a high at its face,
     lifted at `gate` m/s from t = 0 (velocity + fix nve + fix setforce: fix move forbids
     the adaptive dt); the step is capped so that the plate moves at most l/4 per step, and
-    thermo's ke is the fluid's alone."""
-    _common("dam_break", dim, adapt, a=a, l=l, L=L, hfac=hfac, dt=dt, t_end=t_end, D=D, gate=gate)
+    thermo's ke is the fluid's alone. wall_h: the tank walls' height in a; past t = 0.6 s
+    (a = 0.1) the surge, back from the far wall, throws a jet up the back wall that falls
+    outside walls 2.4a high (fix vcsph then stops: an atom left the box), so longer runs
+    want taller walls (12a held the 2D deck to t = 1.5 s)."""
+    _common("dam_break", dim, adapt, a=a, l=l, L=L, hfac=hfac, dt=dt, t_end=t_end, D=D, gate=gate,
+            wall_h=wall_h)
+    if not wall_h > 2:
+        raise ValueError(f"dam_break: wall_h (the walls' height in a) must exceed the column's 2, got {wall_h}")
     l = l if l is not None else a / 20.0
     if not a > 0 or not L > 1:
         raise ValueError(f"dam_break: needs a > 0 and a tank longer than the column (L > 1), got a={a}, L={L}")
@@ -307,10 +313,10 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
     nsteps = int(round(t_end / dt))  # with adapt, t_end is reached earlier (dt grows)
     thermo = _interval(thermo, nsteps, 50)
     if dim == 2:
-        fluid, tank = (0, a, 0, 2 * a), (L * a, 2.4 * a)
+        fluid, tank = (0, a, 0, 2 * a), (L * a, wall_h * a)
     else:
         D = D if D is not None else a / 2
-        fluid, tank = (0, a, 0, D, 0, 2 * a), (L * a, D, 2.4 * a)
+        fluid, tank = (0, a, 0, D, 0, 2 * a), (L * a, D, wall_h * a)
     extra = ("compute         xmax fluid reduce max x\n"
              "variable        front equal c_xmax+0.5*${l}\n"
              + _halt_at(t_end))
