@@ -139,3 +139,159 @@ def test_lees_edwards_steady_couette_flow_stays_put(tmp_path):
     # no compression anywhere: the lattice only shears. The error is the lattice sum's round-off
     # (the table's sum at the node V = l^2 and the particles' sums add in other orders)
     assert th["f_sph[2]"].max() < 1e-14
+
+
+# ---------------------------------------------------------------------- walls (wall noslip)
+
+CH_L, CH_N, CH_NX, CH_NU = 1.0e-3, 20, 10, 1.0e-3   # spacing, rows across, columns, mu/rho
+
+
+def channel_deck(form, wall, g=0.1, top_u=0.0, nsteps=6000, procs=""):
+    """A 2D channel periodic in x: fluid 20 rows across between walls 3 layers thick, at the
+    walls' rest standoff; fix gravity g along x (Poiseuille) or the top wall moving at top_u
+    (Couette: velocity, fix nve and fix setforce, as moving walls are given). mu = 1 Pa s,
+    h = 1.2 l, fixed dt 5e-5 s (below the viscous 0.125 h^2/nu = 1.8e-4 s). Returns the deck
+    and the no-slip planes y0, y1: half way between each wall's face row and the fluid's."""
+    from vcsph.lattice import wall_standoff
+    l, n, nx, h = CH_L, CH_N, CH_NX, 1.2 * CH_L
+    nb = math.ceil(2 * h / l - 1e-9)
+    gap = wall_standoff("wendland", 2, h, l, nb)
+    H = n * l
+    top = (f"velocity top set {top_u} 0 0 units box\nfix lift top nve\nfix hold top setforce 0 0 0\n"
+           if top_u else "")
+    deck = f"""units si
+dimension 2
+boundary p f p
+atom_style atomic
+atom_modify map array
+{procs}
+lattice sq {l} origin 0.5 0.5 0.0
+region box block 0 {nx * l} {-(nb + 1) * l} {H + (nb + 1) * l} {-0.5 * l} {0.5 * l} units box
+create_box 2 box
+region fluid block 0 {nx * l} 0 {H} INF INF units box
+region lo block 0 {nx * l} {-nb * l} 0 INF INF units box
+region hi block 0 {nx * l} {H} {H + nb * l} INF INF units box
+create_atoms 1 region fluid
+create_atoms 2 region lo
+create_atoms 2 region hi
+mass * {RHO * l * l}
+group fluid type 1
+group wall type 2
+group top region hi
+displace_atoms fluid move 0 {gap} 0 units box
+displace_atoms top move 0 {2 * gap} 0 units box
+pair_style vcsph {h} kernel wendland viscosity {form} {CH_NU * RHO} wall {wall}
+pair_coeff * *
+neighbor {l} bin
+neigh_modify every 1 delay 0 check yes
+fix push fluid gravity {g} vector 1 0 0
+fix sph fluid vcsph boundary wall tol 0.001
+{top}timestep 5e-5
+compute vx fluid reduce ave vx
+thermo_style custom step time ke c_vx f_sph[1] f_sph[2]
+thermo_modify norm no format float %.10g
+thermo 500
+dump d fluid custom {nsteps} dump.ch id x y vx vy
+dump_modify d sort id
+run {nsteps}
+"""
+    return deck, gap / 2, H + 1.5 * gap
+
+
+def _rows(workdir):
+    from vcsph.analysis import read_dump
+    fr = read_dump(workdir / "dump.ch")
+    rows = np.round((fr["y"] - fr["y"].min()) / CH_L).astype(int)
+    assert sorted(set(rows)) == list(range(CH_N))  # the rows stayed rows
+    yr = np.array([fr["y"][rows == r].mean() for r in range(CH_N)])
+    ur = np.array([fr["vx"][rows == r].mean() for r in range(CH_N)])
+    return yr, ur
+
+
+def test_poiseuille_flow_between_noslip_walls(tmp_path):
+    # Poiseuille: u = g/(2 nu) (y - y0)(y1 - y), u_max = 5.04 mm/s (Re 0.1); the slowest mode
+    # decays with H^2/(pi^2 nu) = 0.04 s, so at t = 0.3 s the profile is steady to 1e-3.
+    # laplacian + wall noslip (boundary atoms at v_b = 2 v_w - v~_b, Adami 2012): measured rms
+    # 1.0 % of u_max and mean +1.4 % (+0.2 % at 0.6 s; the rows' registry shifts as they slide);
+    # asserted within 3 %. With v_b = v_w instead it ran 18 % fast (a slip length 0.6 l), so
+    # 3 % tells the wall velocity apart
+    g = 0.1
+    deck, y0, y1 = channel_deck("laplacian", "noslip", g=g)
+    run_deck(deck, tmp_path / "lap")
+    y, u = _rows(tmp_path / "lap")
+    ua = g / (2 * CH_NU) * (y - y0) * (y1 - y)
+    assert np.sqrt(np.mean((u - ua) ** 2)) < 0.03 * ua.max(), (u / ua)
+    assert abs(u.mean() / ua.mean() - 1) < 0.03
+    # the standard form's shear transfer depends on the rows' registry more (the pair terms
+    # (v_ij . x_ij) vanish along a row): measured +26 % at t = 0.3 s, +16 % at 0.6 s, falling;
+    # asserted: a Poiseuille shape (centre over mean 1.5 for a parabola, plug flow 1) and 30 %
+    deck, y0, y1 = channel_deck("standard", "noslip", g=g)
+    run_deck(deck, tmp_path / "std")
+    y, u = _rows(tmp_path / "std")
+    ua = g / (2 * CH_NU) * (y - y0) * (y1 - y)
+    assert abs(u.max() / u.mean() - 1.5) < 0.05 and abs(u.mean() / ua.mean() - 1) < 0.30
+    # the default, wall slip: no wall friction, so the fluid accelerates freely as a plug,
+    # u = g t everywhere (to the rows' 1e-6; the bulk viscosity acts on no shear)
+    deck, _, _ = channel_deck("laplacian", "slip", g=g, nsteps=2000)
+    run_deck(deck, tmp_path / "slip")
+    y, u = _rows(tmp_path / "slip")
+    assert np.allclose(u, g * 2000 * 5e-5, rtol=1e-6)
+
+
+@pytest.mark.parametrize("form", ["laplacian", "standard"])
+def test_couette_flow_under_a_moving_noslip_wall(tmp_path, form):
+    # the top wall moves at U = 5 mm/s (another fix moves it): steady Couette u = U (y - y0) /
+    # (y1 - y0); v_w = U enters v_b = 2 v_w - v~_b. Measured at t = 0.3 s: rms 0.15 % of U
+    # (laplacian) and 0.04 % (standard: exact for a linear field); asserted 1 %, where the
+    # slip length 0.6 l of v_b = v_w would cost about 6 % of the slope
+    deck, y0, y1 = channel_deck(form, "noslip", g=0.0, top_u=0.005)
+    run_deck(deck, tmp_path)
+    y, u = _rows(tmp_path)
+    ua = 0.005 * (y - y0) / (y1 - y0)
+    assert np.sqrt(np.mean((u - ua) ** 2)) < 0.01 * 0.005, (u / ua)
+
+
+def test_noslip_walls_agree_across_rank_counts(tmp_path):
+    # the Shepard sums of the boundary atoms come from fluid rows on other ranks (reverse
+    # comm) and v_b goes to the ghosts (forward comm): 1 rank and 2 ranks split across the
+    # channel must give the same run, to round-off (sums in another order)
+    runs = {}
+    for np_, procs in ((1, ""), (2, "processors 1 2 1")):
+        deck, _, _ = channel_deck("laplacian", "noslip", nsteps=1000, procs=procs)
+        _, log, _ = run_deck(deck, tmp_path / str(np_), np=np_)
+        runs[np_] = read_thermo(log)[-1]
+    assert runs[1]["c_vx"][-1] > 1e-3
+    np.testing.assert_allclose(runs[2]["c_vx"], runs[1]["c_vx"], rtol=1e-10, atol=1e-15)
+    np.testing.assert_allclose(runs[2]["KinEng"], runs[1]["KinEng"], rtol=1e-10, atol=1e-15)
+
+
+def test_restart_keeps_the_wall_condition(tmp_path):
+    # pair vcsph writes wall noslip into restart files (bit 8 of the viscosity form, so files
+    # without it read as slip): a run read back continues as if uninterrupted; given wall slip
+    # after read_restart instead, it would not (the check can fail: measured 70 % apart)
+    deck, _, _ = channel_deck("laplacian", "noslip", nsteps=1000)
+    _, log, _ = run_deck(deck, tmp_path / "whole")
+    whole = read_thermo(log)[-1]
+    first, _, _ = channel_deck("laplacian", "noslip", nsteps=500)
+    run_deck(first + "write_restart ch.rst\n", tmp_path / "split")
+    rest = """read_restart ch.rst
+{pair}neighbor 0.001 bin
+neigh_modify every 1 delay 0 check yes
+fix push fluid gravity 0.1 vector 1 0 0
+fix sph fluid vcsph boundary wall tol 0.001
+timestep 5e-5
+compute vx fluid reduce ave vx
+thermo_style custom step time ke c_vx f_sph[1] f_sph[2]
+thermo_modify norm no format float %.10g
+thermo 500
+run 500
+"""
+    out = {}
+    for name, pair in (("same", ""), ("slip", "pair_style vcsph 0.0012 kernel wendland viscosity laplacian 1.0 wall slip\n"
+                                              "pair_coeff * *\n")):
+        _, log, _ = run_deck(rest.format(pair=pair), tmp_path / "split", name=f"in.{name}")
+        out[name] = read_thermo(log)[-1]
+        print(name, out[name]["c_vx"][-1], whole["c_vx"][-1])
+    assert out["same"]["Step"][-1] == whole["Step"][-1] == 1000
+    assert out["same"]["c_vx"][-1] == pytest.approx(whole["c_vx"][-1], rel=1e-10)
+    assert abs(out["slip"]["c_vx"][-1] / whole["c_vx"][-1] - 1) > 0.05

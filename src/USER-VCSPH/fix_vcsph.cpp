@@ -42,7 +42,7 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 using namespace VCSPH;
 
-enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS, COMM_VEL, COMM_STRESS };
+enum { COMM_VOL = 1, COMM_VPHI, COMM_VSTAR, COMM_PRESS, COMM_VEL, COMM_STRESS, COMM_VWALL };
 
 // no atom flagged (see lowest_tag)
 static constexpr tagint NO_ATOM = std::numeric_limits<tagint>::max();
@@ -105,6 +105,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1),
     rows_nall(-1), rows_lastcall(-1)
 {
+  vwall = nullptr;    // wall noslip's scratch (wall_velocities)
+  nmax_vwall = 0;
   table = new VCSPH::DeltaTable();
   dp = new VCSPH::DruckerPrager();
   rows = new VCSPH::FluidRows();
@@ -372,6 +374,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
         FLERR,
         "Fix vcsph: pressurememory yes keeps p beside a kept stress; it needs stressmemory yes");
   comm_forward = granular ? 6 : 3;
+  comm_reverse = 4;    // the Shepard sums of wall_velocities (pair vcsph wall noslip)
   maxexchange = nperatom();
   if (granular) {
     // stress factor f: the pressure and the stress both answer the normal strain rate along a
@@ -449,6 +452,7 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(strial);
   memory->destroy(vstar);
   memory->destroy(vstar0);
+  memory->destroy(vwall);
   memory->destroy(cand_j);
   memory->destroy(cand_first);
   memory->destroy(cand_num);
@@ -2109,9 +2113,74 @@ void FixVCSPH::comm_ghosts(int mode)
 {
   comm_mode = mode;
   forward_comm(comm, this,
-               (mode == COMM_STRESS)                          ? 6
-                   : (mode == COMM_VSTAR || mode == COMM_VEL) ? 3
-                                                              : 1);
+               (mode == COMM_STRESS)                                                ? 6
+                   : (mode == COMM_VSTAR || mode == COMM_VEL || mode == COMM_VWALL) ? 3
+                                                                                    : 1);
+}
+
+/* ----------------------------------------------------------------------
+   wall noslip (pair vcsph): the velocity a boundary atom b has in the viscous sums, after
+   Adami et al. 2012, v_b = 2 v_w - v~_b with v~_b = sum_f v_f W_bf / sum_f W_bf (the fluid's
+   Shepard average around b; v_w its own, nonzero for walls another fix moves): the velocity
+   the fluid sees then passes v_w at the wall face, so the wall holds the fluid there (with
+   v_b = v_w, the Poiseuille flow of tests/test_viscosity.py runs 18 % (laplacian) and 45 %
+   (standard) fast: a slip length of 0.6 l and 1.5 l). The sums run over the fluid rows (pair
+   f b once, b owned or ghost), reach b's owner by reverse comm and v_b the ghosts by forward
+   comm. Needs the ghosts' v (comm_velocity) first.
+------------------------------------------------------------------------- */
+
+void FixVCSPH::wall_velocities()
+{
+  const int nall = atom->nlocal + atom->nghost;
+  if (atom->nmax > nmax_vwall) {
+    nmax_vwall = atom->nmax;
+    memory->grow(vwall, nmax_vwall, 4, "vcsph:vwall");
+  }
+  for (int i = 0; i < nall; i++) vwall[i][0] = vwall[i][1] = vwall[i][2] = vwall[i][3] = 0.0;
+  double **x = atom->x, **v = atom->v;
+  const int *mask = atom->mask;
+  const VCSPH::Kernel &k = *pair->kernel;
+  const VCSPH::FluidRows &list = fluid_rows();
+  for (int ii = 0; ii < list.inum; ii++) {
+    const int i = list.ilist[ii];
+    const int *jlist = list.firstneigh[i];
+    const int jnum = list.numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj];
+      if (!(mask[j] & bgroupbit)) continue;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
+      const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= k.support_sq) continue;
+      const double w = k.W(sqrt(rsq));
+      for (int d = 0; d < 3; d++) vwall[j][d] += w * v[i][d];
+      vwall[j][3] += w;
+    }
+  }
+  comm_mode = COMM_VWALL;
+  reverse_comm(comm, this, 4);
+  for (int b = 0; b < atom->nlocal; b++) {
+    if (!(mask[b] & bgroupbit)) continue;
+    const double den = vwall[b][3];
+    for (int d = 0; d < 3; d++)
+      vwall[b][d] = (den > 0.0) ? 2.0 * v[b][d] - vwall[b][d] / den : v[b][d];
+  }
+  comm_ghosts(COMM_VWALL);
+}
+
+int FixVCSPH::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int c = 0; c < 4; c++) buf[m++] = vwall[i][c];
+  return m;
+}
+
+void FixVCSPH::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int k = 0; k < n; k++)
+    for (int c = 0; c < 4; c++) vwall[list[k]][c] += buf[m++];
 }
 
 // room for the gradient cache that the x^n density pass fills, and for the candidate pairs
@@ -3380,6 +3449,11 @@ int FixVCSPH::pack_forward_comm(int n, int *list, double *buf, int pbc_flag, int
       for (int c = 0; c < 6; c++) buf[m++] = sgr[list[k]][c];
     return m;
   }
+  if (comm_mode == COMM_VWALL) {
+    for (int k = 0; k < n; k++)
+      for (int c = 0; c < 3; c++) buf[m++] = vwall[list[k]][c];
+    return m;
+  }
   if (comm_mode == COMM_VSTAR || comm_mode == COMM_VEL) {
     double **src = (comm_mode == COMM_VSTAR) ? vstar : atom->v;
     // fix deform remap v: an image across a sheared periodic boundary moves with the box
@@ -3416,6 +3490,11 @@ void FixVCSPH::unpack_forward_comm(int n, int first, double *buf)
       for (int c = 0; c < 6; c++) sgr[i][c] = buf[m++];
     return;
   }
+  if (comm_mode == COMM_VWALL) {
+    for (int i = first; i < last; i++)
+      for (int c = 0; c < 3; c++) vwall[i][c] = buf[m++];
+    return;
+  }
   if (comm_mode == COMM_VSTAR || comm_mode == COMM_VEL) {
     double **dst = (comm_mode == COMM_VSTAR) ? vstar : atom->v;
     for (int i = first; i < last; i++) {
@@ -3439,6 +3518,7 @@ double FixVCSPH::memory_usage()
   bytes += (double) ncache_max * (sizeof(int) + 3 * sizeof(double));
   bytes += (double) nmax_xwn * 3 * sizeof(double) + (double) maxxlist * 3 * sizeof(double);
   bytes += (double) nmax_vtens * 18 * sizeof(double);
+  bytes += (double) nmax_vwall * 4 * sizeof(double);
   bytes += 2.0 * maxlocal_cache * sizeof(int);    // cache_first, cache_num
   if (kmax > 1)
     bytes +=

@@ -61,6 +61,8 @@ class FixVCSPH : public Fix {
   void restart(char *) override;
   int pack_forward_comm(int, int *, double *, int, int *) override;
   void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
   double memory_usage() override;
 
   // called by pair vcsph at the start of its compute()
@@ -85,6 +87,9 @@ class FixVCSPH : public Fix {
   template <int DIM> void density_half_t(const VCSPH::FluidRows &, double **, double *, int);
   void comm_varphi();
   void comm_velocity();
+  // pair vcsph wall noslip: each boundary atom's velocity as the viscosity sees it (Adami 2012)
+  void wall_velocities();
+  double **vwall;    // nall x 4: the Shepard sums, then 2 v_w - v~ (owned and ghost atoms)
   double **positions_n();
   double mass_of(int i) const;
 
@@ -197,6 +202,7 @@ class FixVCSPH : public Fix {
   int nmax_xwn;
   double **vtens;    // per owned fluid atom, the x^n pass's row sums for the virial (tally_virial)
   int nmax_vtens, virial_now;
+  int nmax_vwall;
   int virial_at_init;    // thermo_virial at the last init (fix_modify virial then pre no)
   int static_walls;      // some boundary atom (on any rank) that nothing moves
   int boundary_new;      // a boundary atom was created on this rank since the last V_b

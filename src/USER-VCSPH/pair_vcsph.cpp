@@ -39,6 +39,7 @@ PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr), ninited(0)
   kernel_type = KERNEL_WENDLAND;
   visc_form = VISC_NONE;
   mu = 0.0;
+  wall_noslip = 0;
 }
 
 PairVCSPH::~PairVCSPH()
@@ -60,7 +61,8 @@ void PairVCSPH::allocate()
   memory->create(cutsq, n, n, "pair:cutsq");
 }
 
-/* pair_style vcsph [h] [kernel wendland|cubic] [viscosity standard|laplacian|none mu] */
+/* pair_style vcsph [h] [kernel wendland|cubic] [viscosity standard|laplacian|none mu]
+   [wall slip|noslip] */
 
 void PairVCSPH::settings(int narg, char **arg)
 {
@@ -68,6 +70,7 @@ void PairVCSPH::settings(int narg, char **arg)
   kernel_type = KERNEL_WENDLAND;
   visc_form = VISC_NONE;
   mu = 0.0;
+  wall_noslip = 0;
   int iarg = 0;
   if (narg > 0 && utils::is_double(arg[0])) {
     h = utils::numeric(FLERR, arg[0], false, lmp);
@@ -75,7 +78,8 @@ void PairVCSPH::settings(int narg, char **arg)
       error->all(FLERR, "Pair style vcsph: smoothing length h must be > 0, got {}", arg[0]);
     iarg = 1;
   } else {
-    if (narg > 0 && strcmp(arg[0], "kernel") != 0 && strcmp(arg[0], "viscosity") != 0)
+    if (narg > 0 && strcmp(arg[0], "kernel") != 0 && strcmp(arg[0], "viscosity") != 0 &&
+        strcmp(arg[0], "wall") != 0)
       error->all(FLERR,
                  "Pair style vcsph: expected the smoothing length h (a number) or a keyword, got "
                  "{}; pass a variable's value as ${{name}} or $(v_name)",
@@ -130,6 +134,17 @@ void PairVCSPH::settings(int narg, char **arg)
         error->all(FLERR, "Pair style vcsph: viscosity mu must be >= 0 and finite, got {}",
                    arg[iarg + 2]);
       iarg += 3;
+    } else if (strcmp(arg[iarg], "wall") == 0) {
+      if (iarg + 2 > narg)
+        error->all(FLERR, "Illegal pair_style vcsph command: keyword wall needs slip or noslip");
+      if (strcmp(arg[iarg + 1], "slip") == 0)
+        wall_noslip = 0;
+      else if (strcmp(arg[iarg + 1], "noslip") == 0)
+        wall_noslip = 1;
+      else
+        error->all(FLERR, "Pair style vcsph: unknown wall condition {}; use slip or noslip",
+                   arg[iarg + 1]);
+      iarg += 2;
     } else
       error->all(FLERR, "Unknown pair_style vcsph keyword: {}", arg[iarg]);
   }
@@ -196,12 +211,20 @@ void PairVCSPH::compute(int eflag, int vflag)
   double **x = atom->x;
   double **f = atom->f;
   if (visc_type != VISC_NONE) fix->comm_velocity();
+  if (visc_type != VISC_NONE && wall_noslip) fix->wall_velocities();
   // the SPH virial is all or nothing: with the fix's (fix_modify virial yes, default no)
   const int vir = vflag_either && fix->thermo_virial;
-  if (visc_type == VISC_STANDARD)
-    vir ? viscosity_standard<1>(x, f) : viscosity_standard<0>(x, f);
-  else if (visc_type == VISC_LAPLACIAN)
-    vir ? viscosity_laplacian<1>(x, f) : viscosity_laplacian<0>(x, f);
+  if (visc_type == VISC_STANDARD) {
+    if (wall_noslip)
+      vir ? viscosity_standard<1, 1>(x, f) : viscosity_standard<0, 1>(x, f);
+    else
+      vir ? viscosity_standard<1, 0>(x, f) : viscosity_standard<0, 0>(x, f);
+  } else if (visc_type == VISC_LAPLACIAN) {
+    if (wall_noslip)
+      vir ? viscosity_laplacian<1, 1>(x, f) : viscosity_laplacian<0, 1>(x, f);
+    else
+      vir ? viscosity_laplacian<1, 0>(x, f) : viscosity_laplacian<0, 0>(x, f);
+  }
 
   // LAMMPS's SPH computes and dumps read atom->rho when it exists
   if (atom->rho) {
@@ -213,10 +236,12 @@ void PairVCSPH::compute(int eflag, int vflag)
 }
 
 // over the pairs of the fix's gradient cache (gradW_ij at x^n, filled by the density pass);
-// VFLAG: tally the virial, half of each pair in each of its two rows
-template <int VFLAG> void PairVCSPH::viscosity_standard(double **x, double **f)
+// VFLAG: tally the virial, half of each pair in each of its two rows (a wall pair, which has
+// one row, whole in it); NOSLIP: boundary neighbours too (wall noslip), with V_b and their v
+template <int VFLAG, int NOSLIP> void PairVCSPH::viscosity_standard(double **x, double **f)
 {
   double **v = atom->v;
+  double **vwall = fix->vwall;    // wall noslip: the boundary atoms' velocities
   const int *mask = atom->mask;
   const int fbit = fix->groupbit;
   const double *vol = fix->vol;
@@ -233,17 +258,23 @@ template <int VFLAG> void PairVCSPH::viscosity_standard(double **x, double **f)
     const int first = fix->cache_first[i], last = first + fix->cache_num[i];
     for (int c = first; c < last; c++) {
       const int j = cj[c];
-      if (!(mask[j] & fbit)) continue;
+      const int wall = !(mask[j] & fbit);
+      if (!NOSLIP && wall) continue;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
       const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const double vdotx = (v[i][0] - v[j][0]) * dx + (v[i][1] - v[j][1]) * dy +
-          ((dim == 3) ? (v[i][2] - v[j][2]) * dz : 0.0);
+      const double *vj = (NOSLIP && wall) ? vwall[j] : v[j];
+      const double vdotx = (v[i][0] - vj[0]) * dx + (v[i][1] - vj[1]) * dy +
+          ((dim == 3) ? (v[i][2] - vj[2]) * dz : 0.0);
       const double s = pref * vol[i] * vol[j] * visc_standard_scalar(vdotx, rsq, hsq);
       fx += s * cg[3 * c];
       fy += s * cg[3 * c + 1];
       fz += s * cg[3 * c + 2];
-      if (VFLAG) add_virial(vir, dx, dy, dz, s * cg[3 * c], s * cg[3 * c + 1], s * cg[3 * c + 2]);
+      if (VFLAG) {
+        const double w = (NOSLIP && wall) ? 2.0 : 1.0;
+        add_virial(vir, dx, dy, dz, w * s * cg[3 * c], w * s * cg[3 * c + 1],
+                   w * s * cg[3 * c + 2]);
+      }
     }
     f[i][0] += fx;
     f[i][1] += fy;
@@ -252,9 +283,11 @@ template <int VFLAG> void PairVCSPH::viscosity_standard(double **x, double **f)
   }
 }
 
-template <int VFLAG> void PairVCSPH::viscosity_laplacian(double **x, double **f)
+// NOSLIP: a wall neighbour b enters as a fluid one would with phi_b = 1/V_b (its volume)
+template <int VFLAG, int NOSLIP> void PairVCSPH::viscosity_laplacian(double **x, double **f)
 {
   double **v = atom->v;
+  double **vwall = fix->vwall;
   const int *mask = atom->mask;
   const int fbit = fix->groupbit;
   const double *vol = fix->vol;
@@ -270,18 +303,23 @@ template <int VFLAG> void PairVCSPH::viscosity_laplacian(double **x, double **f)
     double fx = 0.0, fy = 0.0, fz = 0.0, vir[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj];
-      if (!(mask[j] & fbit)) continue;
+      const int wall = !(mask[j] & fbit);
+      if (!NOSLIP && wall) continue;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
       const double dz = (dim == 3) ? x[i][2] - x[j][2] : 0.0;
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq >= kernel->support_sq) continue;
-      const double s = mu * visc_laplacian_scalar(kernel->lapW(sqrt(rsq)), phi_i, vphi[j] / vol[j]);
-      fx += s * (v[j][0] - v[i][0]);
-      fy += s * (v[j][1] - v[i][1]);
-      fz += s * (v[j][2] - v[i][2]);
-      if (VFLAG)
-        add_virial_newtonian(vir, dx, dy, dz, s * (v[j][0] - v[i][0]), s * (v[j][1] - v[i][1]),
-                             dim == 3 ? s * (v[j][2] - v[i][2]) : 0.0);
+      const double phi_j = (NOSLIP && wall) ? 1.0 / vol[j] : vphi[j] / vol[j];
+      const double s = mu * visc_laplacian_scalar(kernel->lapW(sqrt(rsq)), phi_i, phi_j);
+      const double *vj = (NOSLIP && wall) ? vwall[j] : v[j];
+      fx += s * (vj[0] - v[i][0]);
+      fy += s * (vj[1] - v[i][1]);
+      fz += s * (vj[2] - v[i][2]);
+      if (VFLAG) {
+        const double w = (NOSLIP && wall) ? 2.0 : 1.0;
+        add_virial_newtonian(vir, dx, dy, dz, w * s * (vj[0] - v[i][0]), w * s * (vj[1] - v[i][1]),
+                             dim == 3 ? w * s * (vj[2] - v[i][2]) : 0.0);
+      }
     }
     f[i][0] += fx;
     f[i][1] += fy;
@@ -322,7 +360,9 @@ void PairVCSPH::write_restart_settings(FILE *fp)
 {
   fwrite(&h, sizeof(double), 1, fp);
   fwrite(&kernel_type, sizeof(int), 1, fp);
-  fwrite(&visc_form, sizeof(int), 1, fp);
+  // wall noslip rides in bit 8 of the form, so that files without it read as slip
+  const int form = visc_form | (wall_noslip ? WALL_NOSLIP_BIT : 0);
+  fwrite(&form, sizeof(int), 1, fp);
   fwrite(&mu, sizeof(double), 1, fp);
 }
 
@@ -338,6 +378,8 @@ void PairVCSPH::read_restart_settings(FILE *fp)
   MPI_Bcast(&kernel_type, 1, MPI_INT, 0, world);
   MPI_Bcast(&visc_form, 1, MPI_INT, 0, world);
   MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
+  wall_noslip = (visc_form & WALL_NOSLIP_BIT) ? 1 : 0;
+  visc_form &= ~WALL_NOSLIP_BIT;
 }
 
 // fix adapt may change mu (checked in compute, each step), not h: the neighbour rows, the kernel

@@ -50,6 +50,7 @@ class PairVCSPH : public Pair {
   bool assigned(int i, int j) const { return std::max(i, j) < ninited && inited[type_pair(i, j)]; }
   int visc_form;    // the form the pair_style command asked for (computed while mu > 0)
   double mu;
+  int wall_noslip;    // wall noslip: viscosity against boundary particles too
 
  protected:
   FixVCSPH *fix;
@@ -57,8 +58,9 @@ class PairVCSPH : public Pair {
   int ninited;
   int type_pair(int i, int j) const { return std::min(i, j) * ninited + std::max(i, j); }
   void allocate();
-  template <int VFLAG> void viscosity_standard(double **, double **);
-  template <int VFLAG> void viscosity_laplacian(double **, double **);
+  static constexpr int WALL_NOSLIP_BIT = 256;    // in the restart file's viscosity form
+  template <int VFLAG, int NOSLIP> void viscosity_standard(double **, double **);
+  template <int VFLAG, int NOSLIP> void viscosity_laplacian(double **, double **);
   // half of x_ij (x) F_ij (the partner's row holds the other half), LAMMPS's order xx yy zz xy
   // xz yz; inline: once per pair on the steps that ask for the virial
   static void add_virial(double *vir, double dx, double dy, double dz, double fx, double fy,

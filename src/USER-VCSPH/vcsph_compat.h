@@ -43,6 +43,15 @@ inline void forward_comm(LAMMPS_NS::Comm *comm, LAMMPS_NS::Fix *fix, int size)
 #endif
 }
 
+inline void reverse_comm(LAMMPS_NS::Comm *comm, LAMMPS_NS::Fix *fix, int size)
+{
+#if defined(VCSPH_LAMMPS_2021)
+  comm->reverse_comm_fix(fix, size);
+#else
+  comm->reverse_comm(fix, size);
+#endif
+}
+
 // the style itself or an accelerator variant of it (style/kk, as `-sf kk` names it)
 inline bool is_style(const std::string &style, const char *name)
 {
