@@ -172,3 +172,27 @@ def test_kokkos_mode_is_an_error_on_installed_lammps(tmp_path, build):
     assert p.returncode != 0, p.stdout[-3000:]
     assert "ERROR: Fix vcsph has no Kokkos variant yet: run LAMMPS without -k on" in p.stdout, p.stdout[-3000:]
     assert "Step" not in (tmp_path / "log.k").read_text()  # stopped before any thermo output
+
+
+@pytest.mark.skipif(not PREFIX, reason="VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
+def test_noslip_walls_on_installed_lammps(tmp_path, build):
+    # wall noslip sums over fluid rows on other ranks by reverse comm (vcsph_compat.h: the
+    # 29Sep2021 call differs): that LAMMPS on 2 ranks split across the channel against the
+    # wheel on 1, within the 1e-6 of the comparisons above
+    from test_viscosity import channel_deck
+    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
+    deck, _, _ = channel_deck("laplacian", "noslip", nsteps=1000, procs="processors 1 2 1")
+    ref, _, _ = channel_deck("laplacian", "noslip", nsteps=1000)
+    from conftest import run_deck
+    _, log, _ = run_deck(ref, tmp_path / "wheel")
+    b = read_thermo(log)[-1]
+    (tmp_path / "in.n").write_text(f"plugin load {build / 'vcsphplugin.so'}\n" + deck)
+    cmd = [f"{PREFIX}/bin/lmp", "-in", "in.n", "-log", "log.n"]
+    mpirun = os.environ.get("VCSPH_MPIRUN")
+    if mpirun:
+        cmd = mpirun.split() + cmd
+    p = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert p.returncode == 0, p.stdout[-3000:]
+    a = read_thermo(tmp_path / "log.n")[-1]
+    assert b["c_vx"][-1] > 1e-3
+    np.testing.assert_allclose(a["c_vx"], b["c_vx"], rtol=1e-6, atol=1e-6 * abs(b["c_vx"]).max())
