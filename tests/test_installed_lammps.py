@@ -194,5 +194,5 @@ def test_noslip_walls_on_installed_lammps(tmp_path, build):
     p = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     assert p.returncode == 0, p.stdout[-3000:]
     a = read_thermo(tmp_path / "log.n")[-1]
-    assert b["c_vx"][-1] > 1e-3
-    np.testing.assert_allclose(a["c_vx"], b["c_vx"], rtol=1e-6, atol=1e-6 * abs(b["c_vx"]).max())
+    assert b["c_umean"][-1] > 1e-3
+    np.testing.assert_allclose(a["c_umean"], b["c_umean"], rtol=1e-6, atol=1e-6 * abs(b["c_umean"]).max())

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from conftest import PERIODIC_2D, run_deck
+from vcsph import scenes
 from vcsph.analysis import read_thermo
 from vcsph.lattice import shear_viscosity_factor
 
@@ -143,64 +144,25 @@ def test_lees_edwards_steady_couette_flow_stays_put(tmp_path):
 
 # ---------------------------------------------------------------------- walls (wall noslip)
 
-CH_L, CH_N, CH_NX, CH_NU = 1.0e-3, 20, 10, 1.0e-3   # spacing, rows across, columns, mu/rho
+CH_L, CH_N, CH_NU = 1.0e-3, 20, 1.0e-3   # vcsph.scenes.channel's spacing, rows across, mu/rho
 
 
 def channel_deck(form, wall, g=0.1, top_u=0.0, nsteps=6000, procs=""):
-    """A 2D channel periodic in x: fluid 20 rows across between walls 3 layers thick, at the
-    walls' rest standoff; fix gravity g along x (Poiseuille) or the top wall moving at top_u
-    (Couette: velocity, fix nve and fix setforce, as moving walls are given). mu = 1 Pa s,
-    h = 1.2 l, fixed dt 5e-5 s (below the viscous 0.125 h^2/nu = 1.8e-4 s). Returns the deck
-    and the no-slip planes y0, y1: half way between each wall's face row and the fluid's."""
+    """vcsph.scenes.channel (2D channel periodic in x, 20 rows across, h = 1.2 l, mu = 1 Pa s,
+    dt 5e-5 s) run for nsteps, dumped at the end; procs: a processors command. Returns the
+    deck and the no-slip planes y0, y1 (half way between each wall's face row and the fluid's)."""
     from vcsph.lattice import wall_standoff
-    l, n, nx, h = CH_L, CH_N, CH_NX, 1.2 * CH_L
-    nb = math.ceil(2 * h / l - 1e-9)
-    gap = wall_standoff("wendland", 2, h, l, nb)
-    H = n * l
-    top = (f"velocity top set {top_u} 0 0 units box\nfix lift top nve\nfix hold top setforce 0 0 0\n"
-           if top_u else "")
-    deck = f"""units si
-dimension 2
-boundary p f p
-atom_style atomic
-atom_modify map array
-{procs}
-lattice sq {l} origin 0.5 0.5 0.0
-region box block 0 {nx * l} {-(nb + 1) * l} {H + (nb + 1) * l} {-0.5 * l} {0.5 * l} units box
-create_box 2 box
-region fluid block 0 {nx * l} 0 {H} INF INF units box
-region lo block 0 {nx * l} {-nb * l} 0 INF INF units box
-region hi block 0 {nx * l} {H} {H + nb * l} INF INF units box
-create_atoms 1 region fluid
-create_atoms 2 region lo
-create_atoms 2 region hi
-mass * {RHO * l * l}
-group fluid type 1
-group wall type 2
-group top region hi
-displace_atoms fluid move 0 {gap} 0 units box
-displace_atoms top move 0 {2 * gap} 0 units box
-pair_style vcsph {h} kernel wendland viscosity {form} {CH_NU * RHO} wall {wall}
-pair_coeff * *
-neighbor {l} bin
-neigh_modify every 1 delay 0 check yes
-fix push fluid gravity {g} vector 1 0 0
-fix sph fluid vcsph boundary wall tol 0.001
-{top}timestep 5e-5
-compute vx fluid reduce ave vx
-thermo_style custom step time ke c_vx f_sph[1] f_sph[2]
-thermo_modify norm no format float %.10g
-thermo 500
-dump d fluid custom {nsteps} dump.ch id x y vx vy
-dump_modify d sort id
-run {nsteps}
-"""
-    return deck, gap / 2, H + 1.5 * gap
+    deck = scenes.channel(form=form, wall=wall, g=g, top_u=top_u, t_end=nsteps * 5.0e-5, dump=nsteps,
+                          thermo=500)
+    if procs:
+        deck = deck.replace("atom_modify     map array\n", f"atom_modify     map array\n{procs}\n")
+    gap = wall_standoff("wendland", 2, 1.2 * CH_L, CH_L, 3)
+    return deck, gap / 2, CH_N * CH_L + 1.5 * gap
 
 
 def _rows(workdir):
     from vcsph.analysis import read_dump
-    fr = read_dump(workdir / "dump.ch")
+    fr = read_dump(workdir / "dump.channel.lammpstrj")
     rows = np.round((fr["y"] - fr["y"].min()) / CH_L).astype(int)
     assert sorted(set(rows)) == list(range(CH_N))  # the rows stayed rows
     yr = np.array([fr["y"][rows == r].mean() for r in range(CH_N)])
@@ -260,9 +222,9 @@ def test_noslip_walls_agree_across_rank_counts(tmp_path):
         deck, _, _ = channel_deck("laplacian", "noslip", nsteps=1000, procs=procs)
         _, log, _ = run_deck(deck, tmp_path / str(np_), np=np_)
         runs[np_] = read_thermo(log)[-1]
-    assert runs[1]["c_vx"][-1] > 1e-3
-    np.testing.assert_allclose(runs[2]["c_vx"], runs[1]["c_vx"], rtol=1e-10, atol=1e-15)
-    np.testing.assert_allclose(runs[2]["KinEng"], runs[1]["KinEng"], rtol=1e-10, atol=1e-15)
+    assert runs[1]["c_umean"][-1] > 1e-3
+    np.testing.assert_allclose(runs[2]["c_umean"], runs[1]["c_umean"], rtol=1e-10, atol=1e-15)
+    np.testing.assert_allclose(runs[2]["c_kefluid"], runs[1]["c_kefluid"], rtol=1e-10, atol=1e-15)
 
 
 def test_restart_keeps_the_wall_condition(tmp_path):
@@ -274,24 +236,16 @@ def test_restart_keeps_the_wall_condition(tmp_path):
     whole = read_thermo(log)[-1]
     first, _, _ = channel_deck("laplacian", "noslip", nsteps=500)
     run_deck(first + "write_restart ch.rst\n", tmp_path / "split")
-    rest = """read_restart ch.rst
-{pair}neighbor 0.001 bin
-neigh_modify every 1 delay 0 check yes
-fix push fluid gravity 0.1 vector 1 0 0
-fix sph fluid vcsph boundary wall tol 0.001
-timestep 5e-5
-compute vx fluid reduce ave vx
-thermo_style custom step time ke c_vx f_sph[1] f_sph[2]
-thermo_modify norm no format float %.10g
-thermo 500
-run 500
-"""
+    # after read_restart: the deck's commands from neighbor on, less the dump
+    lines = first.splitlines()
+    tail = [ln for ln in lines[lines.index(next(x for x in lines if x.startswith("neighbor"))):]
+            if not ln.startswith(("dump", "velocity"))]
+    rest = "read_restart ch.rst\n{pair}" + "\n".join(tail).replace("${nsteps}", "500").replace("${l}", "0.001") + "\n"
     out = {}
-    for name, pair in (("same", ""), ("slip", "pair_style vcsph 0.0012 kernel wendland viscosity laplacian 1.0 wall slip\n"
+    for name, pair in (("same", ""), ("slip", "pair_style vcsph 0.0012 kernel wendland viscosity laplacian 1 wall slip\n"
                                               "pair_coeff * *\n")):
         _, log, _ = run_deck(rest.format(pair=pair), tmp_path / "split", name=f"in.{name}")
         out[name] = read_thermo(log)[-1]
-        print(name, out[name]["c_vx"][-1], whole["c_vx"][-1])
     assert out["same"]["Step"][-1] == whole["Step"][-1] == 1000
-    assert out["same"]["c_vx"][-1] == pytest.approx(whole["c_vx"][-1], rel=1e-10)
-    assert abs(out["slip"]["c_vx"][-1] / whole["c_vx"][-1] - 1) > 0.05
+    assert out["same"]["c_umean"][-1] == pytest.approx(whole["c_umean"][-1], rel=1e-10)
+    assert abs(out["slip"]["c_umean"][-1] / whole["c_umean"][-1] - 1) > 0.05

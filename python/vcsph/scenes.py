@@ -340,6 +340,102 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
     return deck.replace("custom step time ke ", "custom step time c_kefluid ") if gate is not None else deck
 
 
+def channel(form="laplacian", wall="noslip", l=1.0e-3, n=20, nx=10, hfac=1.2, mu=1.0, g=0.1, top_u=0.0,
+            tol=0.001, dt=5.0e-5, t_end=0.3, thermo=None, dump=0):
+    """2D channel periodic in x between walls of boundary particles (3 layers at h = 1.2 l),
+    n rows of fluid across at the walls' rest standoff: Poiseuille flow under fix gravity g
+    along x, or Couette flow under the top wall moving at top_u (velocity, fix nve and fix
+    setforce: a wall another fix moves). pair vcsph viscosity `form` mu with `wall` slip or
+    noslip; fixed dt (below the viscous limit 0.125 h^2 rho/mu). The no-slip planes lie half
+    way between each wall's face row and the fluid's: y0 = gap/2, y1 = n l + 3 gap/2. Thermo:
+    c_umean (the fluid's mean vx) and v_uexact, the steady mean of the analytic profile."""
+    _common("channel", 2, None, l=l, hfac=hfac, dt=dt, t_end=t_end)
+    _choice("channel", "form", form, ("laplacian", "standard"))
+    _choice("channel", "wall", wall, ("noslip", "slip"))
+    _counts("channel", n=n, nx=nx, dump=dump)
+    if n < 2 or nx < 1:
+        raise ValueError(f"channel: needs n >= 2 rows across and nx >= 1 columns, got n={n}, nx={nx}")
+    _positive("channel", mu=mu)
+    for key, v in (("g", g), ("top_u", top_u)):
+        if not _finite(v):
+            raise ValueError(f"channel: {key} must be a finite number, got {v!r}")
+    if not HL_MIN <= hfac <= HL_MAX:
+        raise ValueError(f"channel: h/l = {hfac:g} is outside [{HL_MIN:g}, {HL_MAX:g}]")
+    h, H, nu = hfac * l, n * l, mu / RHO_WATER
+    if dt > 0.125 * h * h / nu:
+        raise ValueError(f"channel: dt = {dt:g} s is above the viscous limit 0.125 h^2 rho/mu = "
+                         f"{0.125 * h * h / nu:.3g} s; lower dt")
+    nb = math.ceil(2.0 * h / l - 1e-9)
+    gap = wall_standoff("wendland", 2, h, l, nb)
+    y0, y1 = gap / 2, H + 1.5 * gap
+    nsteps = int(round(t_end / dt))
+    thermo = _interval(thermo, nsteps, 30)
+    # the steady mean over the rows, which sit evenly between y0 and y1
+    exact = g / (12.0 * nu) * (y1 - y0) ** 2 + top_u / 2.0
+    what = (f"Poiseuille g={_fmt(g)}" if g else "") + (" + " if g and top_u else "") + \
+        (f"Couette top wall at {_fmt(top_u)} m/s" if top_u else "")
+    lines = [f"# VCSPH scene 'channel' (2D): written by vcsph.scenes; {what or 'fluid at rest'}, "
+             f"viscosity {form} {_fmt(mu)}, wall {wall}",
+             "# run: lmp -in in.FILE [-var nsteps N]  (the plugin loads itself once vcsph is installed)",
+             "",
+             f"variable        l equal {_fmt(l)}                # particle spacing (m)",
+             f"variable        h equal {_fmt(h)}                # smoothing length, support 2h",
+             f"variable        rho equal {_fmt(RHO_WATER)}       # rest density (kg/m^2)",
+             f"variable        nsteps index {nsteps}",
+             f"variable        nb equal {nb}*${{l}}             # wall thickness >= 2h",
+             f"variable        H equal {n}*${{l}}               # fluid rows across",
+             "",
+             "units           si",
+             "dimension       2",
+             "boundary        p f p",
+             "atom_style      atomic",
+             "atom_modify     map array",
+             "lattice         sq ${l} origin 0.5 0.5 0.0",
+             f"region          box block 0 $({nx}*v_l) $(-v_nb-v_l) $(v_H+v_nb+v_l) $(-0.5*v_l) $(0.5*v_l) units box",
+             "create_box      2 box",
+             f"region          fluid block 0 $({nx}*v_l) 0 ${{H}} INF INF units box",
+             f"region          lo block 0 $({nx}*v_l) -${{nb}} 0 INF INF units box",
+             f"region          hi block 0 $({nx}*v_l) ${{H}} $(v_H+v_nb) INF INF units box",
+             "create_atoms    1 region fluid",
+             "create_atoms    2 region lo",
+             "create_atoms    2 region hi",
+             "mass            * $(v_rho*v_l^2)",
+             "group           fluid type 1",
+             "group           wall type 2",
+             "group           top region hi",
+             f"variable        gap equal {gap:.6g}          # rest standoff beyond one spacing (ALGORITHM.md 6)",
+             "displace_atoms  fluid move 0 ${gap} 0 units box",
+             "displace_atoms  top move 0 $(2*v_gap) 0 units box",
+             "",
+             f"pair_style      vcsph ${{h}} kernel wendland viscosity {form} {_fmt(mu)} wall {wall}",
+             "pair_coeff      * *",
+             "neighbor        ${l} bin",
+             "neigh_modify    every 1 delay 0 check yes",
+             "",
+             f"fix             push fluid gravity {_fmt(g)} vector 1 0 0",
+             f"fix             sph fluid vcsph boundary wall tol {_fmt(tol)}",
+             "compute         sph fluid vcsph/atom",
+             ]
+    if top_u:
+        lines += [f"velocity        top set {_fmt(top_u)} 0 0 units box",
+                  "fix             lift top nve",
+                  "fix             hold top setforce 0 0 0"]
+    lines += [f"timestep        {_fmt(dt)}",
+              "",
+              "compute         umean fluid reduce ave vx",
+              f"variable        uexact equal {exact:.10g}     # the analytic profile's steady mean (m/s)",
+              "compute         kefluid fluid ke",
+              "# f_sph: 1 iterations, 2 mean density error, 3 max density error, 4 dt, 5 fluid volume, 6 mean iterations, 7 unconverged steps",
+              "thermo_style    custom step time c_kefluid f_sph[1] f_sph[2] f_sph[3] c_umean v_uexact",
+              "thermo_modify   norm no format float %.10g",
+              f"thermo          {thermo}"]
+    if dump:
+        lines += [f"dump            d fluid custom {dump} dump.channel.lammpstrj id type x y z vx vy vz c_sph[1] c_sph[4]",
+                  "dump_modify     d sort id"]
+    lines += ["run             ${nsteps}", ""]
+    return "\n".join(lines)
+
+
 def sloshing_omega(W, H, g=G):
     """Linear theory: angular frequency sqrt(g k tanh(k H)), k = pi/W, of the first sloshing
     mode of water H deep in a tank W wide (free-slip walls)."""
@@ -699,6 +795,8 @@ EXAMPLES = {
     "examples/rayleigh-taylor/in.rayleigh-taylor": lambda: rayleigh_taylor(dump=1000),
     "examples/rayleigh-taylor/in.rayleigh-taylor-unweighted": lambda: rayleigh_taylor(dump=1000, density="unweighted"),
     "examples/sloshing/in.sloshing": lambda: sloshing(),
+    "examples/channel/in.channel": lambda: channel(dump=6000),
+    "examples/channel/in.channel-couette": lambda: channel(g=0.0, top_u=0.005, dump=6000),
     "examples/bucket/in.bucket-3d": lambda: bucket(dim=3, l0=0.01, Wb=0.1, D=0.1, H150=0.06, Hb=0.07,
                                                    adapt=(1.0e-3, 0.25), dt=5.0e-4),
 }
