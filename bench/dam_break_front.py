@@ -5,7 +5,8 @@ Runs the Martin & Moyce dam break of vcsph.scenes.dam_break (column a = 0.1 m wi
 high, l = a/20, Wendland C2, h = 1.2 l, tol 1 %, adaptive dt up to 5e-4 s, water viscosity,
 free-slip floor) to t = 0.23 s (T = t sqrt(2g/a) = 3.2), then again with one change each:
 resolution a/l = 10, 40 and 80, the cubic spline, h = 1.5 l (also at a/l = 10 and 40, and h = 2 l at 40), tol 0.3 %, a 5 times smaller dt
-cap, no viscosity, viscosities 100 and 1000 times water's, `surface relative` and `tolmax 1 %`
+cap, no viscosity, viscosities 100 and 1000 times water's, a no-slip floor and walls (pair vcsph
+`wall noslip`, also at a/l = 40), `surface relative` and `tolmax 1 %`
 (fix vcsph keywords), and a gate that holds the column and is lifted at 2, 4, 8 or 16 m/s
 (U / sqrt(g a) = 2.0 / 4.0 / 8.1 / 16.2; the plate's bottom passes the column's top after
 100 / 50 / 25 / 12.5 ms, T = 1.4 / 0.70 / 0.35 / 0.18; dt capped at l / (4 U)), the mechanism
@@ -63,6 +64,8 @@ RUNS = [
     ("no viscosity", dict(mu=0.0)),
     ("mu 0.1 Pa s", dict(mu=0.1)),
     ("mu 1 Pa s", dict(mu=1.0)),
+    ("no-slip floor and walls", dict(wall="noslip")),
+    ("a/l 40, no-slip floor and walls", dict(l=A / 40, wall="noslip")),
     ("surface relative", dict(fix_extra="surface relative")),
     ("tolmax 1 %", dict(fix_extra="tolmax 0.01")),
     ("gate lifted at 2 m/s", dict(gate=2.0)),

@@ -142,7 +142,8 @@ def _granular(name, phi, cohesion, rate):
 
 def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt,
           dump, extra_thermo="", extra_cmds="", comment="", touch=(), h=None, mass=None,
-          inner_walls=(), pre_fix="", fix_extra="", post_atoms="", far_x=None, far_y=None, post_gap=""):
+          inner_walls=(), pre_fix="", fix_extra="", post_atoms="", far_x=None, far_y=None, post_gap="",
+          wall="slip"):
     """Common deck: fluid block `fluid` = (x0,x1,y0,y1[,z0,z1]) inside an open-topped
     tank of inner size `tank` = (Lx, Ly[, Lz]) whose inner corner is the origin.
     inner_walls: extra wall blocks (same lattice); h: smoothing length (default hfac*l);
@@ -229,7 +230,8 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
         *far,
         *([post_gap.strip("\n")] if post_gap else []),
         "",
-        f"pair_style      vcsph ${{h}} kernel {kernel}" + (f" viscosity standard {_fmt(mu)}" if mu > 0 else " viscosity none"),
+        f"pair_style      vcsph ${{h}} kernel {kernel}" + (f" viscosity standard {_fmt(mu)}" if mu > 0 else " viscosity none")
+        + (" wall noslip" if wall == "noslip" else ""),
         "pair_coeff      * *",
         "neighbor        ${l} bin                  # skin l: a step moves <= l/4 (adapt), x* as much again",
         "neigh_modify    every 1 delay 0 check yes",
@@ -278,7 +280,7 @@ def _halt_at(t_end):
 
 def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER_MU, tol=0.01,
               dt=2.0e-4, t_end=0.25, thermo=None, dump=0, D=None, adapt=(5.0e-4, 0.25), fix_extra="",
-              gate=None, wall_h=2.4):
+              gate=None, wall_h=2.4, wall="slip"):
     """Martin & Moyce dam break: column a wide and 2a high at the back wall of a tank
     L*a long. Thermo column v_front is the surge-front position x (m). fix_extra: more
     fix vcsph keywords (e.g. "iter 1 50"). gate (2D): instead of releasing the column at
@@ -288,11 +290,13 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
     thermo's ke is the fluid's alone. wall_h: the tank walls' height in a; past t = 0.6 s
     (a = 0.1) the surge, back from the far wall, throws a jet up the back wall that falls
     outside walls 2.4a high (fix vcsph then stops: an atom left the box), so longer runs
-    want taller walls (12a held the 2D deck to t = 1.5 s)."""
+    want taller walls (12a held the 2D deck to t = 1.5 s). wall: pair vcsph's wall slip (free-slip
+    floor and walls) or noslip."""
     _common("dam_break", dim, adapt, a=a, l=l, L=L, hfac=hfac, dt=dt, t_end=t_end, D=D, gate=gate,
             wall_h=wall_h)
     if not wall_h > 2:
         raise ValueError(f"dam_break: wall_h (the walls' height in a) must exceed the column's 2, got {wall_h}")
+    _choice("dam_break", "wall", wall, ("slip", "noslip"))
     l = l if l is not None else a / 20.0
     if not a > 0 or not L > 1:
         raise ValueError(f"dam_break: needs a > 0 and a tank longer than the column (L > 1), got a={a}, L={L}")
@@ -335,7 +339,7 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
     deck = _tank(f"dam-break{'' if dim == 2 else '-3d'}", dim, l, fluid, tank, hfac, kernel, mu,
                  tol, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_front",
                  extra_cmds=extra, comment=comment, inner_walls=walls,
-                 touch=("y",), fix_extra=_words(fix_extra), post_gap=post)
+                 touch=("y",), fix_extra=_words(fix_extra), post_gap=post, wall=wall)
     # the plate's kinetic energy (26 J at 4 m/s) would swamp the flow's in thermo's ke
     return deck.replace("custom step time ke ", "custom step time c_kefluid ") if gate is not None else deck
 
