@@ -249,3 +249,11 @@ def test_restart_keeps_the_wall_condition(tmp_path):
     assert out["same"]["Step"][-1] == whole["Step"][-1] == 1000
     assert out["same"]["c_umean"][-1] == pytest.approx(whole["c_umean"][-1], rel=1e-10)
     assert abs(out["slip"]["c_umean"][-1] / whole["c_umean"][-1] - 1) > 0.05
+
+
+@pytest.mark.parametrize("visc,warns", [("viscosity none", True), ("", True), ("viscosity laplacian 1", False)])
+def test_noslip_without_viscosity_warns(tmp_path, visc, warns):
+    # wall noslip is a viscous boundary condition: without a viscosity it changes nothing, and
+    # the pair style says so
+    _, _, out = run_deck(PERIODIC_2D + f"pair_style vcsph 0.012 {visc} wall noslip\n", tmp_path)
+    assert ("wall noslip acts through the viscosity, which is off" in out) == warns

@@ -148,6 +148,10 @@ void PairVCSPH::settings(int narg, char **arg)
     } else
       error->all(FLERR, "Unknown pair_style vcsph keyword: {}", arg[iarg]);
   }
+  if (wall_noslip && visc_form == VISC_NONE && comm->me == 0)
+    error->warning(FLERR,
+                   "Pair style vcsph: wall noslip acts through the viscosity, which is off: the "
+                   "walls stay free-slip until a viscosity form and mu are given");
 }
 
 /* pair_coeff * * : every type pair interacts through the one kernel (one_coeff: LAMMPS
