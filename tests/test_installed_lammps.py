@@ -41,6 +41,20 @@ def build(tmp_path_factory):
     return build
 
 
+def run_installed(build, deck, wd, name):
+    """Run deck (the plugin loaded first) on that LAMMPS, under VCSPH_MPIRUN if given, in wd;
+    its thermo (the last block of log.<name>)."""
+    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
+    (wd / f"in.{name}").write_text(f"plugin load {build / 'vcsphplugin.so'}\n" + deck)
+    cmd = [f"{PREFIX}/bin/lmp", "-in", f"in.{name}", "-log", f"log.{name}"]
+    mpirun = os.environ.get("VCSPH_MPIRUN")
+    if mpirun:
+        cmd = mpirun.split() + cmd
+    p = subprocess.run(cmd, cwd=wd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    assert p.returncode == 0, p.stdout[-3000:]
+    return read_thermo(wd / f"log.{name}")[-1]
+
+
 @pytest.mark.skipif(not PREFIX, reason="VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
 def test_build_and_run_against_installed_lammps(tmp_path, build):
     env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
@@ -133,16 +147,7 @@ def test_virial_on_installed_lammps(tmp_path, build):
     # thermo comparison above (100 steps of round-off from other compilers and rank counts)
     from test_virial import hydrostatic_virial
     ref = hydrostatic_virial(tmp_path / "wheel", 1, nsteps=100)
-    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
-    deck = (tmp_path / "wheel" / "in.deck").read_text()
-    (tmp_path / "in.v").write_text(f"plugin load {build / 'vcsphplugin.so'}\n" + deck)
-    cmd = [f"{PREFIX}/bin/lmp", "-in", "in.v", "-log", "log.v"]
-    mpirun = os.environ.get("VCSPH_MPIRUN")
-    if mpirun:
-        cmd = mpirun.split() + cmd
-    p = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    assert p.returncode == 0, p.stdout[-3000:]
-    th = read_thermo(tmp_path / "log.v")[-1]
+    th = run_installed(build, (tmp_path / "wheel" / "in.deck").read_text(), tmp_path, "v")
     scale = abs(ref["v_wxx"][-1])
     assert scale > 10.0  # the column's virial (about 125 N m at step 100)
     for c in ("v_wxx", "v_wyy", "v_wxy"):
@@ -180,19 +185,11 @@ def test_noslip_walls_on_installed_lammps(tmp_path, build):
     # 29Sep2021 call differs): that LAMMPS on 2 ranks split across the channel against the
     # wheel on 1, within the 1e-6 of the comparisons above
     from test_viscosity import channel_deck
-    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
+    from conftest import run_deck
     deck, _, _ = channel_deck("laplacian", "noslip", nsteps=1000, procs="processors 1 2 1")
     ref, _, _ = channel_deck("laplacian", "noslip", nsteps=1000)
-    from conftest import run_deck
     _, log, _ = run_deck(ref, tmp_path / "wheel")
     b = read_thermo(log)[-1]
-    (tmp_path / "in.n").write_text(f"plugin load {build / 'vcsphplugin.so'}\n" + deck)
-    cmd = [f"{PREFIX}/bin/lmp", "-in", "in.n", "-log", "log.n"]
-    mpirun = os.environ.get("VCSPH_MPIRUN")
-    if mpirun:
-        cmd = mpirun.split() + cmd
-    p = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    assert p.returncode == 0, p.stdout[-3000:]
-    a = read_thermo(tmp_path / "log.n")[-1]
+    a = run_installed(build, deck, tmp_path, "n")
     assert b["c_umean"][-1] > 1e-3
     np.testing.assert_allclose(a["c_umean"], b["c_umean"], rtol=1e-6, atol=1e-6 * abs(b["c_umean"]).max())
