@@ -213,12 +213,15 @@ def test_couette_flow_under_a_moving_noslip_wall(tmp_path, form):
     assert np.sqrt(np.mean((u - ua) ** 2)) < 0.01 * 0.005, (u / ua)
 
 
-def test_noslip_walls_agree_across_rank_counts(tmp_path):
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_noslip_walls_agree_across_rank_counts(tmp_path, newton):
     # the Shepard sums of the boundary atoms come from fluid rows on other ranks (reverse
-    # comm) and v_b goes to the ghosts (forward comm): 1 rank and 2 ranks split across the
-    # channel must give the same run, to round-off (sums in another order)
+    # comm) and v_b goes to the ghosts (forward comm): 1 rank and 2 ranks side by side along
+    # the walls (each wall spans both) must give the same run, to round-off (sums in another
+    # order); also with newton off, where LAMMPS sizes reverse buffers by the pair's
+    # comm_reverse_off only
     runs = {}
-    for np_, procs in ((1, ""), (2, "processors 1 2 1")):
+    for np_, procs in ((1, f"newton {newton}"), (2, f"newton {newton}\nprocessors 2 1 1")):
         deck, _, _ = channel_deck("laplacian", "noslip", nsteps=1000, procs=procs)
         _, log, _ = run_deck(deck, tmp_path / str(np_), np=np_)
         runs[np_] = read_thermo(log)[-1]
@@ -257,3 +260,33 @@ def test_noslip_without_viscosity_warns(tmp_path, visc, warns):
     # the pair style says so
     _, _, out = run_deck(PERIODIC_2D + f"pair_style vcsph 0.012 {visc} wall noslip\n", tmp_path)
     assert ("wall noslip acts through the viscosity, which is off" in out) == warns
+
+
+def test_noslip_takes_frozen_walls_at_rest(tmp_path):
+    # v_w is the velocity of walls another fix moves; a frozen wall that a velocity command
+    # gave 1 cm/s is still at rest (review: it dragged the fluid along): the same run to the bit
+    deck, _, _ = channel_deck("laplacian", "noslip", nsteps=500)
+    runs = []
+    for k, extra in enumerate(("", "velocity wall set 0.01 0 0 units box\n")):
+        _, log, _ = run_deck(deck.replace("timestep", extra + "timestep", 1), tmp_path / str(k))
+        runs.append(read_thermo(log)[-1]["c_umean"])
+    assert runs[0][-1] > 1e-3 and np.array_equal(runs[0], runs[1])
+
+
+@pytest.mark.parametrize("case,expect", [
+    # no boundary group: no walls to hold the fluid, a warning
+    ("boundary", "fix vcsph has no boundary group, so there are no walls"),
+    # Lees-Edwards remap v: the wall velocities across the sheared boundary would be wrong
+    ("deform", "wall noslip does not support fix deform remap v"),
+])
+def test_noslip_refuses_what_it_cannot_hold(tmp_path, case, expect):
+    if case == "boundary":
+        deck = (PERIODIC_2D + "group fluid type 1\npair_style vcsph 0.012 viscosity laplacian 1 wall noslip\n"
+                "pair_coeff * *\nfix sph fluid vcsph\nrun 0\n")
+    else:
+        deck, _, _ = channel_deck("laplacian", "noslip", nsteps=10)
+        deck = deck.replace("boundary        p f p", "boundary        p p p").replace(
+            "timestep", "change_box all triclinic\nfix def all deform 1 xy erate 0.1 remap v\ntimestep", 1)
+    rc, _, out = run_deck(deck, tmp_path, check=False)
+    assert expect in out, out[-2000:]
+    assert (rc == 0) == (case == "boundary")

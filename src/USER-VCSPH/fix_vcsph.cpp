@@ -374,7 +374,6 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
         FLERR,
         "Fix vcsph: pressurememory yes keeps p beside a kept stress; it needs stressmemory yes");
   comm_forward = granular ? 6 : 3;
-  comm_reverse = 4;    // the Shepard sums of wall_velocities (pair vcsph wall noslip)
   maxexchange = nperatom();
   if (granular) {
     // stress factor f: the pressure and the stress both answer the normal strain rate along a
@@ -627,6 +626,18 @@ void FixVCSPH::check_run_setup()
                "Fix vcsph: pair_style hybrid holds more than one vcsph sub-style; the fix "
                "takes the kernel and h of one: keep one vcsph sub-style");
   if (!pair) error->all(FLERR, "Fix vcsph requires pair_style vcsph (it defines the kernel and h)");
+  // wall noslip's Shepard sums come back by reverse comm (pair vcsph's comm_reverse_off covers
+  // newton off, where LAMMPS sizes no reverse buffers for fixes)
+  comm_reverse = pair->wall_noslip ? 4 : 0;
+  if (pair->wall_noslip && domain->deform_vremap)
+    error->all(FLERR,
+               "Pair style vcsph wall noslip does not support fix deform remap v: the wall "
+               "velocities across a sheared periodic boundary would miss the box's velocity; use "
+               "wall slip (or remap x)");
+  if (pair->wall_noslip && pair->mu > 0.0 && !bgroupbit && comm->me == 0)
+    error->warning(FLERR,
+                   "Pair style vcsph wall noslip: fix vcsph has no boundary group, so there are no "
+                   "walls to hold the fluid (give fix vcsph ... boundary GROUP)");
   // the pair's compute starts each step (volumes, density at x^n): skipping it left the delta
   // table unbuilt (a crash at setup) or the state stale
   if (!force->pair->compute_flag || !pair->compute_flag)
@@ -2126,18 +2137,19 @@ void FixVCSPH::comm_ghosts(int mode)
    v_b = v_w, the Poiseuille flow of tests/test_viscosity.py runs 18 % (laplacian) and 45 %
    (standard) fast: a slip length of 0.6 l and 1.5 l). The sums run over the fluid rows (pair
    f b once, b owned or ghost), reach b's owner by reverse comm and v_b the ghosts by forward
-   comm. Needs the ghosts' v (comm_velocity) first.
+   comm. Needs the ghosts' v (comm_velocity) first; x: positions at x^n (positions_n).
 ------------------------------------------------------------------------- */
 
-void FixVCSPH::wall_velocities()
+void FixVCSPH::wall_velocities(double **x)
 {
+  if (!bgroupbit) return;    // no walls: the rows hold fluid atoms only
   const int nall = atom->nlocal + atom->nghost;
   if (atom->nmax > nmax_vwall) {
     nmax_vwall = atom->nmax;
     memory->grow(vwall, nmax_vwall, 4, "vcsph:vwall");
   }
   for (int i = 0; i < nall; i++) vwall[i][0] = vwall[i][1] = vwall[i][2] = vwall[i][3] = 0.0;
-  double **x = atom->x, **v = atom->v;
+  double **v = atom->v;
   const int *mask = atom->mask;
   const VCSPH::Kernel &k = *pair->kernel;
   const VCSPH::FluidRows &list = fluid_rows();
@@ -2162,8 +2174,12 @@ void FixVCSPH::wall_velocities()
   for (int b = 0; b < atom->nlocal; b++) {
     if (!(mask[b] & bgroupbit)) continue;
     const double den = vwall[b][3];
-    for (int d = 0; d < 3; d++)
-      vwall[b][d] = (den > 0.0) ? 2.0 * v[b][d] - vwall[b][d] / den : v[b][d];
+    // v_w: a frozen wall is at rest whatever v it was given (velocity all ..., a read_data)
+    const int moved = moved_wall(b);
+    for (int d = 0; d < 3; d++) {
+      const double vw = moved ? v[b][d] : 0.0;
+      vwall[b][d] = (den > 0.0) ? 2.0 * vw - vwall[b][d] / den : vw;
+    }
   }
   comm_ghosts(COMM_VWALL);
 }

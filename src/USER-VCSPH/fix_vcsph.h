@@ -88,7 +88,7 @@ class FixVCSPH : public Fix {
   void comm_varphi();
   void comm_velocity();
   // pair vcsph wall noslip: each boundary atom's velocity as the viscosity sees it (Adami 2012)
-  void wall_velocities();
+  void wall_velocities(double **x);
   double **vwall;    // nall x 4: the Shepard sums, then 2 v_w - v~ (owned and ghost atoms)
   double **positions_n();
   double mass_of(int i) const;

@@ -174,6 +174,9 @@ void PairVCSPH::init_style()
                "Pair style vcsph requires fix vcsph (it owns the particle volumes and integrates)");
   fix = dynamic_cast<FixVCSPH *>(find_fix_by_style(modify, "vcsph"));
   kernel->setup(kernel_type, domain->dimension, h);
+  // fix vcsph's reverse comm of the wall noslip sums, also under newton off (Comm::init sizes
+  // reverse buffers by the pair's comm_reverse_off then, not by the fixes')
+  comm_reverse_off = wall_noslip ? 4 : 0;
   ninited = atom->ntypes + 1;
   inited.assign((size_t) ninited * ninited, 0);
   // no LAMMPS neighbour list: fix vcsph builds the rows of the fluid atoms (vcsph_fluid_rows.h)
@@ -212,10 +215,13 @@ void PairVCSPH::compute(int eflag, int vflag)
                "Pair style vcsph: fix adapt set the viscosity mu to {}; it must be >= 0 and finite",
                mu);
   const int visc_type = (mu > 0.0) ? visc_form : VISC_NONE;
-  double **x = atom->x;
   double **f = atom->f;
   if (visc_type != VISC_NONE) fix->comm_velocity();
-  if (visc_type != VISC_NONE && wall_noslip) fix->wall_velocities();
+  // fluid pairs see x itself; wall pairs (noslip) the walls where the density pass had them,
+  // at x^n: walls another fix moves are at x^(n+1) by now (FixVCSPH::positions_n)
+  const int noslip = visc_type != VISC_NONE && wall_noslip;
+  double **x = noslip ? fix->positions_n() : atom->x;
+  if (noslip) fix->wall_velocities(x);
   // the SPH virial is all or nothing: with the fix's (fix_modify virial yes, default no)
   const int vir = vflag_either && fix->thermo_virial;
   if (visc_type == VISC_STANDARD) {
