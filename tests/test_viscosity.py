@@ -274,6 +274,8 @@ def test_noslip_takes_frozen_walls_at_rest(tmp_path):
 
 
 @pytest.mark.parametrize("case,expect", [
+    # the channel itself: walls, no warning (it once warned of a missing boundary group there)
+    ("channel", None),
     # no boundary group: no walls to hold the fluid, a warning
     ("boundary", "fix vcsph has no boundary group, so there are no walls"),
     # Lees-Edwards remap v: the wall velocities across the sheared boundary would be wrong
@@ -285,8 +287,12 @@ def test_noslip_refuses_what_it_cannot_hold(tmp_path, case, expect):
                 "pair_coeff * *\nfix sph fluid vcsph\nrun 0\n")
     else:
         deck, _, _ = channel_deck("laplacian", "noslip", nsteps=10)
-        deck = deck.replace("boundary        p f p", "boundary        p p p").replace(
-            "timestep", "change_box all triclinic\nfix def all deform 1 xy erate 0.1 remap v\ntimestep", 1)
+        if case == "deform":
+            deck = deck.replace("boundary        p f p", "boundary        p p p").replace(
+                "timestep", "change_box all triclinic\nfix def all deform 1 xy erate 0.1 remap v\ntimestep", 1)
     rc, _, out = run_deck(deck, tmp_path, check=False)
+    if expect is None:
+        assert rc == 0 and "WARNING" not in out, out[-2000:]
+        return
     assert expect in out, out[-2000:]
     assert (rc == 0) == (case == "boundary")

@@ -634,7 +634,7 @@ void FixVCSPH::check_run_setup()
                "Pair style vcsph wall noslip does not support fix deform remap v: the wall "
                "velocities across a sheared periodic boundary would miss the box's velocity; use "
                "wall slip (or remap x)");
-  if (pair->wall_noslip && pair->mu > 0.0 && !bgroupbit && comm->me == 0)
+  if (pair->wall_noslip && pair->mu > 0.0 && !bgroup_id && comm->me == 0)
     error->warning(FLERR,
                    "Pair style vcsph wall noslip: fix vcsph has no boundary group, so there are no "
                    "walls to hold the fluid (give fix vcsph ... boundary GROUP)");
