@@ -184,9 +184,10 @@ def test_poiseuille_flow_between_noslip_walls(tmp_path):
     ua = g / (2 * CH_NU) * (y - y0) * (y1 - y)
     assert np.sqrt(np.mean((u - ua) ** 2)) < 0.03 * ua.max(), (u / ua)
     assert abs(u.mean() / ua.mean() - 1) < 0.03
-    # the standard form's shear transfer depends on the rows' registry more (the pair terms
-    # (v_ij . x_ij) vanish along a row): measured +26 % at t = 0.3 s, +16 % at 0.6 s, falling;
-    # asserted: a Poiseuille shape (centre over mean 1.5 for a parabola, plug flow 1) and 30 %
+    # the standard form's shear viscosity on the aligned sq lattice at h = 1.2 l is 0.750 mu
+    # (vcsph.lattice.shear_viscosity_factor), and it changes as the rows slide out of registry:
+    # measured +26 % at t = 0.3 s, +16 % at 0.6 s, falling; asserted: a Poiseuille shape
+    # (centre over mean 1.5 for a parabola, plug flow 1) and 30 %
     deck, y0, y1 = channel_deck("standard", "noslip", g=g)
     run_deck(deck, tmp_path / "std")
     y, u = _rows(tmp_path / "std")
@@ -198,6 +199,25 @@ def test_poiseuille_flow_between_noslip_walls(tmp_path):
     run_deck(deck, tmp_path / "slip")
     y, u = _rows(tmp_path / "slip")
     assert np.allclose(u, g * 2000 * 5e-5, rtol=1e-6)
+
+
+def test_poiseuille_flow_between_noslip_walls_in_3d(tmp_path):
+    # the same channel in 3D, 4 x 4 columns (periodic x and z): the Laplacian form's shear
+    # viscosity on the sc lattice at h = 1.2 l is 0.934 mu (vcsph.lattice.shear_viscosity_factor;
+    # 2D: 1.020), so the flow runs 1/0.934 faster than the analytic profile: measured +6.3 %
+    # against it, and rms 0.63 % of u_max / mean -0.8 % against it divided by the factor;
+    # asserted 3 % against the latter (the factor is the aligned rows', which slide)
+    from vcsph.lattice import shear_viscosity_factor, wall_standoff
+    g = 0.1
+    deck = scenes.channel(dim=3, nx=4, nz=4, g=g, dump=6000, thermo=500)
+    run_deck(deck, tmp_path)
+    y, u = _rows(tmp_path)
+    gap = wall_standoff("wendland", 3, 1.2 * CH_L, CH_L, 3)
+    y0, y1 = gap / 2, CH_N * CH_L + 1.5 * gap
+    lat = shear_viscosity_factor("laplacian", "wendland", 3, 1.2 * CH_L, CH_L)
+    ua = g / (2 * CH_NU * lat) * (y - y0) * (y1 - y)
+    assert np.sqrt(np.mean((u - ua) ** 2)) < 0.03 * ua.max(), (u / ua)
+    assert abs(u.mean() / ua.mean() - 1) < 0.03
 
 
 @pytest.mark.parametrize("form", ["laplacian", "standard"])

@@ -345,20 +345,20 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
 
 
 def channel(form="laplacian", wall="noslip", l=1.0e-3, n=20, nx=10, hfac=1.2, mu=1.0, g=0.1, top_u=0.0,
-            tol=0.001, dt=5.0e-5, t_end=0.3, thermo=None, dump=0):
-    """2D channel periodic in x between walls of boundary particles (3 layers at h = 1.2 l),
+            tol=0.001, dt=5.0e-5, t_end=0.3, thermo=None, dump=0, dim=2, nz=4):
+    """Channel periodic in x (and in z, nz columns deep, in 3D) between walls of boundary particles (3 layers at h = 1.2 l),
     n rows of fluid across at the walls' rest standoff: Poiseuille flow under fix gravity g
     along x, or Couette flow under the top wall moving at top_u (velocity, fix nve and fix
     setforce: a wall another fix moves). pair vcsph viscosity `form` mu with `wall` slip or
     noslip; fixed dt (below the viscous limit 0.125 h^2 rho/mu). The no-slip planes lie half
     way between each wall's face row and the fluid's: y0 = gap/2, y1 = n l + 3 gap/2. Thermo:
     c_umean (the fluid's mean vx) and v_uexact, the steady mean of the analytic profile."""
-    _common("channel", 2, None, l=l, hfac=hfac, dt=dt, t_end=t_end)
+    _common("channel", dim, None, l=l, hfac=hfac, dt=dt, t_end=t_end)
     _choice("channel", "form", form, ("laplacian", "standard"))
     _choice("channel", "wall", wall, ("noslip", "slip"))
-    _counts("channel", n=n, nx=nx, dump=dump)
-    if n < 2 or nx < 1:
-        raise ValueError(f"channel: needs n >= 2 rows across and nx >= 1 columns, got n={n}, nx={nx}")
+    _counts("channel", n=n, nx=nx, nz=nz, dump=dump)
+    if n < 2 or nx < 1 or nz < 1:
+        raise ValueError(f"channel: needs n >= 2 rows across and nx, nz >= 1 columns, got n={n}, nx={nx}, nz={nz}")
     _positive("channel", mu=mu)
     for key, v in (("g", g), ("top_u", top_u)):
         if not _finite(v):
@@ -370,7 +370,7 @@ def channel(form="laplacian", wall="noslip", l=1.0e-3, n=20, nx=10, hfac=1.2, mu
         raise ValueError(f"channel: dt = {dt:g} s is above the viscous limit 0.125 h^2 rho/mu = "
                          f"{0.125 * h * h / nu:.3g} s; lower dt")
     nb = math.ceil(2.0 * h / l - 1e-9)
-    gap = wall_standoff("wendland", 2, h, l, nb)
+    gap = wall_standoff("wendland", dim, h, l, nb)
     y0, y1 = gap / 2, H + 1.5 * gap
     nsteps = int(round(t_end / dt))
     thermo = _interval(thermo, nsteps, 30)
@@ -378,24 +378,25 @@ def channel(form="laplacian", wall="noslip", l=1.0e-3, n=20, nx=10, hfac=1.2, mu
     exact = g / (12.0 * nu) * (y1 - y0) ** 2 + top_u / 2.0
     what = (f"Poiseuille g={_fmt(g)}" if g else "") + (" + " if g and top_u else "") + \
         (f"Couette top wall at {_fmt(top_u)} m/s" if top_u else "")
-    lines = [f"# VCSPH scene 'channel' (2D): written by vcsph.scenes; {what or 'fluid at rest'}, "
+    lines = [f"# VCSPH scene 'channel' ({dim}D): written by vcsph.scenes; {what or 'fluid at rest'}, "
              f"viscosity {form} {_fmt(mu)}, wall {wall}",
              "# run: lmp -in in.FILE [-var nsteps N]  (the plugin loads itself once vcsph is installed)",
              "",
              f"variable        l equal {_fmt(l)}                # particle spacing (m)",
              f"variable        h equal {_fmt(h)}                # smoothing length, support 2h",
-             f"variable        rho equal {_fmt(RHO_WATER)}       # rest density (kg/m^2)",
+             f"variable        rho equal {_fmt(RHO_WATER)}       # rest density (kg/m^{dim})",
              f"variable        nsteps index {nsteps}",
              f"variable        nb equal {nb}*${{l}}             # wall thickness >= 2h",
              f"variable        H equal {n}*${{l}}               # fluid rows across",
              "",
              "units           si",
-             "dimension       2",
+             f"dimension       {dim}",
              "boundary        p f p",
              "atom_style      atomic",
              "atom_modify     map array",
-             "lattice         sq ${l} origin 0.5 0.5 0.0",
-             f"region          box block 0 $({nx}*v_l) $(-v_nb-v_l) $(v_H+v_nb+v_l) $(-0.5*v_l) $(0.5*v_l) units box",
+             "lattice         sq ${l} origin 0.5 0.5 0.0" if dim == 2 else "lattice         sc ${l} origin 0.5 0.5 0.5",
+             f"region          box block 0 $({nx}*v_l) $(-v_nb-v_l) $(v_H+v_nb+v_l) "
+             + ("$(-0.5*v_l) $(0.5*v_l) units box" if dim == 2 else f"0 $({nz}*v_l) units box"),
              "create_box      2 box",
              f"region          fluid block 0 $({nx}*v_l) 0 ${{H}} INF INF units box",
              f"region          lo block 0 $({nx}*v_l) -${{nb}} 0 INF INF units box",
@@ -403,7 +404,7 @@ def channel(form="laplacian", wall="noslip", l=1.0e-3, n=20, nx=10, hfac=1.2, mu
              "create_atoms    1 region fluid",
              "create_atoms    2 region lo",
              "create_atoms    2 region hi",
-             "mass            * $(v_rho*v_l^2)",
+             f"mass            * $(v_rho*v_l^{dim})",
              "group           fluid type 1",
              "group           wall type 2",
              "group           top region hi",
