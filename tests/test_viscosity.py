@@ -233,16 +233,20 @@ def test_couette_flow_under_a_moving_noslip_wall(tmp_path, form):
     assert np.sqrt(np.mean((u - ua) ** 2)) < 0.01 * 0.005, (u / ua)
 
 
-@pytest.mark.parametrize("newton", ["on", "off"])
-def test_noslip_walls_agree_across_rank_counts(tmp_path, newton):
+@pytest.mark.parametrize("newton,hybrid", [("on", False), ("off", False), ("off", True)])
+def test_noslip_walls_agree_across_rank_counts(tmp_path, newton, hybrid):
     # the Shepard sums of the boundary atoms come from fluid rows on other ranks (reverse
     # comm) and v_b goes to the ghosts (forward comm): 1 rank and 2 ranks side by side along
     # the walls (each wall spans both) must give the same run, to round-off (sums in another
     # order); also with newton off, where LAMMPS sizes reverse buffers by the pair's
-    # comm_reverse_off only
+    # comm_reverse_off only (under pair_style hybrid/overlay, the hybrid's, taken from its
+    # sub-styles' settings)
     runs = {}
     for np_, procs in ((1, f"newton {newton}"), (2, f"newton {newton}\nprocessors 2 1 1")):
         deck, _, _ = channel_deck("laplacian", "noslip", nsteps=1000, procs=procs)
+        if hybrid:
+            deck = deck.replace("pair_style      vcsph", "pair_style      hybrid/overlay vcsph").replace(
+                "pair_coeff      * *", "pair_coeff      * * vcsph")
         _, log, _ = run_deck(deck, tmp_path / str(np_), np=np_)
         runs[np_] = read_thermo(log)[-1]
     assert runs[1]["c_umean"][-1] > 1e-3

@@ -148,6 +148,8 @@ void PairVCSPH::settings(int narg, char **arg)
     } else
       error->all(FLERR, "Unknown pair_style vcsph keyword: {}", arg[iarg]);
   }
+  // set here too: pair_style hybrid takes its sub-styles' comm sizes after their settings
+  comm_reverse_off = wall_noslip ? 4 : 0;
   if (wall_noslip && visc_form == VISC_NONE && comm->me == 0)
     error->warning(FLERR,
                    "Pair style vcsph: wall noslip acts through the viscosity, which is off: the "
@@ -390,6 +392,7 @@ void PairVCSPH::read_restart_settings(FILE *fp)
   MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
   wall_noslip = (visc_form & WALL_NOSLIP_BIT) ? 1 : 0;
   visc_form &= ~WALL_NOSLIP_BIT;
+  comm_reverse_off = wall_noslip ? 4 : 0;
 }
 
 // fix adapt may change mu (checked in compute, each step), not h: the neighbour rows, the kernel
