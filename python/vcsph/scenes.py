@@ -140,6 +140,19 @@ def _granular(name, phi, cohesion, rate):
             raise ValueError(f"{name}: {key} must be a finite number >= 0, got {v!r}")
 
 
+def _header(name, dim, comment, l, h, nsteps, nl):
+    """A deck's first lines: what wrote it and how to run it, and the variables l, h, rho,
+    nsteps (an index: -var nsteps N overrides it) and the wall thickness nb = nl l."""
+    return [f"# VCSPH scene '{name}' ({dim}D): written by vcsph.scenes; {comment}".rstrip("; "),
+            "# run: lmp -in in.FILE [-var nsteps N]  (the plugin loads itself once vcsph is installed)",
+            "",
+            f"variable        l equal {_fmt(l)}                # particle spacing (m)",
+            f"variable        h equal {_fmt(h)}                # smoothing length, support 2h",
+            f"variable        rho equal {_fmt(RHO_WATER)}       # rest density (kg/m^{dim})",
+            f"variable        nsteps index {nsteps}",
+            f"variable        nb equal {nl}*${{l}}             # wall thickness >= 2h"]
+
+
 def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt,
           dump, extra_thermo="", extra_cmds="", comment="", touch=(), h=None, mass=None,
           inner_walls=(), pre_fix="", fix_extra="", post_atoms="", far_x=None, far_y=None, post_gap="",
@@ -165,14 +178,7 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
         raise ValueError(f"{name}: tol must be in (0, 1), got {tol}")
     nl = math.ceil(2.0 * h / l - 1e-9)
     gap = wall_standoff(kernel, dim, h, l, nl)
-    lines = [f"# VCSPH scene '{name}' ({dim}D): written by vcsph.scenes; {comment}".rstrip("; "),
-             "# run: lmp -in in.FILE [-var nsteps N]  (the plugin loads itself once vcsph is installed)",
-             "",
-             f"variable        l equal {_fmt(l)}                # particle spacing (m)",
-             f"variable        h equal {_fmt(h)}                # smoothing length, support 2h",
-             f"variable        rho equal {_fmt(RHO_WATER)}       # rest density (kg/m^{dim})",
-             f"variable        nsteps index {nsteps}",
-             f"variable        nb equal {nl}*${{l}}             # wall thickness >= 2h",
+    lines = _header(name, dim, comment, l, h, nsteps, nl) + [
              "",
              "units           si",
              f"dimension       {dim}",
@@ -378,15 +384,8 @@ def channel(form="laplacian", wall="noslip", l=1.0e-3, n=20, nx=10, hfac=1.2, mu
     exact = g / (12.0 * nu) * (y1 - y0) ** 2 + top_u / 2.0
     what = (f"Poiseuille g={_fmt(g)}" if g else "") + (" + " if g and top_u else "") + \
         (f"Couette top wall at {_fmt(top_u)} m/s" if top_u else "")
-    lines = [f"# VCSPH scene 'channel' ({dim}D): written by vcsph.scenes; {what or 'fluid at rest'}, "
-             f"viscosity {form} {_fmt(mu)}, wall {wall}",
-             "# run: lmp -in in.FILE [-var nsteps N]  (the plugin loads itself once vcsph is installed)",
-             "",
-             f"variable        l equal {_fmt(l)}                # particle spacing (m)",
-             f"variable        h equal {_fmt(h)}                # smoothing length, support 2h",
-             f"variable        rho equal {_fmt(RHO_WATER)}       # rest density (kg/m^{dim})",
-             f"variable        nsteps index {nsteps}",
-             f"variable        nb equal {nb}*${{l}}             # wall thickness >= 2h",
+    lines = _header("channel", dim, f"{what or 'fluid at rest'}, viscosity {form} {_fmt(mu)}, wall {wall}",
+                    l, h, nsteps, nb) + [
              f"variable        H equal {n}*${{l}}               # fluid rows across",
              "",
              "units           si",
