@@ -148,7 +148,9 @@ void PairVCSPH::settings(int narg, char **arg)
     } else
       error->all(FLERR, "Unknown pair_style vcsph keyword: {}", arg[iarg]);
   }
-  // set here too: pair_style hybrid takes its sub-styles' comm sizes after their settings
+  // fix vcsph's reverse comm of the wall noslip sums, also under newton off (Comm::init sizes
+  // reverse buffers by the pair's comm_reverse_off then, not by the fixes'; pair_style hybrid
+  // takes it from its sub-styles after their settings); read_restart_settings sets it too
   comm_reverse_off = wall_noslip ? 4 : 0;
   if (wall_noslip && visc_form == VISC_NONE && comm->me == 0)
     error->warning(FLERR,
@@ -176,9 +178,6 @@ void PairVCSPH::init_style()
                "Pair style vcsph requires fix vcsph (it owns the particle volumes and integrates)");
   fix = dynamic_cast<FixVCSPH *>(find_fix_by_style(modify, "vcsph"));
   kernel->setup(kernel_type, domain->dimension, h);
-  // fix vcsph's reverse comm of the wall noslip sums, also under newton off (Comm::init sizes
-  // reverse buffers by the pair's comm_reverse_off then, not by the fixes')
-  comm_reverse_off = wall_noslip ? 4 : 0;
   ninited = atom->ntypes + 1;
   inited.assign((size_t) ninited * ninited, 0);
   // no LAMMPS neighbour list: fix vcsph builds the rows of the fluid atoms (vcsph_fluid_rows.h)
@@ -227,12 +226,12 @@ void PairVCSPH::compute(int eflag, int vflag)
   // the SPH virial is all or nothing: with the fix's (fix_modify virial yes, default no)
   const int vir = vflag_either && fix->thermo_virial;
   if (visc_type == VISC_STANDARD) {
-    if (wall_noslip)
+    if (noslip)
       vir ? viscosity_standard<1, 1>(x, f) : viscosity_standard<0, 1>(x, f);
     else
       vir ? viscosity_standard<1, 0>(x, f) : viscosity_standard<0, 0>(x, f);
   } else if (visc_type == VISC_LAPLACIAN) {
-    if (wall_noslip)
+    if (noslip)
       vir ? viscosity_laplacian<1, 1>(x, f) : viscosity_laplacian<0, 1>(x, f);
     else
       vir ? viscosity_laplacian<1, 0>(x, f) : viscosity_laplacian<0, 0>(x, f);
