@@ -41,37 +41,35 @@ def build(tmp_path_factory):
     return build
 
 
-def run_installed(build, deck, wd, name):
-    """Run deck (the plugin loaded first) on that LAMMPS, under VCSPH_MPIRUN if given, in wd;
-    its thermo (the last block of log.<name>)."""
+def launch(build, deck, wd, name, args=(), mpi=True, timeout=None):
+    """Write deck, the plugin loaded first, to wd/in.<name> and run it on that LAMMPS with
+    -log log.<name> and args: under VCSPH_MPIRUN, where given and mpi (that LAMMPS's own
+    launcher: the venv's MPICH mpirun cannot start an Open MPI binary). The CompletedProcess."""
     env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
     (wd / f"in.{name}").write_text(f"plugin load {build / 'vcsphplugin.so'}\n" + deck)
-    cmd = [f"{PREFIX}/bin/lmp", "-in", f"in.{name}", "-log", f"log.{name}"]
+    cmd = [f"{PREFIX}/bin/lmp", "-in", f"in.{name}", "-log", f"log.{name}", *args]
     mpirun = os.environ.get("VCSPH_MPIRUN")
-    if mpirun:
+    if mpirun and mpi:
         cmd = mpirun.split() + cmd
-    p = subprocess.run(cmd, cwd=wd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    return subprocess.run(cmd, cwd=wd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                          timeout=timeout)
+
+
+def run_installed(build, deck, wd, name, args=(), mpi=True):
+    """launch, which must succeed; the thermo of log.<name> (its last block)."""
+    p = launch(build, deck, wd, name, args, mpi)
     assert p.returncode == 0, p.stdout[-3000:]
     return read_thermo(wd / f"log.{name}")[-1]
 
 
 @pytest.mark.skipif(not PREFIX, reason="VCSPH_LAMMPS_DIR not set (no LAMMPS installed from source)")
 def test_build_and_run_against_installed_lammps(tmp_path, build):
-    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
-    # that LAMMPS's own launcher (the venv's MPICH mpirun cannot start an Open MPI binary)
-    mpirun = os.environ.get("VCSPH_MPIRUN")
     # the hydrostatic column, and the dam break (atoms migrate between ranks) with the
     # granular sand pile: against the wheel's 1-rank reference logs at common thermo steps
     for folder, name, nsteps in (("hydrostatic", "hydrostatic", 300), ("dam-break", "dam-break", 200),
                                  ("sand-pile", "sand-pile", 300)):
-        deck = f"plugin load {build / 'vcsphplugin.so'}\n" + (ROOT / f"examples/{folder}/in.{name}").read_text()
-        (tmp_path / f"in.{name}").write_text(deck)
-        cmd = [f"{PREFIX}/bin/lmp", "-in", f"in.{name}", "-log", f"log.{name}", "-var", "nsteps", str(nsteps)]
-        if mpirun:
-            cmd = mpirun.split() + cmd
-        p = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        assert p.returncode == 0, p.stdout[-3000:]
-        a = read_thermo(tmp_path / f"log.{name}")[-1]
+        a = run_installed(build, (ROOT / f"examples/{folder}/in.{name}").read_text(), tmp_path, name,
+                          ("-var", "nsteps", str(nsteps)))
         ref = sorted((ROOT / f"examples/{folder}").glob(f"log.*.{name}.g++.1"))[-1]
         b = read_thermo(ref)[-1]
         common = [s for s in a["Step"] if s in set(b["Step"])]
@@ -91,24 +89,17 @@ def test_restart_keeps_the_time_on_installed_lammps(tmp_path, build):
     # so every schedule of `time` (and the dam break's halt on time) would start over. fix vcsph
     # keeps the time in its own record and sets it when its fix command reads that record
     # (FixVCSPH::restore_time): the reading run must start at the time the writing run ended
-    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
-    load = f"plugin load {build / 'vcsphplugin.so'}\n"
     text = (ROOT / "examples/dam-break/in.dam-break").read_text()
-    (tmp_path / "in.a").write_text(load + text.replace("run             ${nsteps}", "run 100\nwrite_restart half.rst"))
     lines = text.splitlines()
     start = lines.index(next(l for l in lines if l.startswith("pair_style")))
     body = [l for l in lines[start:] if not l.startswith(("run", "timestep", "dump"))]
-    reading = (load + "variable l equal 0.005\nvariable h equal 0.006\nread_restart half.rst\nRESET"
+    reading = ("variable l equal 0.005\nvariable h equal 0.006\nread_restart half.rst\nRESET"
                "group fluid type 1 3\ngroup wall type 2\n" + "\n".join(body) + "\nrun 0\n")
-    (tmp_path / "in.b").write_text(reading.replace("RESET", ""))
     # 29Sep2021's reset_timestep sets no time: one to the file's step before the fix command
     # must not count as a time the user chose (it lost the time, review of restore_time)
-    (tmp_path / "in.c").write_text(reading.replace("RESET", "reset_timestep 100\n"))
-    for name in ("a", "b", "c"):
-        p = subprocess.run([f"{PREFIX}/bin/lmp", "-in", f"in.{name}", "-log", f"log.{name}"], cwd=tmp_path,
-                           env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-        assert p.returncode == 0, p.stdout[-3000:]
-    ta, tb, tc = (read_thermo(tmp_path / f"log.{n}")[-1] for n in ("a", "b", "c"))
+    ta, tb, tc = (run_installed(build, deck, tmp_path, name, mpi=False) for name, deck in (
+        ("a", text.replace("run             ${nsteps}", "run 100\nwrite_restart half.rst")),
+        ("b", reading.replace("RESET", "")), ("c", reading.replace("RESET", "reset_timestep 100\n"))))
     print("end of the writing run", ta["Step"][-1], ta["Time"][-1], "start of the reading run", tb["Step"][0], tb["Time"][0])
     assert tb["Step"][0] == ta["Step"][-1] == 100
     assert ta["Time"][-1] > 0.01
@@ -122,13 +113,10 @@ def test_timestep_command_before_a_pre_no_run_on_installed_lammps(tmp_path, buil
     # adapt bounds a timestep command through reset_dt, which LAMMPS 2022 and later call from
     # that command; 29Sep2021's calls no fix, so a `run ... pre no` (no setup) takes the dt as
     # given for its first step and fix vcsph says so (vcsph_compat.h has no other way there)
-    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
     text = (ROOT / "examples/dam-break/in.dam-break").read_text()
     text = text.replace("thermo          ", "thermo          1\n#", 1).replace(
         "run             ${nsteps}", "run 20\ntimestep 0.0001\nrun 3 pre no")
-    (tmp_path / "in.t").write_text(f"plugin load {build / 'vcsphplugin.so'}\n" + text)
-    p = subprocess.run([f"{PREFIX}/bin/lmp", "-in", "in.t", "-log", "log.t"], cwd=tmp_path, env=env,
-                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    p = launch(build, text, tmp_path, "t", mpi=False)
     assert p.returncode == 0, p.stdout[-3000:]
     dt = read_thermo(tmp_path / "log.t")[-1]["f_sph[4]"]
     warned = "runs with the time step 0.0001 of a timestep command" in p.stdout
@@ -160,20 +148,13 @@ def test_kokkos_mode_is_an_error_on_installed_lammps(tmp_path, build):
     # it without -k on. With -k on, fix vcsph (no /kk variant) would move x and send it to the
     # ghosts inside final_integrate, between KOKKOS's host/device syncs, so the device copy of x
     # would go stale: an ERROR on every rank before the first step, not a wrong run or a hang
-    env = dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib")
-    lmp = f"{PREFIX}/bin/lmp"
-    info = subprocess.run([lmp, "-h"], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True).stdout
+    info = subprocess.run([f"{PREFIX}/bin/lmp", "-h"], env=dict(os.environ, LD_LIBRARY_PATH=f"{PREFIX}/lib"),
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True).stdout
     packages = info.split("Installed packages:")[-1].split("List of individual style options")[0].split()
     if "KOKKOS" not in packages:
         pytest.skip("that LAMMPS has no KOKKOS package")
-    deck = f"plugin load {build / 'vcsphplugin.so'}\n" + (ROOT / "examples/hydrostatic/in.hydrostatic").read_text()
-    (tmp_path / "in.k").write_text(deck)
-    cmd = [lmp, "-k", "on", "t", "1", "-sf", "kk", "-in", "in.k", "-log", "log.k", "-var", "nsteps", "20"]
-    mpirun = os.environ.get("VCSPH_MPIRUN")
-    if mpirun:
-        cmd = mpirun.split() + cmd
-    p = subprocess.run(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                       timeout=120)
+    p = launch(build, (ROOT / "examples/hydrostatic/in.hydrostatic").read_text(), tmp_path, "k",
+               ("-k", "on", "t", "1", "-sf", "kk", "-var", "nsteps", "20"), timeout=120)
     assert p.returncode != 0, p.stdout[-3000:]
     assert "ERROR: Fix vcsph has no Kokkos variant yet: run LAMMPS without -k on" in p.stdout, p.stdout[-3000:]
     assert "Step" not in (tmp_path / "log.k").read_text()  # stopped before any thermo output

@@ -151,13 +151,11 @@ def channel_deck(form, wall, g=0.1, top_u=0.0, nsteps=6000, procs=""):
     """vcsph.scenes.channel (2D channel periodic in x, 20 rows across, h = 1.2 l, mu = 1 Pa s,
     dt 5e-5 s) run for nsteps, dumped at the end; procs: a processors command. Returns the
     deck and the no-slip planes y0, y1 (half way between each wall's face row and the fluid's)."""
-    from vcsph.lattice import wall_standoff
     deck = scenes.channel(form=form, wall=wall, g=g, top_u=top_u, t_end=nsteps * 5.0e-5, dump=nsteps,
                           thermo=500)
     if procs:
         deck = deck.replace("atom_modify     map array\n", f"atom_modify     map array\n{procs}\n")
-    gap = wall_standoff("wendland", 2, 1.2 * CH_L, CH_L, 3)
-    return deck, gap / 2, CH_N * CH_L + 1.5 * gap
+    return (deck, *scenes.channel_planes())
 
 
 def _rows(workdir):
@@ -207,13 +205,12 @@ def test_poiseuille_flow_between_noslip_walls_in_3d(tmp_path):
     # 2D: 1.020), so the flow runs 1/0.934 faster than the analytic profile: measured +6.3 %
     # against it, and rms 0.63 % of u_max / mean -0.8 % against it divided by the factor;
     # asserted 3 % against the latter (the factor is the aligned rows', which slide)
-    from vcsph.lattice import shear_viscosity_factor, wall_standoff
+    from vcsph.lattice import shear_viscosity_factor
     g = 0.1
     deck = scenes.channel(dim=3, nx=4, nz=4, g=g, dump=6000, thermo=500)
     run_deck(deck, tmp_path)
     y, u = _rows(tmp_path)
-    gap = wall_standoff("wendland", 3, 1.2 * CH_L, CH_L, 3)
-    y0, y1 = gap / 2, CH_N * CH_L + 1.5 * gap
+    y0, y1 = scenes.channel_planes(dim=3)
     lat = shear_viscosity_factor("laplacian", "wendland", 3, 1.2 * CH_L, CH_L)
     ua = g / (2 * CH_NU * lat) * (y - y0) * (y1 - y)
     assert np.sqrt(np.mean((u - ua) ** 2)) < 0.03 * ua.max(), (u / ua)

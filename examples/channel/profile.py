@@ -15,7 +15,6 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from vcsph import analysis, scenes
-from vcsph.lattice import wall_standoff
 
 HERE = Path(__file__).resolve().parent
 LMP = str(Path(sys.executable).parent / "lmp")
@@ -32,8 +31,7 @@ def profile(deck, wd):
 
 
 def main():
-    gap = wall_standoff("wendland", 2, 1.2 * L, L, 3)
-    y0, y1 = gap / 2, N * L + 1.5 * gap
+    y0, y1 = scenes.channel_planes()
     runs = {"Poiseuille, laplacian, noslip": (scenes.channel(dump=6000), "pois"),
             "Poiseuille, standard, noslip": (scenes.channel(form="standard", dump=6000), "pois"),
             "Poiseuille, laplacian, slip": (scenes.channel(wall="slip", dump=6000), "plug"),

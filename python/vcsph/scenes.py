@@ -140,6 +140,20 @@ def _granular(name, phi, cohesion, rate):
             raise ValueError(f"{name}: {key} must be a finite number >= 0, got {v!r}")
 
 
+def _hl_band(name, hl):
+    """ValueError unless h/l lies in fix vcsph's band (ALGORITHM.md 1)."""
+    if not HL_MIN <= hl <= HL_MAX:
+        raise ValueError(f"{name}: h/l = {hl:.4g} is outside [{HL_MIN:g}, {HL_MAX:g}] (fix vcsph stops outside it); "
+                         "1.2 is a good default")
+
+
+def _wall_layers(kernel, dim, h, l):
+    """(layers, gap): the walls' thickness in spacings (>= 2h) and the fluid's rest standoff
+    from them beyond one spacing (ALGORITHM.md 6)."""
+    nl = math.ceil(2.0 * h / l - 1e-9)
+    return nl, wall_standoff(kernel, dim, h, l, nl)
+
+
 def _header(name, dim, comment, l, h, nsteps, nl):
     """A deck's first lines: what wrote it and how to run it, and the variables l, h, rho,
     nsteps (an index: -var nsteps N overrides it) and the wall thickness nb = nl l."""
@@ -167,17 +181,14 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
     if any(not (math.isfinite(x) and x > 0) for x in tank):
         raise ValueError(f"{name}: tank sizes must be finite and > 0, got {tank}")
     h = h if h is not None else hfac * l
-    if not HL_MIN <= h / l <= HL_MAX:
-        raise ValueError(f"{name}: h/l = {h / l:.4g} is outside [{HL_MIN:g}, {HL_MAX:g}] (fix vcsph stops outside it); "
-                         "1.2 is a good default")
+    _hl_band(name, h / l)
     if kernel not in ("wendland", "cubic"):
         raise ValueError(f"{name}: unknown kernel {kernel!r}; use 'wendland' or 'cubic'")
     if not (isinstance(mu, numbers.Real) and math.isfinite(mu) and mu >= 0):
         raise ValueError(f"{name}: viscosity mu must be >= 0 (0: none), got {mu}")
     if not (isinstance(tol, numbers.Real) and 0 < tol < 1):
         raise ValueError(f"{name}: tol must be in (0, 1), got {tol}")
-    nl = math.ceil(2.0 * h / l - 1e-9)
-    gap = wall_standoff(kernel, dim, h, l, nl)
+    nl, gap = _wall_layers(kernel, dim, h, l)
     lines = _header(name, dim, comment, l, h, nsteps, nl) + [
              "",
              "units           si",
@@ -350,14 +361,22 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
     return deck.replace("custom step time ke ", "custom step time c_kefluid ") if gate is not None else deck
 
 
+def channel_planes(l=1.0e-3, n=20, hfac=1.2, dim=2):
+    """(y0, y1): the no-slip planes of scenes.channel, half way between each wall's face row
+    and the fluid's (the fluid n rows across at the walls' rest standoff gap: y0 = gap/2,
+    y1 = n l + 3 gap/2)."""
+    _, gap = _wall_layers("wendland", dim, hfac * l, l)
+    return gap / 2, n * l + 1.5 * gap
+
+
 def channel(form="laplacian", wall="noslip", l=1.0e-3, n=20, nx=10, hfac=1.2, mu=1.0, g=0.1, top_u=0.0,
             tol=0.001, dt=5.0e-5, t_end=0.3, thermo=None, dump=0, dim=2, nz=4):
     """Channel periodic in x (and in z, nz columns deep, in 3D) between walls of boundary particles (3 layers at h = 1.2 l),
     n rows of fluid across at the walls' rest standoff: Poiseuille flow under fix gravity g
     along x, or Couette flow under the top wall moving at top_u (velocity, fix nve and fix
     setforce: a wall another fix moves). pair vcsph viscosity `form` mu with `wall` slip or
-    noslip; fixed dt (below the viscous limit 0.125 h^2 rho/mu). The no-slip planes lie half
-    way between each wall's face row and the fluid's: y0 = gap/2, y1 = n l + 3 gap/2. Thermo:
+    noslip; fixed dt (below the viscous limit 0.125 h^2 rho/mu); the no-slip planes:
+    channel_planes. Thermo:
     c_umean (the fluid's mean vx) and v_uexact, the steady mean of the analytic profile."""
     _common("channel", dim, None, l=l, hfac=hfac, dt=dt, t_end=t_end)
     _choice("channel", "form", form, ("laplacian", "standard"))
@@ -369,15 +388,13 @@ def channel(form="laplacian", wall="noslip", l=1.0e-3, n=20, nx=10, hfac=1.2, mu
     for key, v in (("g", g), ("top_u", top_u)):
         if not _finite(v):
             raise ValueError(f"channel: {key} must be a finite number, got {v!r}")
-    if not HL_MIN <= hfac <= HL_MAX:
-        raise ValueError(f"channel: h/l = {hfac:g} is outside [{HL_MIN:g}, {HL_MAX:g}]")
-    h, H, nu = hfac * l, n * l, mu / RHO_WATER
+    _hl_band("channel", hfac)
+    h, nu = hfac * l, mu / RHO_WATER
     if dt > 0.125 * h * h / nu:
         raise ValueError(f"channel: dt = {dt:g} s is above the viscous limit 0.125 h^2 rho/mu = "
                          f"{0.125 * h * h / nu:.3g} s; lower dt")
-    nb = math.ceil(2.0 * h / l - 1e-9)
-    gap = wall_standoff("wendland", dim, h, l, nb)
-    y0, y1 = gap / 2, H + 1.5 * gap
+    nb, gap = _wall_layers("wendland", dim, h, l)
+    y0, y1 = channel_planes(l, n, hfac, dim)
     nsteps = int(round(t_end / dt))
     thermo = _interval(thermo, nsteps, 30)
     # the steady mean over the rows, which sit evenly between y0 and y1
