@@ -403,6 +403,7 @@ def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, w
     ("scenes.channel(wall='sticky')", "wall must be one of 'noslip', 'slip'"),
     ("scenes.channel(dt=5e-4)", "above the viscous limit 0.125 h^2 rho/mu = 0.00018 s"),
     ("scenes.channel(n=1)", "needs n >= 2 rows across"),
+    ("scenes.dam_break(wall='sticky')", "wall must be one of 'slip', 'noslip', got 'sticky'"),
     ("scenes.dam_break(wall_h=2.0)", "wall_h (the walls' height in a) must exceed the column's 2, got 2.0"),
     ("scenes.dam_break(wall_h=float('nan'))", "wall_h must be a finite number > 0"),
     ("scenes.schedule_expr([(0.0, 1.5), (0.0, 1.0)])", "the times must increase"),
