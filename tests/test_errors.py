@@ -1309,3 +1309,59 @@ def test_commands_that_move_atoms_before_the_fix_is_defined_again_stop(workdir, 
                         "after read_restart define it before write_data, write_restart or balance") in out, out[-1500:]
     rc, log, out = run_deck(rest + FIX.format(fix="") + cmd + "\n" + RUN, workdir, check=False, name="in.c")
     assert rc == 0 and "ERROR" not in out, out[-1500:]
+
+
+LEAK_SCRIPT = r'''
+import ctypes
+from lammps import lammps
+class MallInfo(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_size_t) for n in
+                "arena ordblks smblks hblks hblkhd usmblks fsmblks uordblks fordblks keepcost".split()]
+libc = ctypes.CDLL("libc.so.6")
+libc.mallinfo2.restype = MallInfo
+L = lammps(cmdargs=["-log", "none", "-screen", "none"])
+L.commands_string("""
+units si
+dimension 2
+atom_style atomic
+lattice sq 0.01
+region b block 0 10 0 10 -0.5 0.5
+create_box 2 b
+create_atoms 1 region b
+mass * 0.1
+pair_style vcsph 0.012
+pair_coeff * *
+""")
+BAD = ["fix f all vcsph boundary nogroup omega 1 nosuchkeyword 3",
+       "fix f all vcsph boundary w wallfriction 0.3",
+       "fix f all vcsph granular 30 stressfactor 5",
+       "fix f all vcsph tol -1"]
+def fail_all():
+    n = 0
+    for c in BAD:
+        try:
+            L.command(c)
+        except Exception:
+            n += 1
+    return n
+for k in range(20):
+    fail_all()
+before = libc.mallinfo2().uordblks
+failed = sum(fail_all() for k in range(200))
+print("FAILED", failed, "GROWTH", libc.mallinfo2().uordblks - before)
+'''
+
+
+def test_failed_fix_commands_leak_nothing_in_library_mode(tmp_path):
+    # A Python driver catches the ERROR of a bad fix command (an exception in library mode) and
+    # goes on. The constructor's objects are owned by unique_ptr now; before, each failed command
+    # kept 624-684 bytes (valgrind: 4 blocks definitely lost per command, and this script's
+    # malloc count grew by 684 per command). Those commands' strings and LAMMPS's exception are
+    # freed, so after a warm-up the heap in use does not grow at all; 800 failed commands at
+    # one leaked block of 8 bytes would still show 6400.
+    (tmp_path / "leak.py").write_text(LEAK_SCRIPT)
+    p = run_python(["leak.py"], tmp_path)
+    m = re.search(r"FAILED (\d+) GROWTH (-?\d+)", p.stdout)
+    assert m, p.stdout[-2000:]
+    assert int(m.group(1)) == 800, p.stdout[-2000:]
+    assert int(m.group(2)) < 800, p.stdout[-2000:]

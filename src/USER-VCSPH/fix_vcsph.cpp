@@ -109,22 +109,22 @@ template <class Ball> static double ball_spread(MPI_Comm world, int n, int zero,
 FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), vref(nullptr), vol(nullptr), press(nullptr), vphi(nullptr), err(nullptr),
     sgr(nullptr), beta(nullptr), yld(nullptr), gfac(nullptr), bgroupbit(0), pair(nullptr),
-    bgroup_id(nullptr), nmax_scratch(0), vstar(nullptr), xstar(nullptr), anp(nullptr), ap(nullptr),
-    pq(nullptr), vphistar(nullptr), dhat(nullptr), siglat(nullptr), rhorest(nullptr),
-    efloor(nullptr), vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr),
-    cache_first(nullptr), cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr),
-    cand_j(nullptr), cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0),
-    wall_movers(0), vel_sent(0), dt_moved(0.0), xwn(nullptr), nmax_xwn(0), vtens(nullptr),
-    nmax_vtens(0), virial_now(0), virial_at_init(0), static_walls(0), boundary_new(0),
-    stepped_file(0), warned_start(0), warned_inputs(0), warned_others(0), created_since(0),
-    xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1),
-    rows_nall(-1), rows_lastcall(-1)
+    nmax_scratch(0), vstar(nullptr), xstar(nullptr), anp(nullptr), ap(nullptr), pq(nullptr),
+    vphistar(nullptr), dhat(nullptr), siglat(nullptr), rhorest(nullptr), efloor(nullptr),
+    vol_old(nullptr), edef(nullptr), ncache_max(0), cache_j(nullptr), cache_first(nullptr),
+    cache_num(nullptr), cache_g(nullptr), maxlocal_cache(0), vstar0(nullptr), cand_j(nullptr),
+    cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0), wall_movers(0), vel_sent(0),
+    dt_moved(0.0), xwn(nullptr), nmax_xwn(0), vtens(nullptr), nmax_vtens(0), virial_now(0),
+    virial_at_init(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0),
+    warned_inputs(0), warned_others(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1),
+    warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   vwall = nullptr;    // wall noslip's scratch (wall_velocities)
   nmax_vwall = 0;
-  table = new VCSPH::DeltaTable();
-  dp = new VCSPH::DruckerPrager();
-  rows = new VCSPH::FluidRows();
+  // owned through unique_ptr, so that an ERROR below (an exception in library mode) leaks none
+  table = std::make_unique<VCSPH::DeltaTable>();
+  dp = std::make_unique<VCSPH::DruckerPrager>();
+  rows = std::make_unique<VCSPH::FluidRows>();
   dim = domain->dimension;
   tol = 0.01;
   tolmax = 0.0;
@@ -209,8 +209,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
       iarg += 3;
     } else if (strcmp(arg[iarg], "boundary") == 0) {
       need(1);
-      delete[] bgroup_id;
-      bgroup_id = utils::strdup(arg[iarg + 1]);
+      bgroup_id = arg[iarg + 1];
       iarg += 2;
     } else if (strcmp(arg[iarg], "spacing") == 0) {
       need(1);
@@ -382,8 +381,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   size_vector = 7;
   global_freq = 1;
   // intensive but [5], the total fluid volume (thermo_modify norm yes divides it by the atoms)
-  extvector = -1;
-  extlist = new int[size_vector]{0, 0, 0, 0, 1, 0, 0};
+  extvector = -1;    // extlist is allocated at the end, after the last ERROR here
   restart_global = 1;
   restart_peratom = 1;
   // the SPH virial (pressure and friction here, viscosity in the pair style) only with
@@ -449,13 +447,11 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   table_h = 0.0;
   table_kernel = -1;
   comm_mode = 0;
+  extlist = new int[size_vector]{0, 0, 0, 0, 1, 0, 0};
 }
 
 FixVCSPH::~FixVCSPH()
 {
-  delete table;
-  delete dp;
-  delete rows;
   delete[] extlist;
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
@@ -497,7 +493,6 @@ FixVCSPH::~FixVCSPH()
   memory->destroy(cache_first);
   memory->destroy(cache_num);
   memory->destroy(xlist);
-  delete[] bgroup_id;
 }
 
 // adapt chooses the next step's dt at the end of each step, as fix dt/reset does
@@ -670,7 +665,7 @@ void FixVCSPH::check_run_setup()
                "Pair style vcsph wall noslip does not support fix deform remap v: the wall "
                "velocities across a sheared periodic boundary would miss the box's velocity; use "
                "wall slip (or remap x, with the walls outside the deform group)");
-  if (pair->wall_noslip && pair->mu > 0.0 && !bgroup_id && comm->me == 0)
+  if (pair->wall_noslip && pair->mu > 0.0 && bgroup_id.empty() && comm->me == 0)
     error->warning(FLERR,
                    "Pair style vcsph wall noslip: fix vcsph has no boundary group, so there are no "
                    "walls to hold the fluid (give fix vcsph ... boundary GROUP)");
@@ -744,7 +739,7 @@ void FixVCSPH::check_run_setup()
 void FixVCSPH::init_boundary_group()
 {
   bgroupbit = 0;
-  if (bgroup_id) {
+  if (!bgroup_id.empty()) {
     const int ig = group->find(bgroup_id);
     if (ig < 0) error->all(FLERR, "Fix vcsph: boundary group {} does not exist", bgroup_id);
     bgroupbit = group->bitmask[ig];

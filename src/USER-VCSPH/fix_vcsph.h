@@ -15,6 +15,7 @@ FixStyle(vcsph,FixVCSPH);
 
 #include "fix.h"
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -104,7 +105,7 @@ class FixVCSPH : public Fix {
 
  protected:
   PairVCSPH *pair;
-  VCSPH::DeltaTable *table;
+  std::unique_ptr<VCSPH::DeltaTable> table;
   int dim;
   int comm_mode;
 
@@ -114,7 +115,7 @@ class FixVCSPH : public Fix {
       maxfail;    // surface_floor: 0 bilateral, 1 floor, 2 relative
   int adaptive;
   double dtmax, cfl;
-  char *bgroup_id;
+  std::string bgroup_id;    // empty: no boundary keyword
   int weighted;    // 1: volume-weighted density (paper Eq. 8), 0: Solenthaler & Pajarola 2008
 
   // granular material (ALGORITHM.md 8): a subgroup of the fluid group, off unless asked for
@@ -125,7 +126,7 @@ class FixVCSPH : public Fix {
   int gshear;      // dpfit shear (1) or bui (0)
   int gmemory;     // stressmemory: s carries over between steps (ALGORITHM.md 8 leaves it open)
   int gpmemory;    // pressurememory: the velocity-level part of p carries over too
-  VCSPH::DruckerPrager *dp;
+  std::unique_ptr<VCSPH::DruckerPrager> dp;
   double vrange_lo, vrange_hi;
 
   // volume schedules (ALGORITHM.md 2): V = V_ref r, r from a variable, per group
@@ -216,8 +217,9 @@ class FixVCSPH : public Fix {
   int step_open;         // a step began and did not reach its end (an error stopped it)
   double **xlist;        // owned positions at the last neighbour build (the list's reach)
   int maxxlist, nxlist, warned_reach, warned_missed;
-  double boxlist[6];         // box at that build (ghost image shifts change with it)
-  VCSPH::FluidRows *rows;    // neighbour rows of the owned fluid (2h + skin), built with the lists
+  double boxlist[6];    // box at that build (ghost image shifts change with it)
+  std::unique_ptr<VCSPH::FluidRows>
+      rows;    // neighbour rows of the owned fluid (2h + skin), built with the lists
   int rows_nlocal, rows_nall;    // atom counts and LAMMPS build step the rows were built for
   bigint rows_lastcall;
   void build_rows();
