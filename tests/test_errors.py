@@ -55,7 +55,7 @@ CASES = {
     "negative tolerance": (deck(fix="tol -0.01"), "tol must be in (0,1)"),
     "unknown fix keyword": (deck(fix="colour blue"), "Unknown fix vcsph keyword: colour"),
     "unknown pair keyword": (BASE.format(style="atomic") + "pair_style vcsph 0.012 smooth yes\n",
-                             "Unknown pair_style vcsph keyword: smooth"),
+                             "Unknown pair_style vcsph keyword: smooth (the keywords: kernel viscosity wall)"),
     "unknown kernel": (BASE.format(style="atomic") + "pair_style vcsph 0.012 kernel gauss\n",
                        "unknown kernel gauss"),
     "bad iter": (deck(fix="iter 5 2"), "iter needs 1 <= min <= max"),
@@ -177,11 +177,19 @@ CASES = {
                             .replace("group wall type 2\n", "group wall type 2\n"
                                      "group dyn dynamic fluid region fl every 1\n"),
                             "fluid group dyn is dynamic"),
-    # a free surface under "surface bilateral" blows up at step 1 whatever the step; with adapt
-    # on, the message no longer says "use keyword adapt"
-    "instability with adapt": (deck(fix="surface bilateral adapt 1e-4 0.25",
-                                    extra="fix g fluid gravity 9.81 vector 0 -1 0\nneighbor 0.01 bin\n"),
-                               "the adaptive step did not hold it: lower the adapt cfl or dtmax"),
+    # a free surface under "surface bilateral" blows up at step 1 whatever the step: the start
+    # WARNED of its deficit and of what removes it, and the ERROR names that, not the time step
+    "instability after a far start": (deck(fix="surface bilateral adapt 1e-4 0.25",
+                                           extra="fix g fluid gravity 9.81 vector 0 -1 0\nneighbor 0.01 bin\n"),
+                                      "the run started far from rest density (the WARNING at its start): "
+                                      "mend what it names"),
+    # a force of 1e8 N from step 3, which adapt's choice at the end of step 2 cannot foresee; with
+    # adapt on, the message no longer says "use keyword adapt"
+    "instability with adapt": (deck(fix="adapt 1e-4 0.25",
+                                    extra="variable fx equal (step>=3)*1e8\nfix kick fluid addforce v_fx 0 0\n"
+                                          "neighbor 0.01 bin\n").replace("run 2", "run 6"),
+                               "instability at step 3: atom 1 has a non-finite state or moved more than h in "
+                               "one step; the adaptive step did not hold it: lower the adapt cfl or dtmax"),
     "compute after unfix": (deck(extra="compute c fluid vcsph/atom\ncompute s fluid reduce sum c_c[1]\n")
                             + "unfix sph\nprint \"V = $(c_s)\"\n", "Compute vcsph/atom requires fix vcsph"),
     # third fuzzing pass: a subnormal dt^2 (1/dt^2 = inf) passed the check and blew up as an
@@ -1098,9 +1106,14 @@ def test_atoms_at_one_place_are_an_error_and_a_crowded_start_warns(workdir, np_)
     m = re.search(r"WARNING: Fix vcsph: at the start atom (\d+) is (\S+) % above its rest density", out)
     assert m, out[-1500:]
     assert 15 < float(m.group(2)) < 30  # 22.0 % measured; the warning's threshold is 15 %
-    # the control: the plain lattice is silent
+    # the crowding lifts atoms beside the wall too (14.6 % two rows away): the wall check, which
+    # would blame the wall, leaves this start to the crowding warning
+    assert AT_WALL not in out, out[-1500:]
+    # the control: the plain lattice is silent of crowding (beside BASE's wall the fluid starts
+    # 5 % over, which the wall check names)
     rc, log, out = run_deck(deck(), workdir / "plain", np=np_, check=False)
-    assert rc == 0 and "at the start atom" not in out, out[-1500:]
+    assert rc == 0 and not re.search(r"at the start atom \d+ is", out), out[-1500:]
+    assert re.search(r"at the start atom \d+, next to the boundary group, is 5\.0\d % above", out), out[-1500:]
 
 
 @pytest.mark.parametrize("np_,first", [(1, "run 2"), (2, "run 2"), (1, "run 0")])
@@ -1121,13 +1134,14 @@ def test_an_atom_crowded_in_between_runs_warns_at_the_next_setup(workdir, np_, f
     # the control: later runs of the lattice alone are silent
     rc, log, out = run_deck(deck().replace("run 2", f"{first}\nrun 2\nrun 1"), workdir / "plain",
                             np=np_, check=False)
-    assert rc == 0 and "above its rest density" not in out, out[-1500:]
+    assert rc == 0 and "since the last run" not in out, out[-1500:]
     # a crowded start says so once: a `run 0` and the run after it (no step, no new atom
     # between) do not repeat it as atoms "placed since the last run" (a review)
     rc, log, out = run_deck(deck(extra=at).replace("run 2", f"{first}\nrun 2"), workdir / "start",
                             np=np_, check=False)
     assert rc == 0, out[-1500:]
-    assert out.count("above its rest density") == 1, out[-1500:]
+    assert out.count("above its rest density (the mean error") == 1, out[-1500:]
+    assert "since the last run" not in out, out[-1500:]
     assert "WARNING: Fix vcsph: at the start atom" in out
 
 
@@ -1296,6 +1310,17 @@ def test_builders_name_an_argument_given_none():
     assert tried > 100
 
 
+def test_delete_atoms_overlap_before_the_fix_names_itself(workdir):
+    # a user review put delete_atoms overlap (as the coincident-atoms ERROR advises) after
+    # pair_style and before fix vcsph; the ERROR spoke only of read_restart. After the fix it runs
+    d = BASE.format(style="atomic") + PAIR.format(h=0.012)
+    rc, log, out = run_deck(d + "delete_atoms overlap 0.001 all all\n", workdir, check=False)
+    assert rc != 0 and "(delete_atoms overlap, write_data" in out, out[-1500:]
+    rc, log, out = run_deck(d + FIX.format(fix="") + "delete_atoms overlap 0.001 all all\n" + RUN,
+                            workdir, check=False, name="in.b")
+    assert rc == 0 and "ERROR" not in out, out[-1500:]
+
+
 @pytest.mark.parametrize("cmd", ["write_data x.data", "write_restart r2.restart", "balance 1.0 x uniform"])
 def test_commands_that_move_atoms_before_the_fix_is_defined_again_stop(workdir, cmd):
     # after read_restart, these initialize the styles and move or sort the atoms, and LAMMPS then
@@ -1306,7 +1331,8 @@ def test_commands_that_move_atoms_before_the_fix_is_defined_again_stop(workdir, 
     rest = "read_restart r.restart\n"
     rc, log, out = run_deck(rest + cmd + "\n" + FIX.format(fix="") + RUN, workdir, check=False, name="in.b")
     assert rc != 0 and ("Pair style vcsph requires fix vcsph (it owns the particle volumes and integrates); "
-                        "after read_restart define it before write_data, write_restart or balance") in out, out[-1500:]
+                        "define it before commands that initialise the force field outside a run") in out, out[-1500:]
+    assert "after read_restart these would lose the volumes" in out, out[-1500:]
     rc, log, out = run_deck(rest + FIX.format(fix="") + cmd + "\n" + RUN, workdir, check=False, name="in.c")
     assert rc == 0 and "ERROR" not in out, out[-1500:]
 
@@ -1365,3 +1391,57 @@ def test_failed_fix_commands_leak_nothing_in_library_mode(tmp_path):
     assert m, p.stdout[-2000:]
     assert int(m.group(1)) == 800, p.stdout[-2000:]
     assert int(m.group(2)) < 800, p.stdout[-2000:]
+
+
+WALL_THERMO = "thermo_style custom step ke f_sph[2] f_sph[3]\nthermo 1\n"
+AT_WALL = "next to the boundary group, is"
+
+
+def test_fluid_one_spacing_from_the_walls_warns_and_the_standoff_silences_it(workdir):
+    # BASE builds walls and fluid on one lattice, as a user's create_atoms deck does: the
+    # wall's face row has an Akinci V_b above l^d, so the fluid column beside it starts 5 %
+    # over its rest density, and the first steps throw it off (no gravity here: all of the
+    # kinetic energy is that kick). Moved off by the rest standoff, it starts at rest
+    from vcsph.lattice import wall_standoff
+    gap = wall_standoff("wendland", 2, 0.012, 0.01, 3)
+    assert 0.07 < gap / 0.01 < 0.085   # the 0.078 l that the warning and the doc quote
+    plain = deck(extra=WALL_THERMO)
+    moved = plain.replace("group wall type 2\n",
+                          f"group wall type 2\ndisplace_atoms fluid move {gap} 0 0 units box\n")
+    ke, said = {}, {}
+    for name, d in (("plain", plain), ("moved", moved)):
+        _, log, out = run_deck(d, workdir / name)
+        said[name] = AT_WALL in out
+        ke[name] = read_thermo(log)[-1]["KinEng"][-1]
+    assert said == {"plain": True, "moved": False}
+    # measured 7.8 J against 0.036 J after two steps of 1e-4 s: the warning is about a real kick
+    assert ke["plain"] > 50 * ke["moved"], ke
+
+
+def test_walls_thinner_than_the_support_are_named_as_such(workdir):
+    # one layer of wall (2h = 2.4 l needs three): its V_b is larger still (12 % over density
+    # beside it); the start check named "overlapping regions?" before (user review)
+    d = deck(extra=WALL_THERMO).replace("region wl block -0.03 0", "region wl block -0.01 0")
+    _, log, out = run_deck(d, workdir)
+    assert AT_WALL in out and "the walls are thinner than the support 2h = 0.024" in out, out[-2000:]
+    assert "overlapping regions?" not in out, out[-2000:]
+
+
+def test_an_instability_after_a_far_start_names_the_start_not_the_time_step(workdir):
+    # a second fluid lattice offset by half a spacing (83 % mean error): the first step throws
+    # the atoms apart, and the ERROR used to advise a smaller time step, which makes it worse
+    d = deck().replace("create_atoms 2 region wl\n",
+                       "create_atoms 2 region wl\nlattice sq 0.01 origin 0 0 0\ncreate_atoms 1 region fl\n")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc != 0 and "instability at step 1" in out, out[-2000:]
+    assert "the run started far from rest density" in out and "reduce the time step" not in out, out[-2000:]
+
+
+@pytest.mark.parametrize("skin, warns", [(None, True), (0.01, False)])
+def test_a_skin_far_below_the_spacing_under_adapt_is_warned_of(workdir, skin, warns):
+    # LAMMPS's si default skin 0.001 is 0.1 l here: adapt's skin term then takes over from cfl
+    # (the user review's dam break took 2020 steps instead of 510); the scenes' skin l does not
+    extra = WALL_THERMO + (f"neighbor {skin} bin\n" if skin else "")
+    d = deck(fix="adapt 1e-3 0.25", extra=extra)
+    _, log, out = run_deck(d, workdir)
+    assert ("the neighbour skin 0.001 is 0.1 l" in out and "give `neighbor 0.01 bin`" in out) == warns, out[-2000:]

@@ -328,13 +328,19 @@ def test_a_force_fix_after_fix_vcsph_is_warned_of_for_the_first_step(tmp_path):
     assert grav in base
     swapped = base.replace(grav, "").replace("compute         sph fluid vcsph/atom\n",
                                              grav + "compute         sph fluid vcsph/atom\n")
+    # enforce2d after fix vcsph (the usual habit) only zeroes z components that a 2D run lacks:
+    # no warning, and the same steps (user review: it warned)
+    e2d = base.replace("compute         sph fluid vcsph/atom\n",
+                       "fix             e2d all enforce2d\ncompute         sph fluid vcsph/atom\n")
+    assert "enforce2d" in e2d
     dts, said = {}, {}
-    for name, deck in (("before", base), ("after", swapped)):
+    for name, deck in (("before", base), ("after", swapped), ("e2d", e2d)):
         _, log, out = run_deck(deck, tmp_path / name, variables={"nsteps": 2})
         dts[name] = read_thermo(log)[-1]["f_sph[4]"][1]
-        said[name] = "fix grav (gravity) acts on the fluid but comes after fix vcsph" in out
-    assert said == {"before": False, "after": True}
+        said[name] = "acts on the fluid but comes after fix vcsph" in out
+    assert said == {"before": False, "after": True, "e2d": False}
     assert dts["after"] > 5 * dts["before"]  # the effect the warning is about (12.8x measured)
+    assert dts["e2d"] == dts["before"]
 
 
 def test_a_much_shorter_step_between_runs_warns_of_the_compression_it_releases(tmp_path):

@@ -116,8 +116,8 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0), wall_movers(0), vel_sent(0),
     dt_moved(0.0), xwn(nullptr), nmax_xwn(0), vtens(nullptr), nmax_vtens(0), virial_now(0),
     virial_at_init(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0),
-    warned_inputs(0), warned_others(0), created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1),
-    warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    start_far(0), warned_inputs(0), warned_others(0), created_since(0), xlist(nullptr), maxxlist(0),
+    nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   vwall = nullptr;    // wall noslip's scratch (wall_velocities)
   nmax_vwall = 0;
@@ -1227,10 +1227,36 @@ void FixVCSPH::setup(int vflag)
                      "meant, e.g. a loose granular packing, ignore this)",
                      100.0 * under, -100.0 * err_max, apart);
   }
+  // fluid placed one spacing from the walls (one lattice for both, the usual create_atoms deck)
+  // or walls thinner than 2h: the Akinci V_b of a wall's face row exceeds l^d, so the first
+  // fluid row starts over-dense (user review: 4.3-5.4 % in 2D and 3D, 16 % for one layer; the
+  // examples start below 1.6 %) and the first step throws it off at about e l/dt
+  // Atoms crowded by a fluid atom are left out (check_crowding's cause), and the check is
+  // skipped when the largest error is such an atom's, which also lifts its neighbours beside
+  // a wall (a test's atom 0.3 l from another: 22 %, and 14.6 % at a wall atom two rows away)
+  double wall_emax = -1.0;
+  if (first_check && bgroupbit && err_avg <= far) wall_emax = wall_max_error();
+  const bool crowded = first_check && err_avg <= far && err_max > 0.15 && wall_emax != err_max;
+  const bool at_wall = !crowded && wall_emax > MAX(0.03, 2.0 * tol);
+  if (at_wall) {
+    const tagint who = lowest_fluid_tag([&](int i) {
+      return nan_as_inf(err[i]) == wall_emax && next_to_wall(i);
+    });
+    if (comm->me == 0)
+      error->warning(FLERR,
+                     "Fix vcsph: at the start atom {}, next to the boundary group, is {:.3g} % "
+                     "above its rest density (mean error {:.3g} %): the fluid lies closer to the "
+                     "walls than their rest standoff, or the walls are thinner than the support "
+                     "2h = {:.4g}, and the first step pushes it off at about e l/dt (a smaller "
+                     "time step makes that faster); move the fluid off each wall by the standoff "
+                     "(vcsph.lattice.wall_standoff; Wendland, h = 1.2 l, 3 layers: 0.078 l in 2D, "
+                     "0.072 l in 3D) with displace_atoms, and build walls of at least 2h/l layers",
+                     who, 100.0 * wall_emax, 100.0 * err_avg, 2.0 * pair->h);
+  }
   // a few atoms much closer than their volumes allow (overlapping regions, atoms set by hand):
   // a low mean hides them (an extra atom in a lattice: 22 % at 0.3 l from another; the
-  // examples start below 7 % at every atom)
-  if (first_check && err_avg <= far && err_max > 0.15) {
+  // examples start below 7 % at every atom); not for an atom beside the walls, named above
+  if (crowded) {
     const tagint who = max_error_atom();
     if (comm->me == 0)
       error->warning(FLERR,
@@ -1239,6 +1265,10 @@ void FixVCSPH::setup(int vflag)
                      "(overlapping regions?), which the first step pushes apart",
                      who, 100.0 * err_max, 100.0 * err_avg);
   }
+  // the instability ERROR of the first steps names this cause instead of the time step
+  if (first_check)
+    start_far = err_avg > far || deficit > far || at_wall || err_max > 0.15 ||
+        (apart > 1.08 && std::isfinite(apart));
   if (!stepped()) warned_start = 1;
   // later setups (also after a first `run 0`), from the density at x^n, where the fluid moved
   // (steps) or gained atoms since the last setup: not a second `run 0` or a rerun snapshot,
@@ -1309,6 +1339,35 @@ double FixVCSPH::nearest_spacing_ratio() const
   return all;
 }
 
+// does fluid atom i have a boundary atom among the x^n pass's pairs (within 2h), and no fluid
+// atom closer than 0.75 V_i^(1/d)? (one that close is the crowding that check_crowding names)
+bool FixVCSPH::next_to_wall(int i) const
+{
+  double **x = atom->x;
+  const double lim = 0.75 * pow(vol[i], 1.0 / dim);
+  bool wall = false;
+  for (int c = cache_first[i]; c < cache_first[i] + cache_num[i]; c++) {
+    const int j = cache_j[c];
+    if (atom->mask[j] & bgroupbit) {
+      wall = true;
+      continue;
+    }
+    const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+    if (dx * dx + dy * dy + dz * dz < lim * lim) return false;
+  }
+  return wall;
+}
+
+// the largest density error at x^n over the fluid atoms next to a wall, -1 without (collective)
+double FixVCSPH::wall_max_error() const
+{
+  double mine = -1.0, all;
+  for (int i = 0; cache_num && i < atom->nlocal; i++)
+    if ((atom->mask[i] & groupbit) && next_to_wall(i)) mine = max_keep_nan(mine, err[i]);
+  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+  return all;
+}
+
 // Modify::setup calls the fixes' setup in the order of the fix commands: a force fix defined
 // after this one (gravity, addforce) has not yet added its force to f when setup reads it for
 // adapt's first step, which then misses the acceleration and depth limits (ALGORITHM.md 9:
@@ -1322,6 +1381,9 @@ void FixVCSPH::check_later_forces()
   for (int k = me_index + 1; k < modify->nfix; k++) {
     Fix *other = modify->fix[k];
     if (!(modify->fmask[k] & POST_FORCE) || !fluid_atoms_in(other->groupbit)) continue;
+    // enforce2d only zeroes the z components, which a 2D run's forces lack (user review: the
+    // thermo is the same bit for bit in either order)
+    if (utils::strmatch(other->style, "^enforce2d")) continue;
     if (comm->me == 0)
       error->warning(FLERR,
                      "Fix vcsph: fix {} ({}) acts on the fluid but comes after fix vcsph, so its "
@@ -1808,14 +1870,16 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
     error->all(FLERR,
                "Fix vcsph: h too small for the spacing at step {}: h/l = {:.6g} < {} (V = {:.4g}) "
                "leaves too few neighbours in the support (2h); use h >= 0.85 l = {:.4g} "
-               "(1.2 l is a good default)",
+               "(1.2 l is a good default), or check keywords spacing and volume (l = V^(1/d) "
+               "comes from them or the lattice, not from the positions)",
                update->ntimestep, hl_min, HL_MIN, vmax, outward4(0.85 * lmax, true));
   if (hl_max > HL_MAX)
     error->all(
         FLERR,
         "Fix vcsph: h too large for the spacing at step {}: h/l = {:.6g} > {} (V = {:.4g}) puts "
         "about {:.3g} particles in the support (2h) of each; use h <= {} l = {:.4g} (1.2 l is a "
-        "good default)",
+        "good default), or check keywords spacing and volume (l = V^(1/d) comes from them or the "
+        "lattice, not from the positions)",
         update->ntimestep, hl_max, HL_MAX, vmin,
         (dim == 3 ? 4.0 / 3.0 * VCSPH_PI * 8.0 : VCSPH_PI * 4.0) * pow(hl_max, dim), HL_MAX,
         outward4(HL_MAX * lmin, false));
@@ -2634,6 +2698,20 @@ void FixVCSPH::choose_dt(int when)
   // x* = x + dt v* must stay inside the neighbour list: a step may use a quarter of the skin
   const double vskin = MAX(vmax, vwall);
   if (vskin > 0.0 && neighbor->skin > 0.0) dt = MIN(dt, 0.25 * neighbor->skin / vskin);
+  // LAMMPS's default skin (0.001 m in si, 0.3 sigma in lj) is far below most spacings, and the
+  // skin term then halves the step or more (user review: 2020 steps instead of 510 with a skin
+  // of l in the 2D dam break, where the column also rose)
+  if (when == DT_SETUP && !warned_skin && neighbor->skin < 2.0 * cfl * lmin) {
+    warned_skin = 1;
+    if (comm->me == 0)
+      error->warning(FLERR,
+                     "Fix vcsph: the neighbour skin {:.4g} is {:.3g} l (l = V_min^(1/d) = "
+                     "{:.4g}), and adapt keeps each step's move below skin/4: that limits the "
+                     "time step {:.3g} times more than cfl {} does; give `neighbor {:.4g} bin` (a "
+                     "skin of 4 cfl l, from which cfl binds; the example decks use the skin l)",
+                     neighbor->skin, neighbor->skin / lmin, lmin, 4.0 * cfl * lmin / neighbor->skin,
+                     cfl, 4.0 * cfl * lmin);
+  }
   // grow gently, the estimates lag one step; the first choice of the fix's life (not of a run:
   // a restart or a second run continues the ramp) takes the estimate, since a deck's initial
   // timestep may be far below it (LAMMPS's SI default 1e-8 s) and PCISPH removes the initial
@@ -3290,10 +3368,15 @@ void FixVCSPH::check_stability()
                "Fix vcsph: instability at step {}: atom {} has a non-finite state or moved more "
                "than h in one step; {}{}",
                update->ntimestep, gbad,
-               adaptive
-                   ? "the adaptive step did not hold it: lower the adapt cfl or dtmax, and check "
-                     "the scene (masses, volumes, viscosity, surface mode) for the cause"
-                   : "reduce the time step (or use keyword adapt)",
+               (start_far && steps_total < 2)
+                   ? "the run started far from rest density (the WARNING at its start): mend "
+                     "what it names (the initial positions, volumes or surface mode), which no "
+                     "time step cures"
+                   : (adaptive
+                          ? "the adaptive step did not hold it: lower the adapt cfl or dtmax, and "
+                            "check the scene (masses, volumes, viscosity, surface mode) for the "
+                            "cause"
+                          : "reduce the time step (or use keyword adapt)"),
                overfull_hint());
 }
 

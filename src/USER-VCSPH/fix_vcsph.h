@@ -210,6 +210,8 @@ class FixVCSPH : public Fix {
   int boundary_new;      // a boundary atom was created on this rank since the last V_b
   int stepped_file;      // read from a restart file written after steps of the writing fix
   int warned_start;      // the start density check ran (once per fix)
+  int start_far;         // that check warned: the state started far from rest density
+  int warned_skin;       // adapt's skin term binds far below cfl (once per fix)
   int warned_inputs;     // the once-per-fix checks of inputs that have no effect ran
   int warned_others;     // atoms of non-fluid types in neither group were named (once per fix)
   int created_since;     // a fluid atom was created since the last volume update
@@ -282,6 +284,8 @@ class FixVCSPH : public Fix {
   void check_orphans();
   void check_velocities();
   double nearest_spacing_ratio() const;
+  bool next_to_wall(int i) const;
+  double wall_max_error() const;
   void check_inputs_once();
   void check_crowding();
   void restore_time(double file_time, bigint file_step);    // of a restart file

@@ -147,7 +147,9 @@ void PairVCSPH::settings(int narg, char **arg)
                    arg[iarg + 1]);
       iarg += 2;
     } else
-      error->all(FLERR, "Unknown pair_style vcsph keyword: {}", arg[iarg]);
+      error->all(FLERR,
+                 "Unknown pair_style vcsph keyword: {} (the keywords: kernel viscosity wall)",
+                 arg[iarg]);
   }
   // fix vcsph's reverse comm of the wall noslip sums, also under newton off (Comm::init sizes
   // reverse buffers by the pair's comm_reverse_off then, not by the fixes'; pair_style hybrid
@@ -183,8 +185,9 @@ void PairVCSPH::init_style()
         FLERR,
         "Pair style vcsph requires fix vcsph (it owns the particle volumes and integrates){}",
         update->whichflag == 0
-            ? "; after read_restart define it before write_data, write_restart or balance, "
-              "which would lose the volumes LAMMPS keeps for it"
+            ? "; define it before commands that initialise the force field outside a run "
+              "(delete_atoms overlap, write_data, write_restart, balance; after read_restart "
+              "these would lose the volumes LAMMPS keeps for the fix)"
             : "");
   fix = dynamic_cast<FixVCSPH *>(find_fix_by_style(modify, "vcsph"));
   kernel->setup(kernel_type, domain->dimension, h);
