@@ -116,8 +116,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0), wall_movers(0), vel_sent(0),
     dt_moved(0.0), xwn(nullptr), nmax_xwn(0), vtens(nullptr), nmax_vtens(0), virial_now(0),
     virial_at_init(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0),
-    start_far(0), warned_inputs(0), warned_others(0), created_since(0), xlist(nullptr), maxxlist(0),
-    nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
+    start_far(0), warned_skin(0), warned_inputs(0), warned_others(0), created_since(0),
+    xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1),
+    rows_nall(-1), rows_lastcall(-1)
 {
   vwall = nullptr;    // wall noslip's scratch (wall_velocities)
   nmax_vwall = 0;
