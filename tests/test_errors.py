@@ -1445,3 +1445,27 @@ def test_a_skin_far_below_the_spacing_under_adapt_is_warned_of(workdir, skin, wa
     d = deck(fix="adapt 1e-3 0.25", extra=extra)
     _, log, out = run_deck(d, workdir)
     assert ("the neighbour skin 0.001 is 0.1 l" in out and "give `neighbor 0.01 bin`" in out) == warns, out[-2000:]
+
+
+COHESION_CREEPS = "so a standing cohesive face creeps whatever the cohesion; give pressurememory yes"
+
+
+@pytest.mark.parametrize("fix, warns", [
+    ("granular fluid 30 200 0", True),
+    ("granular fluid 30 200 0 pressurememory yes", False),
+    ("granular fluid 30 200 0 pressurememory no", False),   # said: the creep is meant
+    ("granular fluid 30 0 1", False),                       # no cohesion, nothing to hold
+])
+def test_cohesion_without_kept_pressure_warns(workdir, fix, warns):
+    # a user review's cohesive column at 0.07 H_c bulged 0.62 widths in 1.5 s, as much at
+    # 1000 times the cohesion, with no word; pressurememory yes held it (doc/granular_limits.rst)
+    rc, log, out = run_deck(deck(fix=fix), workdir, check=False)
+    assert rc == 0, out[-1500:]
+    assert (COHESION_CREEPS in out) == warns, out[-1500:]
+
+
+@pytest.mark.parametrize("phi, warns", [("0.5", True), ("30", False)])
+def test_a_friction_angle_that_looks_like_radians_warns(workdir, phi, warns):
+    rc, log, out = run_deck(deck(fix=f"granular fluid {phi} 0 1"), workdir, check=False)
+    assert rc == 0, out[-1500:]
+    assert ("is in degrees: an angle in radians?" in out) == warns, out[-1500:]

@@ -409,3 +409,28 @@ def test_a_schedule_that_a_later_one_overrides_for_all_its_atoms_warns(workdir, 
     else:
         assert "overrides" not in out, out[-1500:]
         assert vs == pytest.approx(50e-4 * 1.1 + 50e-4, rel=1e-9)
+
+
+def test_too_small_a_volume_names_the_smallest_volume_h_allows(workdir):
+    # a shrinking schedule (or a small vref) past h/l = 4: the ERROR used to offer only a
+    # smaller h, which moves the failure a step later (user review); it now names the smallest
+    # V that this h allows, (h/4)^2 = 9e-06 for h = 0.012 in 2D (ratio 0.05: V = 5e-06)
+    rc, log, out = run_deck(sched_deck("0.05", steps=0), workdir, check=False)
+    assert rc != 0 and "h too large for the spacing" in out, out[-2000:]
+    assert "or volumes V >= (h/4)^2 = 9e-06" in out and "keep a shrinking schedule's ratio above" in out, out[-2000:]
+
+
+def test_a_schedule_jump_is_named_by_the_instability_and_the_solver_warnings(workdir):
+    # +30 % in step 2 at dt 1e-3: the rate WARNING, then the step blows up; the ERROR used to
+    # say "reduce the time step" (or, after a far start, blame the start), and a non-converged
+    # step with a rate above tol said "below the rate warning" (user review)
+    d = sched_deck("1+0.3*(step>=2)", steps=4).replace("timestep 1e-5", "timestep 1e-3")
+    rc, log, out = run_deck(d, workdir, check=False)
+    assert rc != 0 and RATE in out, out[-2000:]
+    assert re.search(r"instability at step 2: .*the volume schedule changed V by 26\.2 % \(\|ln\(V'/V\)\|\) "
+                     r"in this step, more than tol \(the rate WARNING\): ramp it more slowly", out), out[-2000:]
+    # a shrink by 1/40 per step (2.6 % at step 1) does not converge at step 3 (dt 1e-5): the
+    # warning says the rate is above tol
+    rc, log, out = run_deck(sched_deck("1-step/40", steps=4), workdir / "slow", check=False)
+    assert "PCISPH not converged" in out and "more than tol (the rate WARNING)" in out, out[-2000:]
+    assert "below the rate warning" not in out, out[-2000:]

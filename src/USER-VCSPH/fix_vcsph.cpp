@@ -150,6 +150,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   gshear = 0;
   gmemory = 1;
   gpmemory = 0;
+  int gpmemory_given = 0;
   fbnd = nullptr;
   pkeep = nullptr;
   strial = nullptr;
@@ -335,6 +336,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "pressurememory") == 0) {
       need(1);
       gpmemory = VCSPH::logical(FLERR, arg[iarg + 1], lmp);
+      gpmemory_given = 1;
       granular_kw = 1;
       iarg += 2;
     } else if (strcmp(arg[iarg], "dpfit") == 0) {
@@ -417,6 +419,18 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
           "that limit (the default here is {:.3g}, 0.8 of it at most)",
           gstress, fmax, omega, dim, fdef);
     dp->setup(gphi * VCSPH_PI / 180.0, gshear);
+    if (comm->me == 0 && gphi < 2.0)
+      error->warning(
+          FLERR, "Fix vcsph: granular friction angle {} is in degrees: an angle in radians?", gphi);
+    // cohesion with the pressure restarted every step: a standing cohesive face creeps, as
+    // fast at 1000 times the cohesion (a user review: 0.62 widths in 1.5 s at 0.07 H_c)
+    if (comm->me == 0 && gcoh > 0.0 && gmemory && !gpmemory_given)
+      error->warning(FLERR,
+                     "Fix vcsph: granular cohesion {} with pressurememory no (the default): the "
+                     "pressure restarts from 0 every step, so a standing cohesive face creeps "
+                     "whatever the cohesion; give pressurememory yes to hold it (pressurememory "
+                     "no says that the creep is meant)",
+                     gcoh);
     if (gmu_wall < 0.0) gmu_wall = tan(gphi * VCSPH_PI / 180.0);
   }
 
@@ -1871,19 +1885,22 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
     error->all(FLERR,
                "Fix vcsph: h too small for the spacing at step {}: h/l = {:.6g} < {} (V = {:.4g}) "
                "leaves too few neighbours in the support (2h); use h >= 0.85 l = {:.4g} "
-               "(1.2 l is a good default), or check keywords spacing and volume (l = V^(1/d) "
-               "comes from them or the lattice, not from the positions)",
-               update->ntimestep, hl_min, HL_MIN, vmax, outward4(0.85 * lmax, true));
+               "(1.2 l is a good default), or volumes V <= (h/0.85)^{} = {:.4g} (l = V^(1/d) "
+               "comes from keyword spacing or vref, or the lattice, times a volume schedule's "
+               "ratio; not from the positions)",
+               update->ntimestep, hl_min, HL_MIN, vmax, outward4(0.85 * lmax, true), dim,
+               pow(pair->h / 0.85, dim));
   if (hl_max > HL_MAX)
     error->all(
         FLERR,
         "Fix vcsph: h too large for the spacing at step {}: h/l = {:.6g} > {} (V = {:.4g}) puts "
         "about {:.3g} particles in the support (2h) of each; use h <= {} l = {:.4g} (1.2 l is a "
-        "good default), or check keywords spacing and volume (l = V^(1/d) comes from them or the "
-        "lattice, not from the positions)",
+        "good default), or volumes V >= (h/{})^{} = {:.4g} (l = V^(1/d) comes from keyword "
+        "spacing or vref, or the lattice, times a volume schedule's ratio: keep a shrinking "
+        "schedule's ratio above that; not from the positions)",
         update->ntimestep, hl_max, HL_MAX, vmin,
         (dim == 3 ? 4.0 / 3.0 * VCSPH_PI * 8.0 : VCSPH_PI * 4.0) * pow(hl_max, dim), HL_MAX,
-        outward4(HL_MAX * lmin, false));
+        outward4(HL_MAX * lmin, false), HL_MAX, dim, pow(pair->h / HL_MAX, dim));
   // the flags on every rank (like the other warned_* state), the words on rank 0
   if (hl_min < 0.85 && !warned_band_lo) {
     warned_band_lo = 1;
@@ -3156,13 +3173,16 @@ void FixVCSPH::report_unconverged()
     // an under-relaxed update (omega < 1) removes only a fraction omega of the error per iteration
     // a schedule that changes V in this step: growing particles that must set a deep or heavy
     // fluid in motion need a pressure over the whole layer, which the iterations build slowly
-    const std::string sched = (!schedules.empty() && vrate_step > 0.0)
+    const std::string sched = (!schedules.empty() && vrate_step > tol)
+        ? fmt::format("; the volume schedule changes V by up to {:.3g} % (|ln(V'/V)|) in this "
+                      "step, more than tol (the rate WARNING): ramp the schedule more slowly",
+                      100.0 * vrate_step)
+        : (!schedules.empty() && vrate_step > 0.0)
         ? fmt::format(
               "; the volume schedule changes V by up to {:.3g} % (|ln(V'/V)|) in this step, "
-              "below the "
-              "rate warning, but particles that must move a deep or heavy fluid need a pressure "
-              "over "
-              "the whole layer that the iterations build slowly: ramp the schedule more slowly",
+              "below the rate warning, but particles that must move a deep or heavy fluid need "
+              "a pressure over the whole layer that the iterations build slowly: ramp the "
+              "schedule more slowly",
               100.0 * vrate_step)
         : "";
     const std::string under =
@@ -3364,21 +3384,26 @@ void FixVCSPH::check_stability()
     if (!finite || vv > lim * lim) bad = MIN(bad, tag[i]);
   }
   const tagint gbad = lowest_tag(bad);
-  if (gbad != NO_ATOM)
-    error->all(FLERR,
-               "Fix vcsph: instability at step {}: atom {} has a non-finite state or moved more "
-               "than h in one step; {}{}",
-               update->ntimestep, gbad,
-               (start_far && steps_total < 2)
-                   ? "the run started far from rest density (the WARNING at its start): mend "
-                     "what it names (the initial positions, volumes or surface mode), which no "
-                     "time step cures"
-                   : (adaptive
-                          ? "the adaptive step did not hold it: lower the adapt cfl or dtmax, and "
-                            "check the scene (masses, volumes, viscosity, surface mode) for the "
-                            "cause"
-                          : "reduce the time step (or use keyword adapt)"),
-               overfull_hint());
+  if (gbad == NO_ATOM) return;
+  // the likeliest cause first: a schedule jump in this step, then a start the setup warned of
+  // (a user review: both used to read "reduce the time step", which does not cure them)
+  std::string why;
+  if (!schedules.empty() && vrate_step > tol)
+    why = fmt::format("the volume schedule changed V by {:.3g} % (|ln(V'/V)|) in this step, more "
+                      "than tol (the rate WARNING): ramp it more slowly",
+                      100.0 * vrate_step);
+  else if (start_far && steps_total < 2)
+    why = "the run started far from rest density (the WARNING at its start): mend what it names "
+          "(the initial positions, volumes or surface mode), which no time step cures";
+  else if (adaptive)
+    why = "the adaptive step did not hold it: lower the adapt cfl or dtmax, and check the scene "
+          "(masses, volumes, viscosity, surface mode) for the cause";
+  else
+    why = "reduce the time step (or use keyword adapt)";
+  error->all(FLERR,
+             "Fix vcsph: instability at step {}: atom {} has a non-finite state or moved more "
+             "than h in one step; {}{}",
+             update->ntimestep, gbad, why, overfull_hint());
 }
 
 // no time step helps a fluid whose rest volume exceeds the box (fix deform, a volume schedule):
