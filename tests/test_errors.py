@@ -190,6 +190,13 @@ CASES = {
                                           "neighbor 0.01 bin\n").replace("run 2", "run 6"),
                                "instability at step 3: atom 1 has a non-finite state or moved more than h in "
                                "one step; the adaptive step did not hold it: lower the adapt cfl or dtmax"),
+    # the fluid beside BASE's wall starts 5 % over (a WARNING), but a step of 3e-2 s under
+    # gravity is what blows up: the few % move atoms by about e l per step, far below h, so
+    # the ERROR keeps the time-step advice (a review: it blamed the start)
+    "instability from the time step beside the walls": (
+        deck(extra="fix g fluid gravity 9.81 vector 0 -1 0\n").replace("timestep 1e-4", "timestep 3e-2"),
+        "instability at step 2: atom 1 has a non-finite state or moved more than h in one step; reduce "
+        "the time step (or use keyword adapt)"),
     "compute after unfix": (deck(extra="compute c fluid vcsph/atom\ncompute s fluid reduce sum c_c[1]\n")
                             + "unfix sph\nprint \"V = $(c_s)\"\n", "Compute vcsph/atom requires fix vcsph"),
     # third fuzzing pass: a subnormal dt^2 (1/dt^2 = inf) passed the check and blew up as an
@@ -1418,13 +1425,50 @@ def test_fluid_one_spacing_from_the_walls_warns_and_the_standoff_silences_it(wor
     assert ke["plain"] > 50 * ke["moved"], ke
 
 
-def test_walls_thinner_than_the_support_are_named_as_such(workdir):
-    # one layer of wall (2h = 2.4 l needs three): its V_b is larger still (12 % over density
-    # beside it); the start check named "overlapping regions?" before (user review)
+@pytest.mark.parametrize("shift, pct", [(0.0, 12.4), (-0.001, 20.2)])
+def test_walls_thinner_than_the_support_are_named_as_such(workdir, shift, pct):
+    # one layer of wall (2h = 2.4 l needs three): its V_b is larger still, 12.4 % over density
+    # beside it, 20.2 % with the fluid 0.1 l closer, past the crowding warning's 15 %, which
+    # named "overlapping regions?" there (user review); the wall's warning is given instead
     d = deck(extra=WALL_THERMO).replace("region wl block -0.03 0", "region wl block -0.01 0")
-    _, log, out = run_deck(d, workdir)
-    assert AT_WALL in out and "the walls are thinner than the support 2h = 0.024" in out, out[-2000:]
+    if shift:
+        d = d.replace("group wall type 2\n", f"group wall type 2\ndisplace_atoms fluid move {shift} 0 0 units box\n")
+    _, log, out = run_deck(d, workdir, check=False)
+    m = re.search(AT_WALL + r" (\S+) % above", out)
+    assert m and float(m.group(1)) == pytest.approx(pct, abs=0.05), out[-2000:]
+    assert "or the walls are thinner than 2h = 0.024" in out, out[-2000:]
     assert "overlapping regions?" not in out, out[-2000:]
+
+
+def test_a_mean_error_that_only_the_wall_rows_make_gets_the_wall_warning(workdir):
+    # a channel four rows wide, periodic in x, between two walls on the fluid's lattice: the
+    # rows at the walls (4.08 %) lift the mean to 2.06 %, above the mean warning's 2 %, which
+    # blamed the volumes (review); the rows between are at rest, so the wall warning is given
+    d = """
+units si
+dimension 2
+boundary p f p
+atom_style atomic
+lattice sq 0.01 origin 0.5 0.5 0.0
+region box block 0 0.1 -0.05 0.09 -0.5 0.5 units box
+create_box 2 box
+region fl block INF INF 0 0.04 INF INF units box
+region wl1 block INF INF -0.03 0 INF INF units box
+region wl2 block INF INF 0.04 0.07 INF INF units box
+create_atoms 1 region fl
+create_atoms 2 region wl1
+create_atoms 2 region wl2
+mass * 0.1
+group fluid type 1
+group wall type 2
+pair_style vcsph 0.012
+pair_coeff * *
+fix sph fluid vcsph boundary wall
+run 0
+"""
+    _, log, out = run_deck(d, workdir)
+    assert re.search(AT_WALL + r" 4\.08 % above its rest density \(mean error 2\.06 %\)", out), out[-2000:]
+    assert "far above tol: the particle volumes" not in out, out[-2000:]
 
 
 def test_an_instability_after_a_far_start_names_the_start_not_the_time_step(workdir):
@@ -1444,7 +1488,7 @@ def test_a_skin_far_below_the_spacing_under_adapt_is_warned_of(workdir, skin, wa
     extra = WALL_THERMO + (f"neighbor {skin} bin\n" if skin else "")
     d = deck(fix="adapt 1e-3 0.25", extra=extra)
     _, log, out = run_deck(d, workdir)
-    assert ("the neighbour skin 0.001 is 0.1 l" in out and "give `neighbor 0.01 bin`" in out) == warns, out[-2000:]
+    assert ("the neighbour skin 0.001 is 0.1 l" in out and "give neighbor 0.01 bin (a skin of 4 cfl l" in out) == warns, out[-2000:]
 
 
 COHESION_CREEPS = "so a standing cohesive face creeps whatever the cohesion; give pressurememory yes"

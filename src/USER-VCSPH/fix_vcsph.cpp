@@ -1213,8 +1213,24 @@ void FixVCSPH::setup(int vflag)
   // (err_max < 0 puts err_avg at 0, so only the bilateral deficit warning can come first)
   const double apart =
       (first_check && !(deficit > far) && err_max < -under) ? nearest_spacing_ratio() : 0.0;
+  // fluid placed one spacing from the walls (one lattice for both, the usual create_atoms deck)
+  // or walls thinner than 2h: the Akinci V_b of a wall's face row exceeds l^d, so the first
+  // fluid row starts over-dense (user review: 4-5.4 % in 2D and 3D, 12-16 % for one layer; the
+  // examples start below 1.6 %) and the first step throws it off at about e l/dt, far below h.
+  // Atoms crowded by a fluid atom are left out (check_crowding's cause), and the check is
+  // skipped when the largest error is such an atom's, which also lifts its neighbours beside
+  // a wall (a test's atom 0.3 l from another: 22 %, and 14.6 % at a wall atom two rows away).
+  // When the rows at the walls alone put the mean above far (a narrow channel between walls of
+  // the fluid's lattice: 2.06 %, review), the wall warning replaces the mean's
+  double wall_emax = -1.0, off_wall_avg = 0.0;
+  if (first_check && bgroupbit) wall_errors(wall_emax, off_wall_avg);
+  const double wall_thresh = MAX(0.03, 2.0 * tol);
+  const bool wall_mean = err_avg > far && wall_emax > wall_thresh && off_wall_avg <= far;
+  const bool mean_far = err_avg > far && !wall_mean;
+  const bool crowded = first_check && !mean_far && err_max > 0.15 && wall_emax != err_max;
+  const bool at_wall = first_check && !mean_far && !crowded && wall_emax > wall_thresh;
   if (first_check && comm->me == 0) {
-    if (err_avg > far)
+    if (mean_far)
       error->warning(
           FLERR,
           "Fix vcsph: at the start the mean density error is {:.3g} % (max {:.3g} %), far "
@@ -1242,17 +1258,6 @@ void FixVCSPH::setup(int vflag)
                      "meant, e.g. a loose granular packing, ignore this)",
                      100.0 * under, -100.0 * err_max, apart);
   }
-  // fluid placed one spacing from the walls (one lattice for both, the usual create_atoms deck)
-  // or walls thinner than 2h: the Akinci V_b of a wall's face row exceeds l^d, so the first
-  // fluid row starts over-dense (user review: 4.3-5.4 % in 2D and 3D, 16 % for one layer; the
-  // examples start below 1.6 %) and the first step throws it off at about e l/dt
-  // Atoms crowded by a fluid atom are left out (check_crowding's cause), and the check is
-  // skipped when the largest error is such an atom's, which also lifts its neighbours beside
-  // a wall (a test's atom 0.3 l from another: 22 %, and 14.6 % at a wall atom two rows away)
-  double wall_emax = -1.0;
-  if (first_check && bgroupbit && err_avg <= far) wall_emax = wall_max_error();
-  const bool crowded = first_check && err_avg <= far && err_max > 0.15 && wall_emax != err_max;
-  const bool at_wall = !crowded && wall_emax > MAX(0.03, 2.0 * tol);
   if (at_wall) {
     const tagint who = lowest_fluid_tag([&](int i) {
       return nan_as_inf(err[i]) == wall_emax && next_to_wall(i);
@@ -1261,11 +1266,10 @@ void FixVCSPH::setup(int vflag)
       error->warning(FLERR,
                      "Fix vcsph: at the start atom {}, next to the boundary group, is {:.3g} % "
                      "above its rest density (mean error {:.3g} %): the fluid lies closer to the "
-                     "walls than their rest standoff, or the walls are thinner than the support "
-                     "2h = {:.4g}, and the first step pushes it off at about e l/dt (a smaller "
-                     "time step makes that faster); move the fluid off each wall by the standoff "
-                     "(vcsph.lattice.wall_standoff; Wendland, h = 1.2 l, 3 layers: 0.078 l in 2D, "
-                     "0.072 l in 3D) with displace_atoms, and build walls of at least 2h/l layers",
+                     "walls than their rest standoff, or the walls are thinner than 2h = {:.4g}, "
+                     "and the first step throws it off; inset the fluid from each wall by the "
+                     "standoff (vcsph.lattice.wall_standoff(kernel, dim, h, l, layers), for "
+                     "walls on the fluid's spacing; doc fix vcsph, 'Setting up a scene')",
                      who, 100.0 * wall_emax, 100.0 * err_avg, 2.0 * pair->h);
   }
   // a few atoms much closer than their volumes allow (overlapping regions, atoms set by hand):
@@ -1280,10 +1284,10 @@ void FixVCSPH::setup(int vflag)
                      "(overlapping regions?), which the first step pushes apart",
                      who, 100.0 * err_max, 100.0 * err_avg);
   }
-  // the instability ERROR of the first steps names this cause instead of the time step
+  // the instability ERROR of the first steps names these causes instead of the time step (not
+  // the wall rows' few %, which move atoms by about e l per step, far below h: review)
   if (first_check)
-    start_far = err_avg > far || deficit > far || at_wall || err_max > 0.15 ||
-        (apart > 1.08 && std::isfinite(apart));
+    start_far = mean_far || deficit > far || crowded || (apart > 1.08 && std::isfinite(apart));
   if (!stepped()) warned_start = 1;
   // later setups (also after a first `run 0`), from the density at x^n, where the fluid moved
   // (steps) or gained atoms since the last setup: not a second `run 0` or a rerun snapshot,
@@ -1373,14 +1377,23 @@ bool FixVCSPH::next_to_wall(int i) const
   return wall;
 }
 
-// the largest density error at x^n over the fluid atoms next to a wall, -1 without (collective)
-double FixVCSPH::wall_max_error() const
+// the largest density error at x^n over the fluid atoms next to a wall (-1 without) and the
+// mean of max(e, 0) over the other fluid atoms (collective)
+void FixVCSPH::wall_errors(double &emax, double &off_avg) const
 {
-  double mine = -1.0, all;
-  for (int i = 0; cache_num && i < atom->nlocal; i++)
-    if ((atom->mask[i] & groupbit) && next_to_wall(i)) mine = max_keep_nan(mine, err[i]);
-  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_MAX, world);
-  return all;
+  double mx = -1.0, sum[2] = {0.0, 0.0}, gsum[2];
+  for (int i = 0; cache_num && i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    if (next_to_wall(i))
+      mx = max_keep_nan(mx, err[i]);
+    else {
+      sum[0] += MAX(err[i], 0.0);
+      sum[1] += 1.0;
+    }
+  }
+  MPI_Allreduce(&mx, &emax, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(sum, gsum, 2, MPI_DOUBLE, MPI_SUM, world);
+  off_avg = gsum[0] / MAX(gsum[1], 1.0);
 }
 
 // Modify::setup calls the fixes' setup in the order of the fix commands: a force fix defined
@@ -1889,7 +1902,7 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
                "comes from keyword spacing or vref, or the lattice, times a volume schedule's "
                "ratio; not from the positions)",
                update->ntimestep, hl_min, HL_MIN, vmax, outward4(0.85 * lmax, true), dim,
-               pow(pair->h / 0.85, dim));
+               outward4(pow(pair->h / 0.85, dim), false));
   if (hl_max > HL_MAX)
     error->all(
         FLERR,
@@ -1900,7 +1913,7 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
         "schedule's ratio above that; not from the positions)",
         update->ntimestep, hl_max, HL_MAX, vmin,
         (dim == 3 ? 4.0 / 3.0 * VCSPH_PI * 8.0 : VCSPH_PI * 4.0) * pow(hl_max, dim), HL_MAX,
-        outward4(HL_MAX * lmin, false), HL_MAX, dim, pow(pair->h / HL_MAX, dim));
+        outward4(HL_MAX * lmin, false), HL_MAX, dim, outward4(pow(pair->h / HL_MAX, dim), true));
   // the flags on every rank (like the other warned_* state), the words on rank 0
   if (hl_min < 0.85 && !warned_band_lo) {
     warned_band_lo = 1;
@@ -2724,8 +2737,8 @@ void FixVCSPH::choose_dt(int when)
     if (comm->me == 0)
       error->warning(FLERR,
                      "Fix vcsph: the neighbour skin {:.4g} is {:.3g} l (l = V_min^(1/d) = "
-                     "{:.4g}), and adapt keeps each step's move below skin/4: that limits the "
-                     "time step {:.3g} times more than cfl {} does; give `neighbor {:.4g} bin` (a "
+                     "{:.4g}), and adapt keeps each step's move below skin/4: that can limit the "
+                     "time step {:.3g} times more than cfl {} does; give neighbor {:.4g} bin (a "
                      "skin of 4 cfl l, from which cfl binds; the example decks use the skin l)",
                      neighbor->skin, neighbor->skin / lmin, lmin, 4.0 * cfl * lmin / neighbor->skin,
                      cfl, 4.0 * cfl * lmin);

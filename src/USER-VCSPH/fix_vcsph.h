@@ -220,8 +220,8 @@ class FixVCSPH : public Fix {
   double **xlist;        // owned positions at the last neighbour build (the list's reach)
   int maxxlist, nxlist, warned_reach, warned_missed;
   double boxlist[6];    // box at that build (ghost image shifts change with it)
-  std::unique_ptr<VCSPH::FluidRows>
-      rows;    // neighbour rows of the owned fluid (2h + skin), built with the lists
+  // neighbour rows of the owned fluid (2h + skin), built with the lists
+  std::unique_ptr<VCSPH::FluidRows> rows;
   int rows_nlocal, rows_nall;    // atom counts and LAMMPS build step the rows were built for
   bigint rows_lastcall;
   void build_rows();
@@ -285,7 +285,7 @@ class FixVCSPH : public Fix {
   void check_velocities();
   double nearest_spacing_ratio() const;
   bool next_to_wall(int i) const;
-  double wall_max_error() const;
+  void wall_errors(double &emax, double &off_avg) const;
   void check_inputs_once();
   void check_crowding();
   void restore_time(double file_time, bigint file_step);    // of a restart file
