@@ -1513,3 +1513,22 @@ def test_a_friction_angle_that_looks_like_radians_warns(workdir, phi, warns):
     rc, log, out = run_deck(deck(fix=f"granular fluid {phi} 0 1"), workdir, check=False)
     assert rc == 0, out[-1500:]
     assert ("is in degrees: an angle in radians?" in out) == warns, out[-1500:]
+
+
+def test_the_wall_warning_names_a_command_whose_standoff_silences_it(workdir):
+    # end to end, as a user would: the warning's command prints a variable line; the fluid
+    # inset by it from BASE's wall starts at rest (no warning, and 200x less kinetic energy
+    # after two steps, as measured for the standoff in the test above)
+    _, log, out = run_deck(deck(extra=WALL_THERMO), workdir / "plain")
+    m = re.search(r"python -m vcsph\.lattice standoff (\w+) (\d) (\S+) (\S+) \(doc", out)
+    assert m, out[-2000:]
+    assert m.groups() == ("wendland", "2", "0.012", "0.01"), m.groups()
+    p = run_python(["-m", "vcsph.lattice", "standoff", *m.groups()], workdir)
+    assert p.returncode == 0, p.stdout
+    line = re.search(r"^variable gap equal (\S+) +# 0\.0776 l", p.stdout, re.M)
+    assert line, p.stdout
+    moved = deck(extra=WALL_THERMO).replace(
+        "group wall type 2\n", f"group wall type 2\n{line.group(0)}\ndisplace_atoms fluid move ${{gap}} 0 0 units box\n")
+    _, log, out = run_deck(moved, workdir / "moved")
+    assert AT_WALL not in out, out[-2000:]
+    assert read_thermo(log)[-1]["KinEng"][-1] < 0.1, out[-2000:]   # 0.036 J measured (7.8 J without)

@@ -134,3 +134,37 @@ def shear_viscosity_factor(form, kind, dim, h, l):
         varphi = V * (W(0.0) + np.sum(W(r)))
         return float(0.5 * np.sum(V * dy**2 * c * (R - r)) / varphi**2)
     raise ValueError(form)
+
+
+def main(argv=None):
+    """`python -m vcsph.lattice standoff KERNEL DIM H L [LAYERS]`: the rest standoff of
+    wall_standoff for a deck written by hand, as a LAMMPS variable line (fix vcsph's start
+    warning and doc/fix_vcsph.rst "Setting up a scene" point here)."""
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m vcsph.lattice",
+                                 description="Lattice facts for decks written by hand.")
+    sub = ap.add_subparsers(dest="what", required=True)
+    st = sub.add_parser("standoff", help="gap beyond one spacing between a flat wall of boundary "
+                                         "particles and the fluid's first row at rest (ALGORITHM.md 6)")
+    st.add_argument("kernel", choices=("wendland", "cubic"))
+    st.add_argument("dim", type=int, choices=(2, 3))
+    st.add_argument("h", type=float, help="smoothing length (support 2h)")
+    st.add_argument("l", type=float, help="spacing of the fluid and of the walls")
+    st.add_argument("layers", type=int, nargs="?", help="wall rows (default ceil(2h/l))")
+    a = ap.parse_args(argv)
+    if not (a.h > 0 and a.l > 0 and math.isfinite(a.h) and math.isfinite(a.l)):
+        ap.error("h and l must be positive and finite")
+    layers = a.layers if a.layers is not None else int(math.ceil(2 * a.h / a.l - 1e-9))
+    if layers < 1:
+        ap.error("layers must be >= 1")
+    try:
+        gap = wall_standoff(a.kernel, a.dim, a.h, a.l, layers)
+    except ValueError as e:
+        raise SystemExit(f"python -m vcsph.lattice: {e}")
+    print(f"variable gap equal {gap:.9g}    # {gap / a.l:.4f} l: {a.kernel} {a.dim}D, "
+          f"h = {a.h / a.l:.4g} l, {layers} wall layers; inset the fluid by it from each wall")
+
+
+if __name__ == "__main__":
+    main()

@@ -1262,15 +1262,22 @@ void FixVCSPH::setup(int vflag)
     const tagint who = lowest_fluid_tag([&](int i) {
       return nan_as_inf(err[i]) == wall_emax && next_to_wall(i);
     });
+    // that atom's spacing V^(1/d), for the command that prints the standoff
+    double lme = 0.0, latom;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->tag[i] == who) lme = pow(vol[i], 1.0 / dim);
+    MPI_Allreduce(&lme, &latom, 1, MPI_DOUBLE, MPI_MAX, world);
     if (comm->me == 0)
       error->warning(FLERR,
                      "Fix vcsph: at the start atom {}, next to the boundary group, is {:.3g} % "
                      "above its rest density (mean error {:.3g} %): the fluid lies closer to the "
                      "walls than their rest standoff, or the walls are thinner than 2h = {:.4g}, "
                      "and the first step throws it off; inset the fluid from each wall by the "
-                     "standoff (vcsph.lattice.wall_standoff(kernel, dim, h, l, layers), for "
-                     "walls on the fluid's spacing; doc fix vcsph, 'Setting up a scene')",
-                     who, 100.0 * wall_emax, 100.0 * err_avg, 2.0 * pair->h);
+                     "standoff, for walls on the fluid's spacing: python -m vcsph.lattice "
+                     "standoff {} {} {:.6g} {:.6g} (doc fix vcsph, 'Setting up a scene')",
+                     who, 100.0 * wall_emax, 100.0 * err_avg, 2.0 * pair->h,
+                     pair->kernel_type == VCSPH::KERNEL_CUBIC ? "cubic" : "wendland", dim, pair->h,
+                     latom);
   }
   // a few atoms much closer than their volumes allow (overlapping regions, atoms set by hand):
   // a low mean hides them (an extra atom in a lattice: 22 % at 0.3 l from another; the
