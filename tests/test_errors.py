@@ -1411,7 +1411,7 @@ def test_fluid_one_spacing_from_the_walls_warns_and_the_standoff_silences_it(wor
     # kinetic energy is that kick). Moved off by the rest standoff, it starts at rest
     from vcsph.lattice import wall_standoff
     gap = wall_standoff("wendland", 2, 0.012, 0.01, 3)
-    assert 0.07 < gap / 0.01 < 0.085   # the 0.078 l that the warning and the doc quote
+    assert 0.07 < gap / 0.01 < 0.085   # the 0.0776 l that the doc quotes
     plain = deck(extra=WALL_THERMO)
     moved = plain.replace("group wall type 2\n",
                           f"group wall type 2\ndisplace_atoms fluid move {gap} 0 0 units box\n")
@@ -1420,7 +1420,12 @@ def test_fluid_one_spacing_from_the_walls_warns_and_the_standoff_silences_it(wor
         _, log, out = run_deck(d, workdir / name)
         said[name] = AT_WALL in out
         ke[name] = read_thermo(log)[-1]["KinEng"][-1]
-    assert said == {"plain": True, "moved": False}
+        said[name + " reach"] = "the first step's speeds come from the start that a WARNING above named" in out
+        said[name + " skin"] = "skin closer even with a fresh neighbour list" in out
+    # the kick also outruns the neighbour list at step 1, whose warning used to advise a smaller
+    # time step (which makes the kick faster): it names the start
+    assert said == {"plain": True, "plain reach": True, "plain skin": True,
+                    "moved": False, "moved reach": False, "moved skin": False}
     # measured 7.8 J against 0.036 J after two steps of 1e-4 s: the warning is about a real kick
     assert ke["plain"] > 50 * ke["moved"], ke
 

@@ -116,9 +116,9 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
     cand_first(nullptr), cand_num(nullptr), vanchor(0.0), vanchor_h(0), wall_movers(0), vel_sent(0),
     dt_moved(0.0), xwn(nullptr), nmax_xwn(0), vtens(nullptr), nmax_vtens(0), virial_now(0),
     virial_at_init(0), static_walls(0), boundary_new(0), stepped_file(0), warned_start(0),
-    start_far(0), warned_skin(0), warned_inputs(0), warned_others(0), created_since(0),
-    xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0), rows_nlocal(-1),
-    rows_nall(-1), rows_lastcall(-1)
+    start_far(0), start_warned(0), warned_skin(0), warned_inputs(0), warned_others(0),
+    created_since(0), xlist(nullptr), maxxlist(0), nxlist(-1), warned_reach(0), warned_missed(0),
+    rows_nlocal(-1), rows_nall(-1), rows_lastcall(-1)
 {
   vwall = nullptr;    // wall noslip's scratch (wall_velocities)
   nmax_vwall = 0;
@@ -1293,8 +1293,10 @@ void FixVCSPH::setup(int vflag)
   }
   // the instability ERROR of the first steps names these causes instead of the time step (not
   // the wall rows' few %, which move atoms by about e l per step, far below h: review)
-  if (first_check)
+  if (first_check) {
     start_far = mean_far || deficit > far || crowded || (apart > 1.08 && std::isfinite(apart));
+    start_warned = start_far || at_wall;
+  }
   if (!stepped()) warned_start = 1;
   // later setups (also after a first `run 0`), from the density at x^n, where the fluid moved
   // (steps) or gained atoms since the last setup: not a second `run 0` or a rerun snapshot,
@@ -3384,8 +3386,13 @@ void FixVCSPH::check_list_reach(double dt, double half, int xlist_ok)
         "atoms {:.3g} skin closer even with a fresh neighbour list (more than the skin), so "
         "pairs near 2h can be missed; {}",
         update->ntimestep, 2.0 * R0 / neighbor->skin,
-        adaptive ? "use a larger neighbor skin"
-                 : "use keyword adapt, a smaller timestep or a larger neighbor skin");
+        // after a start WARNING the first steps' speeds are its kick, which a smaller step
+        // makes faster (user review): that start is the thing to mend
+        (start_warned && steps_total < 2)
+            ? "the first step's speeds come from the start that a WARNING above named: mend that "
+              "start first"
+            : (adaptive ? "use a larger neighbor skin"
+                        : "use keyword adapt, a smaller timestep or a larger neighbor skin"));
   if (R0 > half) warned_reach = 1;
 }
 

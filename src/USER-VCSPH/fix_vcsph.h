@@ -211,6 +211,7 @@ class FixVCSPH : public Fix {
   int stepped_file;      // read from a restart file written after steps of the writing fix
   int warned_start;      // the start density check ran (once per fix)
   int start_far;         // that check warned: the state started far from rest density
+  int start_warned;      // that check warned of anything (also the wall rows' few %)
   int warned_skin;       // adapt's skin term binds far below cfl (once per fix)
   int warned_inputs;     // the once-per-fix checks of inputs that have no effect ran
   int warned_others;     // atoms of non-fluid types in neither group were named (once per fix)
