@@ -129,3 +129,36 @@ def test_python_reference_names_every_public_function():
              "vcsph.demo": demo}[mod]
         gone = {n for n in names if not hasattr(m, n)}
         assert not gone, f"doc/python.md names {mod}.{sorted(gone)}, which the package lacks"
+
+
+def test_the_3d_example_calls_in_python_md_write_the_example_decks():
+    # python.md quotes the calls that give the 3D example decks, since dim=3 alone keeps the
+    # 2D sizes (a Python user review got 107616 atoms for the bucket): each quoted call must
+    # write one of scenes.EXAMPLES' decks, and every 3D example must be quoted
+    from vcsph import scenes
+    text = (DOC / "python.md").read_text()
+    block = re.search(r"The 3D example decks\s+are these calls.*?```python\n(.*?)```", text, re.S)
+    assert block, "python.md lost its block of 3D example calls"
+    calls = [c for c in block.group(1).splitlines() if c.strip()]
+    decks = {rel: fn() for rel, fn in scenes.EXAMPLES.items()}
+    quoted = set()
+    for c in calls:
+        out = eval(c, {"scenes": scenes})
+        match = [rel for rel, d in decks.items() if d == out]
+        assert match, f"{c} writes no example deck"
+        quoted.update(match)
+    assert quoted == {rel for rel in decks if rel.endswith("-3d")}, quoted
+
+
+def test_every_builder_argument_is_in_its_docstring():
+    # python.md promises help(builder) lists its arguments (a Python user review: hydrostatic's
+    # named none); a new argument that neither the docstring nor scenes._SHARED_ARGS names fails
+    import inspect
+    from vcsph import scenes
+    for name, fn in vars(scenes).items():
+        if not (inspect.isfunction(fn) and fn.__module__ == scenes.__name__) or name.startswith("_"):
+            continue
+        doc = inspect.getdoc(fn) or ""
+        missing = [p for p in inspect.signature(fn).parameters
+                   if p != "kw" and not re.search(rf"\b{re.escape(p)}\b", doc)]
+        assert not missing, f"scenes.{name}: {missing} not in its docstring"

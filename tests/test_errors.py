@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import run_deck, run_python
+from conftest import ROOT, run_deck, run_python
 from vcsph import analysis
 from vcsph.analysis import read_dump, read_thermo
 
@@ -432,13 +432,13 @@ def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, w
 
 
 @pytest.mark.parametrize("call,msg", [
-    ("scenes.hydrostatic(mu=-1)", "viscosity mu must be >= 0"),
+    ("scenes.hydrostatic(mu=-1)", "viscosity mu must be a number >= 0"),
     ("scenes.hydrostatic(hfac=300)", "is outside [0.7, 4]"),
     ("scenes.hydrostatic(l=0)", "l must be a finite number > 0, got 0"),
     # found by fuzzing the builders: each raised a bare ZeroDivisionError / TypeError /
     # IndexError, or wrote a deck other than the one asked for (a typo'd choice)
     ("scenes.hydrostatic(dim=0)", "dim must be one of 2, 3"),
-    ("scenes.hydrostatic(mu=float('nan'))", "viscosity mu must be >= 0"),
+    ("scenes.hydrostatic(mu=float('nan'))", "viscosity mu must be a number >= 0"),
     ("scenes.hydrostatic(W=float('inf'))", "W must be a finite number > 0"),
     ("scenes.dam_break(dt=0)", "dt must be a finite number > 0, got 0"),
     ("scenes.dam_break(adapt=5e-4)", "adapt is (dtmax, cfl) or None"),
@@ -459,7 +459,10 @@ def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, w
     ("scenes.bucket(schedule=[(0, 1.5), (0.5, 0.1)])", "at the smallest volume (0.1 V_ref) h/l = 4.11 > 4"),
     ("scenes.two_layer_column(hfac=0.9)", "at the largest volume (2 V_ref) h/l = 0.636 < 0.7"),
     ("scenes.channel(thermo=-1)", "thermo must be an integer >= 0, got -1"),
-    ("scenes.channel(tol=5.0)", "channel: tol must be in (0, 1), got 5.0"),
+    ("scenes.channel(tol=5.0)", "channel: tol must be a number in (0, 1), got 5.0"),
+    # a string read "got 0.01", which looks valid (Python user review): repr shows it is one
+    ("scenes.hydrostatic(tol='0.01')", "hydrostatic: tol must be a number in (0, 1), got '0.01'"),
+    ("scenes.hydrostatic(mu='0.001')", "viscosity mu must be a number >= 0 (0: none), got '0.001'"),
     ("scenes.dam_break(dt=2e-3)", "dt = 0.002 exceeds adapt's dtmax 0.0005"),
     ("scenes.rayleigh_taylor(A=0.5)", "|A| = 0.5 must be below both layers' depths"),
     ("analysis.front_errors([0, 1, float('nan')], [1, 2, 3], [1], [1.5])", "T and Z must be finite"),
@@ -1537,3 +1540,54 @@ def test_the_wall_warning_names_a_command_whose_standoff_silences_it(workdir):
     _, log, out = run_deck(moved, workdir / "moved")
     assert AT_WALL not in out, out[-2000:]
     assert read_thermo(log)[-1]["KinEng"][-1] < 0.1, out[-2000:]   # 0.036 J measured (7.8 J without)
+
+
+def test_read_thermo_names_what_it_cannot_read(tmp_path):
+    # a Python user review: these gave [] (and then a bare IndexError), or None from loop_time
+    log = ROOT / "examples" / "dam-break" / "log.13Dec26.dam-break.g++.1"
+    n = len(read_thermo(log))
+    assert n >= 1
+    # an open file and bytes are read like the path
+    with open(log) as f:
+        assert len(read_thermo(f)) == n
+    assert len(read_thermo(log.read_bytes())) == n
+    # a mistyped path, with a space in it or around it
+    for bad in (str(tmp_path / "my run" / "log.dam"), "my run/log.dam", str(log) + " "):
+        with pytest.raises(FileNotFoundError, match="no log file"):
+            read_thermo(bad)
+        with pytest.raises(FileNotFoundError, match="no log file"):
+            analysis.loop_time(bad)
+    # one line of a log's text is still read as text
+    assert analysis.loop_time("Loop time of 0.4 on 1 procs for 500 steps with 1406 atoms") == (0.4, 1, 500, 1406)
+    # a dump, and thermo styles it does not read
+    with pytest.raises(ValueError, match="this is a dump file"):
+        read_thermo("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\n")
+    with pytest.raises(ValueError, match="multi and yaml are not read"):
+        read_thermo("------------ Step              0 ----- CPU =            0 (sec) -------------\nTotEng = 0\n")
+    with pytest.raises(ValueError, match="multi and yaml are not read"):
+        read_thermo("---\nkeywords: ['Step', 'Temp']\ndata:\n  - [0, 0]\n...\n")
+
+
+def test_python_helpers_refuse_what_a_review_misused():
+    import warnings as w
+    from vcsph import scenes
+    import vcsph
+    frame3d = {"type": np.array([1, 1]), "x": np.zeros(2), "y": np.zeros(2), "z": np.array([0.0, 1.0]),
+               "c_sph[4]": np.zeros(2), "c_sph[1]": np.zeros(2)}
+    with pytest.raises(ValueError, match="3D frame"):
+        analysis.plot_particles(frame3d, "x.png")
+    with pytest.raises(ValueError, match="3D frame"):
+        analysis.plot_frames([frame3d], "x.png")
+    with pytest.raises(ValueError, match="no frames"):
+        analysis.plot_frames([], "x.png")
+    with pytest.raises(TypeError, match="expects a lammps.lammps instance, got str"):
+        vcsph.load("x")
+    # h/l the fix warns about is said when the deck is written, and the safe band is silent
+    with w.catch_warnings(record=True) as got:
+        w.simplefilter("always")
+        scenes.hydrostatic(hfac=0.8)
+        scenes.hydrostatic(kernel="cubic", hfac=1.4)
+        scenes.hydrostatic(hfac=0.85)
+        scenes.hydrostatic(kernel="cubic", hfac=1.3)
+    msgs = [str(g.message) for g in got]
+    assert len(msgs) == 2 and "below fix vcsph's safe band" in msgs[0] and "particles pair up" in msgs[1], msgs

@@ -22,6 +22,8 @@ def load(lmp):
     """Load the plugin into a lammps.lammps instance unless all its styles are loaded (after
     `plugin unload pair vcsph` the others stay; LAMMPS's plugin load then adds the missing one
     and leaves the loaded ones as they are)."""
+    if not hasattr(lmp, "available_plugins"):
+        raise TypeError(f"vcsph.load: expects a lammps.lammps instance, got {type(lmp).__name__}")
     have = {(style, name) for style, name in lmp.available_plugins()}
     if STYLES <= have:
         return

@@ -25,7 +25,8 @@ def _preload_mpi():
 
 
 def plugin_dir():
-    """Folder that holds vcsphplugin.so (an empty string if it is missing). Called by the
+    """Folder that holds vcsphplugin.so for LAMMPS's automatic loading: an empty string if it
+    is missing or VCSPH_NO_AUTOLOAD is set (plugin_path() still gives the file). Called by the
     lammps wheel's entry-point loader when `lammps` is imported, so it also loads the wheel's
     MPI library for this process (_preload_mpi)."""
     _preload_mpi()

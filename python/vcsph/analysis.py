@@ -43,15 +43,22 @@ def _planar(what, frame, dim):
 
 
 def _log_text(name, path_or_text):
-    """The text of a log given by its path or as the text itself."""
+    """The text of a log given by its path, an open file, bytes, or as the text itself."""
+    if hasattr(path_or_text, "read"):  # an open file (Python user review: read as [])
+        path_or_text = path_or_text.read()
+    if isinstance(path_or_text, (bytes, bytearray)):
+        path_or_text = path_or_text.decode(errors="replace")
     if os.path.exists(str(path_or_text)):
         return Path(path_or_text).read_text()
     text = str(path_or_text)
-    # one line that is no file and starts like a path or has no space: a mistyped path (a log's
-    # text has lines; one line of it, "Loop time of ..." or "Performance: ... tau/day", does not
-    # start like a path and has spaces)
-    looks_like_path = text.startswith(("/", "./", "../", "~")) or re.match(r"^[A-Za-z]:[\\/]", text)
-    if text and "\n" not in text and (looks_like_path or not any(c.isspace() for c in text)):
+    # one line that is no file and starts like a path, has no space, has spaces around it or
+    # ends in a path's last part: a mistyped path ('my run/log.dam', 'log.dam ': a review). One
+    # line of a log's text ("Loop time of ... atoms", "12 atoms in group wall") is none of those
+    line = text.strip("\n")
+    looks_like_path = (text.startswith(("/", "./", "../", "~")) or re.match(r"^[A-Za-z]:[\\/]", text)
+                       or not any(c.isspace() for c in line) or line != line.strip()
+                       or re.search(r"[/\\.]\S*$", line))
+    if line and "\n" not in line and looks_like_path and not line.startswith("Performance:"):
         raise FileNotFoundError(f"{name}: no log file {path_or_text!r} (and not a log's text)")
     return text
 
@@ -118,6 +125,13 @@ def read_thermo(path_or_text):
             if len(row) == len(cols):
                 cur.append(row)
     close()
+    if not blocks:
+        # formats it does not read give no blocks: say so rather than return [] (a review)
+        if re.search(r"^ITEM: TIMESTEP", text, re.M):
+            raise ValueError("read_thermo: this is a dump file, not a log; use read_dump")
+        if re.search(r"^-+ Step +\d+ -+", text, re.M) or re.search(r"^keywords: \[", text, re.M):
+            raise ValueError("read_thermo: thermo_style multi and yaml are not read; use thermo_style "
+                             "one or custom")
     if any(b.norm for b in blocks):
         warnings.warn("read_thermo: thermo normalization is on for some runs of this log (thermo_modify "
                       "norm yes, or units lj): their extensive columns (KinEng, fix vcsph's f_ID[5], ...) are "
@@ -437,10 +451,12 @@ def read_dump(path, frame=-1):
 
 
 def plot_particles(frame, path, color="c_sph[4]", title=""):
-    """PNG picture of a 2D frame (x, y), coloured by `color` (boundaries grey)."""
+    """PNG picture of a 2D frame (x, y), coloured by `color` (boundaries grey); a 3D frame is
+    refused (it would be drawn as its x-y projection)."""
     from matplotlib.figure import Figure  # no pyplot: the caller's backend stays as it is
 
     frame = _arrays("plot_particles", frame, ("type", "x", "y", color))
+    _planar("plot_particles", frame, 2)
     fig = Figure(figsize=(8, 4))
     ax = fig.subplots()
     wall = frame["type"] == 2
@@ -454,9 +470,10 @@ def plot_particles(frame, path, color="c_sph[4]", title=""):
 
 
 def fill_volume(frame, x0, x1, dim=2, y0=None, y1=None):
-    """Fluid volume in a bucket measured from the free surface: the mean over columns of
-    width 2l (2l x 2l in 3D) of the highest particle, plus l/2, times the bucket's area (l =
-    V^(1/d) of the particles). x0, x1 (and y0, y1 in 3D) are the inner faces of the bucket."""
+    """(volume, fill height, l): the fluid volume in a bucket measured from the free surface,
+    the mean over columns of width 2l (2l x 2l in 3D) of the highest particle, plus l/2, times
+    the bucket's area (l = V^(1/d) of the particles). x0, x1 (and y0, y1 in 3D) are the inner
+    faces of the bucket."""
     frame = _arrays("fill_volume", frame, ("type", "x", "y", "c_sph[1]"))
     _planar("fill_volume", frame, dim)
     up = "y" if dim == 2 else "z"
@@ -507,10 +524,14 @@ def plot_frames(frames, path, color="c_sph[1]", titles=()):
     """Several 2D frames side by side (fluid coloured by `color`, boundaries grey)."""
     from matplotlib.figure import Figure  # no pyplot: the caller's backend stays as it is
 
+    if not len(frames):
+        raise ValueError("plot_frames: no frames to plot")
+
     fig = Figure(figsize=(4.2 * len(frames), 3.4))
     axes = fig.subplots(1, len(frames), squeeze=False)
     for ax, fr, t in zip(axes[0], frames, list(titles) + [""] * len(frames)):
         fr = _arrays("plot_frames", fr, ("type", "x", "y", color))
+        _planar("plot_frames", fr, 2)
         wall = fr["type"] == 2
         ax.scatter(fr["x"][wall], fr["y"][wall], s=1, c="0.6")
         ax.scatter(fr["x"][~wall], fr["y"][~wall], s=2, c=fr[color][~wall], cmap="viridis")
@@ -554,8 +575,10 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
       crowding: l_s over the median nearest-small-neighbour distance of the small particles
         that have a large particle within reach*l_s (the interface particles): 1 means they
         keep their spacing, > 1 that they crowd together (paper Fig. 4b);
-      crowding_bulk: the same for small particles far from every large one (reference);
-      n_interface: how many small particles are at the interface."""
+      crowding_bulk: the same for small particles far from every large one (reference; NaN
+        when every small particle is near a large one, e.g. once the layers have mixed);
+      n_interface: how many small particles are at the interface;
+      l_small: the small spacing l_s = V_s^(1/d) the distances are divided by."""
     frame = _arrays("interface_measures", frame, ("type", "x", "y"))
     _planar("interface_measures", frame, dim)
     cols = ["x", "y"] if dim == 2 else ["x", "y", "z"]

@@ -16,9 +16,10 @@ from . import analysis, scenes
 
 
 def measure(dump, x0, x1, thermo, schedule=scenes.PAPER_BUCKET, l0=0.005):
-    """(t, target, measured) for every dump frame of a 2D bucket run (scenes.bucket with this
-    schedule and l0); measured from the fill height, and only while the fluid stays inside the
-    bucket (it overflows late in the 200 % ramp). The target is the schedule r(t) N V_ref at
+    """An (N, 3) array, one row (t, target, measured) per dump frame of a 2D bucket run
+    (scenes.bucket with this schedule and l0; `t, target, measured = measure(...).T`); measured
+    from the fill height, and NaN once the fluid leaves the bucket (it overflows late in the
+    200 % ramp: use np.nanmedian and the like). The target is the schedule r(t) N V_ref at
     the frame's own time, t interpolated from thermo's (Step, Time) rows (exact where a thermo
     row is at the frame's step; between rows the adaptive dt may vary a little). Taking the
     target of the nearest thermo row instead, up to 50 steps away, put up to 3.9 % of

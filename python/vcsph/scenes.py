@@ -14,6 +14,8 @@ import functools
 import inspect
 import math
 import numbers
+import re
+import warnings
 from pathlib import Path
 
 from .lattice import wall_standoff
@@ -176,7 +178,7 @@ def _granular(name, phi, cohesion, rate):
 def _tol(name, tol):
     """ValueError unless fix vcsph's tol is in (0, 1)."""
     if not (isinstance(tol, numbers.Real) and 0 < tol < 1):
-        raise ValueError(f"{name}: tol must be in (0, 1), got {tol}")
+        raise ValueError(f"{name}: tol must be a number in (0, 1), got {tol!r}")
 
 
 def _hl_band(name, hl):
@@ -229,8 +231,16 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
     _hl_band(name, h / l)
     if kernel not in ("wendland", "cubic"):
         raise ValueError(f"{name}: unknown kernel {kernel!r}; use 'wendland' or 'cubic'")
+    # fix vcsph warns there (and a review's hydrostatic column at h/l = 0.8 blew up): say it
+    # when the deck is written
+    if h / l < 0.85:
+        warnings.warn(f"{name}: h/l = {h / l:.4g} is below fix vcsph's safe band (>= 0.85): the lattice "
+                      "sum departs from 1 and the fluid may not reach its volume", stacklevel=3)
+    if kernel == "cubic" and h / l > 1.3:
+        warnings.warn(f"{name}: h/l = {h / l:.4g} > 1.3 with the cubic spline: particles pair up "
+                      "(fix vcsph warns too; Wendland does not pair)", stacklevel=3)
     if not (isinstance(mu, numbers.Real) and math.isfinite(mu) and mu >= 0):
-        raise ValueError(f"{name}: viscosity mu must be >= 0 (0: none), got {mu}")
+        raise ValueError(f"{name}: viscosity mu must be a number >= 0 (0: none), got {mu!r}")
     _tol(name, tol)
     nl, gap = _wall_layers(kernel, dim, h, l)
     lines = _header(name, dim, comment, l, h, nsteps, nl) + [
@@ -411,7 +421,7 @@ def dam_break(dim=2, a=0.1, l=None, L=5.0, hfac=1.2, kernel="wendland", mu=WATER
 def channel_planes(l=1.0e-3, n=20, hfac=1.2, dim=2):
     """(y0, y1): the no-slip planes of scenes.channel, half way between each wall's face row
     and the fluid's (the fluid n rows across at the walls' rest standoff gap: y0 = gap/2,
-    y1 = n l + 3 gap/2)."""
+    y1 = n l + 3 gap/2), for its spacing l, hfac (h = hfac l) and dim."""
     _choice("channel_planes", "dim", dim, (2, 3))
     _positive("channel_planes", l=l, hfac=hfac)
     _hl_band("channel_planes", hfac)
@@ -608,7 +618,8 @@ def _bucket_layout(dim, l0, Wb, hfac, schedule):
 
 @_none_checked
 def bucket_x0(dim=2, l0=0.005, Wb=0.2, hfac=1.3, schedule=None):
-    """x of the bucket's inner left face in scenes.bucket (its right face is x0 + Wb)."""
+    """x of the bucket's inner left face in scenes.bucket (its right face is x0 + Wb), for the
+    bucket's dim, l0, Wb, hfac and schedule."""
     _choice("bucket_x0", "dim", dim, (2, 3))
     _positive("bucket_x0", l0=l0, Wb=Wb, hfac=hfac)
     return _bucket_layout(dim, l0, Wb, hfac, PAPER_BUCKET if schedule is None else schedule)[3]
@@ -773,7 +784,8 @@ def column_collapse(dim=2, a=0.05, aspect=1.0, l=None, L=None, phi=30.0, cohesio
 
 
 def critical_height(cohesion, phi, rho=RHO_WATER):
-    """Mohr-Coulomb critical height of a vertical cut, H_c = 4 c / (rho g) tan(45 + phi/2) (m)."""
+    """Mohr-Coulomb critical height of a vertical cut, H_c = 4 c / (rho g) tan(45 + phi/2) (m),
+    of cohesion c (Pa), friction angle phi (degrees) and density rho."""
     _granular("critical_height", phi, cohesion, 0.0)
     _positive("critical_height", rho=rho)
     return 4.0 * cohesion / (rho * G) * math.tan(math.radians(45.0 + 0.5 * phi))
@@ -894,7 +906,56 @@ EXAMPLES = {
 }
 
 
+# the arguments that several builders share, appended to each builder's docstring where it does
+# not say them itself (a Python user review: help(hydrostatic) named none of its arguments)
+_SHARED_ARGS = {
+    "dim": "2 or 3 (the defaults are the 2D scene's sizes: see EXAMPLES for the 3D example calls)",
+    "l": "particle spacing (m)",
+    "hfac": "h = hfac x spacing (the support is 2h)",
+    "kernel": "'wendland' (Wendland C2) or 'cubic' (cubic spline)",
+    "mu": "dynamic viscosity (Pa s) of pair_style vcsph's viscosity (0: none)",
+    "tol": "fix vcsph's tol: the mean density error each step's solve must reach",
+    "dt": "the timestep command's value (with adapt only the first step's seed, which also sizes "
+          "the step budget t_end/dt)",
+    "adapt": "(dtmax, cfl) of fix vcsph's adapt keyword, or None for the fixed step dt",
+    "nsteps": "the deck's step count (variable nsteps; lmp -var nsteps N overrides it)",
+    "t_end": "simulated time at which fix halt ends the run (s; variable tend, -var tend T)",
+    "thermo": "thermo output every this many steps (None: the builder's choice)",
+    "dump": "dump custom every this many steps (0: no dump)",
+    "D": "depth along z in 3D (m; None: the builder's default; a 2D scene refuses it)",
+    "W": "width of the fluid column (m)",
+    "H": "height of the fluid column or pile (m)",
+    "L": "inner length of the tank (m; dam_break and column_collapse: in units of a; None: the "
+         "builder's default)",
+    "a": "width of the column or pile (m)",
+    "phi": "granular friction angle (degrees)",
+    "cohesion": "granular cohesion C (Pa)",
+    "rate": "rate of the cohesion intensity beta (1/s)",
+    "extra_fix": "more keywords for the fix vcsph command",
+    "name": "the scene's name (the dump file's name and the deck's first line)",
+    "comment": "text for the deck's first comment line",
+    "Wb": "inner width of the bucket (m)",
+    "H150": "fill height at the start, 150 % of the reference volume (m)",
+    "Hb": "height of the bucket's walls above its floor (m)",
+    "nx": "fluid columns along x (the periodic length nx l)",
+}
+
+
+def _document_shared_args():
+    for fn in (hydrostatic, dam_break, bucket, two_layer_column, column_collapse, sand_pile,
+               cohesive_cut, instant_snow, rayleigh_taylor, sloshing, channel):
+        doc = fn.__doc__ or ""
+        lines = [f"      {k}: {v}" for k, v in _SHARED_ARGS.items()
+                 if k in inspect.signature(fn).parameters and not re.search(rf"\b{re.escape(k)}\b", doc)]
+        if lines:
+            fn.__doc__ = doc.rstrip() + "\n\n    Arguments shared with other builders:\n" + "\n".join(lines) + "\n"
+
+
+_document_shared_args()
+
+
 def write_examples(root="."):
+    """Write every deck of EXAMPLES under the folder root (root/examples/...)."""
     for rel, fn in EXAMPLES.items():
         p = Path(root) / rel
         p.parent.mkdir(parents=True, exist_ok=True)
@@ -903,6 +964,7 @@ def write_examples(root="."):
 
 
 def main(argv=None):
+    """`python -m vcsph.scenes [ROOT]` (argv: its arguments, default sys.argv[1:])."""
     import argparse
 
     ap = argparse.ArgumentParser(prog="python -m vcsph.scenes",
