@@ -1582,6 +1582,12 @@ def test_python_helpers_refuse_what_a_review_misused():
         analysis.plot_frames([], "x.png")
     with pytest.raises(TypeError, match="expects a lammps.lammps instance, got str"):
         vcsph.load("x")
+    with pytest.raises(TypeError, match="frame is an integer index"):
+        analysis.read_dump("no.dump", frame="1")
+    with pytest.raises(ValueError, match="must be numbers > 0, got a=0"):
+        analysis.front_ZT({"Time": np.zeros(1), "v_front": np.zeros(1)}, 0)
+    T, Z = analysis.front_ZT({"Time": [0.0, 0.1], "v_front": [0.1, 0.2]}, 0.1)   # lists work
+    assert Z[1] == pytest.approx(2.0) and T[1] == pytest.approx(0.1 * math.sqrt(2 * 9.81 / 0.1))
     # h/l the fix warns about is said when the deck is written, and the safe band is silent
     with w.catch_warnings(record=True) as got:
         w.simplefilter("always")

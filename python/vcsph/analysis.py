@@ -2,6 +2,7 @@
 interfaces, piles, plots."""
 import csv
 import math
+import numbers
 import os
 import re
 import warnings
@@ -185,7 +186,9 @@ def front_ZT(thermo, a, g=9.81):
     missing = [c for c in ("Time", "v_front") if c not in thermo]
     _need(not missing, "front_ZT", f"the thermo block has no column {', '.join(missing)} "
           "(a dam-break deck prints time and v_front)")
-    return thermo["Time"] * math.sqrt(2 * g / a), thermo["v_front"] / a
+    _need(isinstance(a, numbers.Real) and a > 0 and isinstance(g, numbers.Real) and g > 0, "front_ZT",
+          f"a (the column's width) and g must be numbers > 0, got a={a!r}, g={g!r}")
+    return np.asarray(thermo["Time"], float) * math.sqrt(2 * g / a), np.asarray(thermo["v_front"], float) / a
 
 
 def _largest_cluster(x, y, r):
@@ -257,7 +260,7 @@ def front_isoline(x, y, V, h, kind="wendland", floor=0.0, level=0.5, step=None):
             anchor = x[i]
             break
     _need(anchor is not None, "front_isoline", f"the kernel sum nowhere reaches {level} "
-          "(is V the particles' volume and h the pair style's?)")
+          "(is V the particles' volume, an area: the measure is 2D only, and h the pair style's?)")
     near = x > anchor - 6 * h  # the particles that reach the samples (x >= anchor - 4h)
     order = np.argsort(y[near], kind="stable")
     xs, ys, Vs = x[near][order], y[near][order], V[near][order]
@@ -289,7 +292,7 @@ def front_isoline(x, y, V, h, kind="wendland", floor=0.0, level=0.5, step=None):
     cols = np.flatnonzero(reach.any(axis=0))
     best = float(gx[cols[-1]]) if cols.size else None
     _need(best is not None, "front_isoline", f"the kernel sum nowhere reaches {level} "
-          "(is V the particles' volume and h the pair style's?)")
+          "(is V the particles' volume, an area: the measure is 2D only, and h the pair style's?)")
     return float(best)
 
 
@@ -410,6 +413,8 @@ def read_dump(path, frame=-1):
     """One frame (default the last) of a LAMMPS custom text dump as dict column -> array, with
     its step as "_step" (and "_time" where `dump_modify time yes` wrote it). A gzipped dump
     (`dump ... file.gz`) is read too."""
+    if not isinstance(frame, numbers.Integral) or isinstance(frame, bool):
+        raise TypeError(f"read_dump: frame is an integer index (-1: the last), got {frame!r}")
     raw = Path(path).read_bytes()
     if raw[:2] == b"\x1f\x8b":
         # member by member, keeping what a dump still being written (or cut by a crash) holds,
