@@ -1423,7 +1423,7 @@ def test_fluid_one_spacing_from_the_walls_warns_and_the_standoff_silences_it(wor
         _, log, out = run_deck(d, workdir / name)
         said[name] = AT_WALL in out
         ke[name] = read_thermo(log)[-1]["KinEng"][-1]
-        said[name + " reach"] = "the first step's speeds come from the start that a WARNING above named" in out
+        said[name + " reach"] = "mend the start that a WARNING above named first" in out
         said[name + " skin"] = "skin closer even with a fresh neighbour list" in out
     # the kick also outruns the neighbour list at step 1, whose warning used to advise a smaller
     # time step (which makes the kick faster): it names the start
@@ -1528,18 +1528,23 @@ def test_the_wall_warning_names_a_command_whose_standoff_silences_it(workdir):
     # inset by it from BASE's wall starts at rest (no warning, and 200x less kinetic energy
     # after two steps, as measured for the standoff in the test above)
     _, log, out = run_deck(deck(extra=WALL_THERMO), workdir / "plain")
-    m = re.search(r"python -m vcsph\.lattice standoff (\w+) (\d) (\S+) (\S+) \(doc", out)
+    m = re.search(r"python -m vcsph\.lattice standoff (\w+) (\d) (\S+) (\S+) LAYERS, with the walls' rows", out)
     assert m, out[-2000:]
     assert m.groups() == ("wendland", "2", "0.012", "0.01"), m.groups()
-    p = run_python(["-m", "vcsph.lattice", "standoff", *m.groups()], workdir)
-    assert p.returncode == 0, p.stdout
-    line = re.search(r"^variable gap equal (\S+) +# 0\.0776 l", p.stdout, re.M)
-    assert line, p.stdout
-    moved = deck(extra=WALL_THERMO).replace(
-        "group wall type 2\n", f"group wall type 2\n{line.group(0)}\ndisplace_atoms fluid move ${{gap}} 0 0 units box\n")
-    _, log, out = run_deck(moved, workdir / "moved")
-    assert AT_WALL not in out, out[-2000:]
-    assert read_thermo(log)[-1]["KinEng"][-1] < 0.1, out[-2000:]   # 0.036 J measured (7.8 J without)
+    # BASE's walls have 3 rows (the default); a one-layer wall needs LAYERS 1 (0.1756 l: a review
+    # followed the 3-row figure there and still started 6.9 % over, with 15.6 J)
+    thin = deck(extra=WALL_THERMO).replace("region wl block -0.03 0", "region wl block -0.01 0")
+    for name, layers, d, pct in (("thick", [], deck(extra=WALL_THERMO), "0.0776"), ("thin", ["1"], thin, "0.1756")):
+        p = run_python(["-m", "vcsph.lattice", "standoff", *m.groups(), *layers], workdir)
+        assert p.returncode == 0, p.stdout
+        line = re.search(rf"^variable gap equal \S+ +# {pct} l: .*$", p.stdout, re.M)
+        assert line, p.stdout
+        # the whole printed line goes into the deck, its comment too
+        moved = d.replace("group wall type 2\n",
+                          f"group wall type 2\n{line.group(0)}\ndisplace_atoms fluid move ${{gap}} 0 0 units box\n")
+        _, log, out = run_deck(moved, workdir / name)
+        assert AT_WALL not in out, out[-2000:]
+        assert read_thermo(log)[-1]["KinEng"][-1] < 0.1, out[-2000:]   # 0.036 J measured (7.8 J without)
 
 
 def test_read_thermo_names_what_it_cannot_read(tmp_path):
@@ -1557,8 +1562,15 @@ def test_read_thermo_names_what_it_cannot_read(tmp_path):
             read_thermo(bad)
         with pytest.raises(FileNotFoundError, match="no log file"):
             analysis.loop_time(bad)
-    # one line of a log's text is still read as text
-    assert analysis.loop_time("Loop time of 0.4 on 1 procs for 500 steps with 1406 atoms") == (0.4, 1, 500, 1406)
+    # one line of a log's text is still read as text, also with a CRLF or a space after it
+    # (a review: the first version of the path check refused those)
+    for end in ("", "\r\n", " "):
+        assert analysis.loop_time("Loop time of 0.4 on 1 procs for 500 steps with 1406 atoms" + end) == (0.4, 1, 500, 1406)
+    assert analysis.group_count("600 atoms in group fluid\r\n", "fluid") == 600
+    assert analysis.loop_time("output of step 2.5") is None
+    for empty in ("", b""):
+        with pytest.raises(FileNotFoundError, match="empty log"):
+            read_thermo(empty)
     # a dump, and thermo styles it does not read
     with pytest.raises(ValueError, match="this is a dump file"):
         read_thermo("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\n")

@@ -52,13 +52,15 @@ def _log_text(name, path_or_text):
     if os.path.exists(str(path_or_text)):
         return Path(path_or_text).read_text()
     text = str(path_or_text)
-    # one line that is no file and starts like a path, has no space, has spaces around it or
-    # ends in a path's last part: a mistyped path ('my run/log.dam', 'log.dam ': a review). One
-    # line of a log's text ("Loop time of ... atoms", "12 atoms in group wall") is none of those
-    line = text.strip("\n")
-    looks_like_path = (text.startswith(("/", "./", "../", "~")) or re.match(r"^[A-Za-z]:[\\/]", text)
-                       or not any(c.isspace() for c in line) or line != line.strip()
-                       or re.search(r"[/\\.]\S*$", line))
+    # one line that is no file and starts like a path, has no space, or ends in a path's last
+    # part (a '/' or a file extension): a mistyped path ('my run/log.dam', 'log.dam ': a
+    # review). One line of a log's text ("Loop time of ... atoms", "12 atoms in group wall",
+    # also with a CRLF or spaces around it) is none of those
+    line = text.strip()
+    last = line.split()[-1] if line else ""
+    looks_like_path = (line.startswith(("/", "./", "../", "~")) or re.match(r"^[A-Za-z]:[\\/]", line)
+                       or not any(c.isspace() for c in line) or "/" in last or "\\" in last
+                       or re.search(r"\.[A-Za-z]\w*$", last))
     if line and "\n" not in line and looks_like_path and not line.startswith("Performance:"):
         raise FileNotFoundError(f"{name}: no log file {path_or_text!r} (and not a log's text)")
     return text
@@ -76,9 +78,9 @@ def read_thermo(path_or_text):
     column -> np.array): the header is the line after LAMMPS's "Per MPI rank memory" line, or a
     line starting with Step (a log or screen text without that line); a run that an ERROR
     stopped keeps its rows. Warns (warnings.warn) when a block was printed normalized."""
-    if not str(path_or_text):
-        raise FileNotFoundError("read_thermo: empty log")
     text = _log_text("read_thermo", path_or_text)
+    if not text.strip():  # also an open file read to its end, or empty bytes (review)
+        raise FileNotFoundError("read_thermo: empty log")
     blocks, cur, cols = [], None, None
     norm, header_next = False, False
 

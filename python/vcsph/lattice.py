@@ -155,6 +155,8 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if not (a.h > 0 and a.l > 0 and math.isfinite(a.h) and math.isfinite(a.l)):
         ap.error("h and l must be positive and finite")
+    if not 0.7 <= a.h / a.l <= 4.0:  # fix vcsph's band (ALGORITHM.md 1); below 0.5 the sums vanish
+        ap.error(f"h/l = {a.h / a.l:.4g} is outside fix vcsph's [0.7, 4]")
     layers = a.layers if a.layers is not None else int(math.ceil(2 * a.h / a.l - 1e-9))
     if layers < 1:
         ap.error("layers must be >= 1")
@@ -163,7 +165,8 @@ def main(argv=None):
     except ValueError as e:
         raise SystemExit(f"python -m vcsph.lattice: {e}")
     print(f"variable gap equal {gap:.9g}    # {gap / a.l:.4f} l: {a.kernel} {a.dim}D, "
-          f"h = {a.h / a.l:.4g} l, {layers} wall layers; inset the fluid by it from each wall")
+          f"h = {a.h / a.l:.4g} l, {layers} wall layer{'s' if layers > 1 else ''}; inset the fluid by it "
+          "from each wall")
 
 
 if __name__ == "__main__":

@@ -235,10 +235,10 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
     # when the deck is written
     if h / l < 0.85:
         warnings.warn(f"{name}: h/l = {h / l:.4g} is below fix vcsph's safe band (>= 0.85): the lattice "
-                      "sum departs from 1 and the fluid may not reach its volume", stacklevel=3)
+                      "sum departs from 1 and the fluid may not reach its volume", stacklevel=4)
     if kernel == "cubic" and h / l > 1.3:
         warnings.warn(f"{name}: h/l = {h / l:.4g} > 1.3 with the cubic spline: particles pair up "
-                      "(fix vcsph warns too; Wendland does not pair)", stacklevel=3)
+                      "(fix vcsph warns too; Wendland does not pair)", stacklevel=4)
     if not (isinstance(mu, numbers.Real) and math.isfinite(mu) and mu >= 0):
         raise ValueError(f"{name}: viscosity mu must be a number >= 0 (0: none), got {mu!r}")
     _tol(name, tol)
@@ -909,18 +909,18 @@ EXAMPLES = {
 # the arguments that several builders share, appended to each builder's docstring where it does
 # not say them itself (a Python user review: help(hydrostatic) named none of its arguments)
 _SHARED_ARGS = {
-    "dim": "2 or 3 (the defaults are the 2D scene's sizes: see EXAMPLES for the 3D example calls)",
+    "dim": "2, or 3 where the builder has a 3D scene (the defaults are the 2D scene's sizes: see "
+           "EXAMPLES for the 3D example calls)",
     "l": "particle spacing (m)",
     "hfac": "h = hfac x spacing (the support is 2h)",
     "kernel": "'wendland' (Wendland C2) or 'cubic' (cubic spline)",
     "mu": "dynamic viscosity (Pa s) of pair_style vcsph's viscosity (0: none)",
     "tol": "fix vcsph's tol: the mean density error each step's solve must reach",
-    "dt": "the timestep command's value (with adapt only the first step's seed, which also sizes "
-          "the step budget t_end/dt)",
+    "dt": "the timestep command's value (with adapt, only the first step's seed)",
     "adapt": "(dtmax, cfl) of fix vcsph's adapt keyword, or None for the fixed step dt",
     "nsteps": "the deck's step count (variable nsteps; lmp -var nsteps N overrides it)",
     "t_end": "simulated time at which fix halt ends the run (s; variable tend, -var tend T)",
-    "thermo": "thermo output every this many steps (None: the builder's choice)",
+    "thermo": "thermo output every this many steps (where the default is None: the builder's choice)",
     "dump": "dump custom every this many steps (0: no dump)",
     "D": "depth along z in 3D (m; None: the builder's default; a 2D scene refuses it)",
     "W": "width of the fluid column (m)",

@@ -1274,7 +1274,8 @@ void FixVCSPH::setup(int vflag)
                      "walls than their rest standoff, or the walls are thinner than 2h = {:.4g}, "
                      "and the first step throws it off; inset the fluid from each wall by the "
                      "standoff, for walls on the fluid's spacing: python -m vcsph.lattice "
-                     "standoff {} {} {:.6g} {:.6g} (doc fix vcsph, 'Setting up a scene')",
+                     "standoff {} {} {:.6g} {:.6g} LAYERS, with the walls' rows as LAYERS "
+                     "(default ceil(2h/l); doc fix vcsph, 'Setting up a scene')",
                      who, 100.0 * wall_emax, 100.0 * err_avg, 2.0 * pair->h,
                      pair->kernel_type == VCSPH::KERNEL_CUBIC ? "cubic" : "wendland", dim, pair->h,
                      latom);
@@ -3386,13 +3387,14 @@ void FixVCSPH::check_list_reach(double dt, double half, int xlist_ok)
         "atoms {:.3g} skin closer even with a fresh neighbour list (more than the skin), so "
         "pairs near 2h can be missed; {}",
         update->ntimestep, 2.0 * R0 / neighbor->skin,
-        // after a start WARNING the first steps' speeds are its kick, which a smaller step
-        // makes faster (user review): that start is the thing to mend
-        (start_warned && steps_total < 2)
-            ? "the first step's speeds come from the start that a WARNING above named: mend that "
-              "start first"
-            : (adaptive ? "use a larger neighbor skin"
-                        : "use keyword adapt, a smaller timestep or a larger neighbor skin"));
+        // after a start WARNING the first steps' speeds may be its kick, which a smaller
+        // step makes faster (user review): mend that first; the speed may also be the deck's
+        (std::string(start_warned && steps_total < 2
+                         ? "mend the start that a WARNING above named first (its kick may give "
+                           "these speeds, and a smaller step makes it faster); otherwise "
+                         : "") +
+         (adaptive ? "use a larger neighbor skin"
+                   : "use keyword adapt, a smaller timestep or a larger neighbor skin")));
   if (R0 > half) warned_reach = 1;
 }
 
