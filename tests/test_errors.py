@@ -1592,7 +1592,7 @@ def test_python_helpers_refuse_what_a_review_misused():
         analysis.plot_frames([frame3d], "x.png")
     with pytest.raises(ValueError, match="no frames"):
         analysis.plot_frames([], "x.png")
-    with pytest.raises(TypeError, match="expects a lammps.lammps instance, got str"):
+    with pytest.raises(TypeError, match=r"expects a lammps.lammps instance \(or a PyLammps\), got str"):
         vcsph.load("x")
     with pytest.raises(TypeError, match="frame is an integer index"):
         analysis.read_dump("no.dump", frame="1")
@@ -1609,3 +1609,19 @@ def test_python_helpers_refuse_what_a_review_misused():
         scenes.hydrostatic(kernel="cubic", hfac=1.3)
     msgs = [str(g.message) for g in got]
     assert len(msgs) == 2 and "below fix vcsph's safe band" in msgs[0] and "particles pair up" in msgs[1], msgs
+
+
+def test_load_takes_a_pylammps_and_refuses_other_objects(tmp_path):
+    # PyLammps turns unknown attributes into LAMMPS commands, so load's attribute check let it
+    # through to a failing call (review); it now loads into the instance PyLammps wraps. Without
+    # the autoload the styles are missing before and present after
+    (tmp_path / "pyl.py").write_text(
+        "import os\nos.environ['VCSPH_NO_AUTOLOAD'] = '1'\nimport lammps, vcsph\n"
+        "p = lammps.PyLammps(cmdargs=['-log', 'none', '-screen', 'none'])\n"
+        "have = lambda: ('fix', 'vcsph') in {tuple(x) for x in p.lmp.available_plugins()}\n"
+        "before = have()\nvcsph.load(p)\nprint('BEFORE', before, 'AFTER', have())\n"
+        "for bad in ('x', None, 3):\n"
+        "    try:\n        vcsph.load(bad)\n    except TypeError as e:\n        print('REFUSED', type(bad).__name__)\n")
+    p = run_python(["pyl.py"], tmp_path)
+    assert "BEFORE False AFTER True" in p.stdout, p.stdout[-2000:]
+    assert p.stdout.count("REFUSED") == 3, p.stdout[-2000:]

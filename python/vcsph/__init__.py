@@ -19,11 +19,19 @@ STYLES = {("pair", "vcsph"), ("fix", "vcsph"), ("compute", "vcsph/atom")}
 
 
 def load(lmp):
-    """Load the plugin into a lammps.lammps instance unless all its styles are loaded (after
-    `plugin unload pair vcsph` the others stay; LAMMPS's plugin load then adds the missing one
-    and leaves the loaded ones as they are)."""
-    if not hasattr(lmp, "available_plugins"):
-        raise TypeError(f"vcsph.load: expects a lammps.lammps instance, got {type(lmp).__name__}")
+    """Load the plugin into a lammps.lammps instance (or the one a PyLammps wraps, `.lmp`)
+    unless all its styles are loaded (after `plugin unload pair vcsph` the others stay; LAMMPS's
+    plugin load then adds the missing one and leaves the loaded ones as they are)."""
+    import lammps
+
+    if not isinstance(lmp, lammps.lammps):
+        # PyLammps turns unknown attributes into commands, so hasattr does not tell (review)
+        inner = None if isinstance(lmp, (str, bytes)) else getattr(type(lmp), "lmp", None) or \
+            getattr(lmp, "__dict__", {}).get("lmp")
+        if not isinstance(inner, lammps.lammps):
+            raise TypeError(f"vcsph.load: expects a lammps.lammps instance (or a PyLammps), got "
+                            f"{type(lmp).__name__}")
+        lmp = inner
     have = {(style, name) for style, name in lmp.available_plugins()}
     if STYLES <= have:
         return
