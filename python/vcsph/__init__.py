@@ -26,8 +26,7 @@ def load(lmp):
 
     if not isinstance(lmp, lammps.lammps):
         # PyLammps turns unknown attributes into commands, so hasattr does not tell (review)
-        inner = None if isinstance(lmp, (str, bytes)) else getattr(type(lmp), "lmp", None) or \
-            getattr(lmp, "__dict__", {}).get("lmp")
+        inner = getattr(lmp, "__dict__", {}).get("lmp")
         if not isinstance(inner, lammps.lammps):
             raise TypeError(f"vcsph.load: expects a lammps.lammps instance (or a PyLammps), got "
                             f"{type(lmp).__name__}")

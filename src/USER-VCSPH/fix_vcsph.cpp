@@ -3196,10 +3196,8 @@ void FixVCSPH::report_unconverged()
     // an under-relaxed update (omega < 1) removes only a fraction omega of the error per iteration
     // a schedule that changes V in this step: growing particles that must set a deep or heavy
     // fluid in motion need a pressure over the whole layer, which the iterations build slowly
-    const std::string sched = (!schedules.empty() && vrate_step > tol)
-        ? fmt::format("; the volume schedule changes V by up to {:.3g} % (|ln(V'/V)|) in this "
-                      "step, more than tol (the rate WARNING): ramp the schedule more slowly",
-                      100.0 * vrate_step)
+    const std::string jump = schedule_jump_hint();
+    const std::string sched = !jump.empty() ? "; " + jump
         : (!schedules.empty() && vrate_step > 0.0)
         ? fmt::format(
               "; the volume schedule changes V by up to {:.3g} % (|ln(V'/V)|) in this step, "
@@ -3416,23 +3414,28 @@ void FixVCSPH::check_stability()
   if (gbad == NO_ATOM) return;
   // the likeliest cause first: a schedule jump in this step, then a start the setup warned of
   // (a user review: both used to read "reduce the time step", which does not cure them)
-  std::string why;
-  if (!schedules.empty() && vrate_step > tol)
-    why = fmt::format("the volume schedule changed V by {:.3g} % (|ln(V'/V)|) in this step, more "
-                      "than tol (the rate WARNING): ramp it more slowly",
-                      100.0 * vrate_step);
-  else if (start_far && steps_total < 2)
-    why = "the run started far from rest density (the WARNING at its start): mend what it names "
-          "(the initial positions, volumes or surface mode), which no time step cures";
-  else if (adaptive)
-    why = "the adaptive step did not hold it: lower the adapt cfl or dtmax, and check the scene "
-          "(masses, volumes, viscosity, surface mode) for the cause";
-  else
-    why = "reduce the time step (or use keyword adapt)";
+  std::string why = schedule_jump_hint();
+  if (why.empty())
+    why = (start_far && steps_total < 2)
+        ? "the run started far from rest density (the WARNING at its start): mend what it names "
+          "(the initial positions, volumes or surface mode), which no time step cures"
+        : adaptive ? "the adaptive step did not hold it: lower the adapt cfl or dtmax, and check "
+                     "the scene (masses, volumes, viscosity, surface mode) for the cause"
+                   : "reduce the time step (or use keyword adapt)";
   error->all(FLERR,
              "Fix vcsph: instability at step {}: atom {} has a non-finite state or moved more "
              "than h in one step; {}{}",
              update->ntimestep, gbad, why, overfull_hint());
+}
+
+// a volume schedule that changed V by more than tol in this step (the rate WARNING's case),
+// for the solver's failure messages; empty otherwise
+std::string FixVCSPH::schedule_jump_hint() const
+{
+  if (schedules.empty() || !(vrate_step > tol)) return "";
+  return fmt::format("the volume schedule changed V by {:.3g} % (|ln(V'/V)|) in this step, more "
+                     "than tol (the rate WARNING): ramp it more slowly",
+                     100.0 * vrate_step);
 }
 
 // no time step helps a fluid whose rest volume exceeds the box (fix deform, a volume schedule):

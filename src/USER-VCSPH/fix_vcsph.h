@@ -275,6 +275,7 @@ class FixVCSPH : public Fix {
   void check_later_forces();
   void check_fixed_faces(int setup);
   std::string overfull_hint() const;
+  std::string schedule_jump_hint() const;
   void check_list_reach(double dt, double half, int xlist_ok);
   // a boundary atom that another fix moves (predicted at x + dt v)
   bool moved_wall(int i) const;    // defined (and inlined) in fix_vcsph.cpp, its only user
