@@ -16,6 +16,7 @@ set(VCSPH_SOURCES
   src/USER-VCSPH/vcsph_plugin.cpp
   src/USER-VCSPH/pair_vcsph.cpp
   src/USER-VCSPH/fix_vcsph.cpp
+  src/USER-VCSPH/fix_vcsph_checks.cpp
   src/USER-VCSPH/compute_vcsph_atom.cpp)
 
 add_library(vcsphplugin MODULE ${VCSPH_SOURCES})

@@ -15,6 +15,8 @@ FixStyle(vcsph,FixVCSPH);
 
 #include "fix.h"
 
+#include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -278,7 +280,7 @@ class FixVCSPH : public Fix {
   std::string schedule_jump_hint() const;
   void check_list_reach(double dt, double half, int xlist_ok);
   // a boundary atom that another fix moves (predicted at x + dt v)
-  bool moved_wall(int i) const;    // defined (and inlined) in fix_vcsph.cpp, its only user
+  bool moved_wall(int i) const;    // defined (and inlined) in fix_vcsph.cpp, the loop's file
   // a boundary atom's V_b is its own: set (> 0) by boundary_volumes, which leaves V_ref 0 (a
   // new atom has V 0, one from the fluid V_ref > 0)
   bool has_boundary_volume(int i) const { return vol[i] > 0.0 && vref[i] == 0.0; }
@@ -290,14 +292,18 @@ class FixVCSPH : public Fix {
   void wall_errors(double &emax, double &off_avg) const;
   void check_inputs_once();
   void check_crowding();
+  void check_setup_state(double deficit, bigint nfluid);
+  void check_shorter_step();
   void restore_time(double file_time, bigint file_step);    // of a restart file
   void check_exclusions();
   void box_shape(double *b) const;
   double box_moved() const;
   bool outside_fixed_face(const double *xi) const;
+  // no atom flagged (see lowest_tag)
+  static constexpr tagint NO_ATOM = std::numeric_limits<tagint>::max();
   tagint lowest_tag(tagint mine) const;
   tagint max_error_atom() const;
-  template <class Pred> tagint lowest_fluid_tag(Pred pred) const;
+  tagint lowest_fluid_tag(const std::function<bool(int)> &pred) const;
   bigint fluid_atoms_in(int bit) const;
   void comm_ghosts(int mode);
 };

@@ -22,6 +22,22 @@ VCSPH_INLINE double min_of(double a, double b)
 VCSPH_INLINE double max_of(double a, double b)
 { return a > b ? a : b; }
 
+// the pressure update divides by dt^2 (ALGORITHM.md 7): dt > 0 with 1/dt^2 finite (not only dt^2
+// > 0: a subnormal dt^2 near 1e-320 has an infinite inverse)
+VCSPH_INLINE bool usable_dt(double dt)
+{ return dt > 0.0 && std::isfinite(dt) && std::isfinite(1.0 / (dt * dt)); }
+
+// max that keeps a NaN as +inf, for values that go into an MPI_MAX steering control flow:
+// MAX(a, NaN) keeps the NaN only as the last operand, and MPICH's MPI_MAX over a NaN on one
+// rank can give the ranks different results (MPI audit), so they would take different branches
+VCSPH_INLINE double nan_as_inf(double v)
+{ return std::isnan(v) ? INFINITY : v; }
+VCSPH_INLINE double max_keep_nan(double a, double b)
+{
+  const double c = nan_as_inf(b);
+  return c > a ? c : a;
+}
+
 enum SurfaceMode { SURFACE_BILATERAL = 0, SURFACE_FLOOR = 1, SURFACE_RELATIVE = 2 };
 
 // Free-surface floor, ALGORITHM.md 7: e >= min(0, V^(n+1)/V^n - 1); none when bilateral.
