@@ -1547,6 +1547,66 @@ def test_the_wall_warning_names_a_command_whose_standoff_silences_it(workdir):
         assert read_thermo(log)[-1]["KinEng"][-1] < 0.1, out[-2000:]   # 0.036 J measured (7.8 J without)
 
 
+FINE_WALLS = """
+units si
+dimension 2
+boundary p f p
+atom_style atomic
+region box block 0 0.1 -0.05 0.15 -0.5 0.5 units box
+create_box 2 box
+region fl block INF INF 0 0.1 INF INF units box
+region wl block INF INF -0.025 0 INF INF units box
+lattice sq 0.01 origin 0.5 0.5 0.0
+create_atoms 1 region fl
+lattice sq 0.005 origin 0.5 0.5 0.0
+create_atoms 2 region wl
+mass 1 0.1
+mass 2 0.025
+group fluid type 1
+group wall type 2
+GAP
+pair_style vcsph 0.012
+pair_coeff * *
+fix sph fluid vcsph boundary wall spacing 0.01
+compute c fluid vcsph/atom
+compute e fluid reduce max c_c[5]
+run 0
+print "MAXERR $(c_e:%.6g)"
+"""
+
+
+def test_the_standoff_for_walls_on_a_finer_spacing_holds_the_first_row_at_rest(workdir):
+    # a floor of 5 rows at half the fluid's spacing, both built from their own lattice at the
+    # region face: the first fluid row starts 10.8 % over rest density (the start warning);
+    # --wall-spacing gives the gap for these walls (0.1965 l, against 0.0776 l for walls on the
+    # fluid's spacing, which would leave it several % over), and the row starts within 0.1 %
+    # (0.04 % measured: the wall lattice sits half its spacing off the fluid's in x)
+    _, log, out = run_deck(FINE_WALLS.replace("GAP\n", ""), workdir / "plain")
+    assert AT_WALL in out and "--wall-spacing LW" in out, out[-2000:]
+    assert float(re.search(r"MAXERR (\S+)", out).group(1)) > 0.1, out[-2000:]
+    p = run_python(["-m", "vcsph.lattice", "standoff", "wendland", "2", "0.012", "0.01",
+                    "--wall-spacing", "0.005"], workdir)
+    line = re.search(r"^variable gap equal \S+ +# 0\.1965 l: .*5 wall layers of spacing 0\.5 l.*$",
+                     p.stdout, re.M)
+    assert line, p.stdout
+    moved = FINE_WALLS.replace("GAP\n", f"{line.group(0)}\ndisplace_atoms fluid move 0 ${{gap}} 0 units box\n")
+    _, log, out = run_deck(moved, workdir / "moved")
+    assert AT_WALL not in out, out[-2000:]
+    assert abs(float(re.search(r"MAXERR (\S+)", out).group(1))) < 1e-3, out[-2000:]
+
+
+@pytest.mark.parametrize("args, says", [
+    (["0.012", "0.01", "--wall-spacing", "0.1"], "h/LW = 0.12 is outside [0.7, 16]"),
+    (["0.012", "0.01", "--wall-spacing", "-0.005"], "h, l and LW must be positive and finite"),
+    (["0.05", "0.01"], "h/l = 5 is outside fix vcsph's [0.7, 4]"),
+])
+def test_the_standoff_command_refuses_what_it_cannot_compute(workdir, args, says):
+    # walls coarser than 0.7 h have too few particles in the support for a V_b, and fluid
+    # outside fix vcsph's h/l band would stop at the ERROR anyway: argparse's exit 2, not a gap
+    p = run_python(["-m", "vcsph.lattice", "standoff", "wendland", "2", *args], workdir)
+    assert p.returncode == 2 and says in p.stdout, p.stdout
+
+
 def test_read_thermo_names_what_it_cannot_read(tmp_path):
     # a Python user review: these gave [] (and then a bare IndexError), or None from loop_time
     log = ROOT / "examples" / "dam-break" / "log.13Dec26.dam-break.g++.1"

@@ -71,31 +71,38 @@ def lattice_sums(kind, dim, h, V, kgrid=None, omega=1.0):
     return dict(S=S, sigma_lat=sigma, lambda_max=lam, deltahat=dhat, neighbors=len(pts))
 
 
-def wall_standoff(kind, dim, h, l, layers):
-    """Extra gap (beyond one spacing) between a flat wall of `layers` rows with
-    V_b = 1/sum_k W_bk and a fluid half-space, at which the first fluid row is at rest
-    (varphi = sigma_lat). ALGORITHM.md 6: builders place the fluid there."""
+def wall_standoff(kind, dim, h, l, layers, lw=None):
+    """Extra gap between a flat wall of `layers` rows with V_b = 1/sum_k W_bk and a fluid
+    half-space, at which the first fluid row is at rest (varphi = sigma_lat). ALGORITHM.md 6:
+    builders place the fluid there. The gap is beyond (l + lw)/2 from the wall's face row,
+    one spacing when the walls have the fluid's spacing l (lw, default l)."""
     W, _ = kernel(kind, dim, h)
+    lw = l if lw is None else lw
     V = l**dim
     n = int(math.ceil(2 * h / l)) + 1
-    # in-plane offsets of one row (a line in 2D, a plane in 3D)
-    lat = np.arange(-n, n + 1) * l
-    plane = (np.stack(np.meshgrid(lat, lat, indexing="ij"), -1).reshape(-1, 2) if dim == 3
-             else lat[:, None])
+    nw = int(math.ceil(2 * h / lw)) + 1
 
-    def row_sum(dy):
-        rr = np.sqrt(np.sum(plane**2, axis=1) + dy * dy)
+    # in-plane offsets of one row (a line in 2D, a plane in 3D) of spacing a
+    def plane_of(a, m):
+        lat = np.arange(-m, m + 1) * a
+        return (np.stack(np.meshgrid(lat, lat, indexing="ij"), -1).reshape(-1, 2) if dim == 3
+                else lat[:, None])
+
+    plane, wplane = plane_of(l, n), plane_of(lw, nw)
+
+    def row_sum(dy, pl=plane):
+        rr = np.sqrt(np.sum(pl**2, axis=1) + dy * dy)
         return float(np.sum(W(rr)))
 
-    # wall rows at y = -(k + 1/2) l; V_b of each row from the wall alone
-    wy = [-(k + 0.5) * l for k in range(layers)]
-    Vb = [1.0 / sum(row_sum(a - b) for b in wy) for a in wy]
+    # wall rows at y = -(k + 1/2) lw; V_b of each row from the wall alone
+    wy = [-(k + 0.5) * lw for k in range(layers)]
+    Vb = [1.0 / sum(row_sum(a - b, wplane) for b in wy) for a in wy]
     sig = lattice_sums(kind, dim, h, V)["sigma_lat"]
 
     def err(gap):
         fy = [0.5 * l + gap + k * l for k in range(n + 2)]
         phi = sum(V * row_sum(fy[0] - b) for b in fy)
-        phi += sum(Vb[k] * row_sum(fy[0] - wy[k]) for k in range(layers))
+        phi += sum(Vb[k] * row_sum(fy[0] - wy[k], wplane) for k in range(layers))
         return phi / sig - 1.0
 
     lo, hi = 0.0, 0.5 * l
@@ -137,7 +144,7 @@ def shear_viscosity_factor(form, kind, dim, h, l):
 
 
 def main(argv=None):
-    """`python -m vcsph.lattice standoff KERNEL DIM H L [LAYERS]`: the rest standoff of
+    """`python -m vcsph.lattice standoff KERNEL DIM H L [LAYERS] [--wall-spacing LW]`: the rest standoff of
     wall_standoff for a deck written by hand, as a LAMMPS variable line (fix vcsph's start
     warning and doc/fix_vcsph.rst "Setting up a scene" point here)."""
     import argparse
@@ -150,23 +157,32 @@ def main(argv=None):
     st.add_argument("kernel", choices=("wendland", "cubic"))
     st.add_argument("dim", type=int, choices=(2, 3))
     st.add_argument("h", type=float, help="smoothing length (support 2h)")
-    st.add_argument("l", type=float, help="spacing of the fluid and of the walls")
-    st.add_argument("layers", type=int, nargs="?", help="wall rows (default ceil(2h/l))")
+    st.add_argument("l", type=float, help="spacing of the fluid (and of the walls)")
+    st.add_argument("layers", type=int, nargs="?", help="wall rows (default ceil(2h/LW))")
+    st.add_argument("--wall-spacing", type=float, metavar="LW", dest="lw",
+                    help="spacing of the wall particles when it is not l")
     a = ap.parse_args(argv)
-    if not (a.h > 0 and a.l > 0 and math.isfinite(a.h) and math.isfinite(a.l)):
-        ap.error("h and l must be positive and finite")
+    lw = a.l if a.lw is None else a.lw
+    if not all(x > 0 and math.isfinite(x) for x in (a.h, a.l, lw)):
+        ap.error("h, l and LW must be positive and finite")
     if not 0.7 <= a.h / a.l <= 4.0:  # fix vcsph's band (ALGORITHM.md 1); below 0.5 the sums vanish
         ap.error(f"h/l = {a.h / a.l:.4g} is outside fix vcsph's [0.7, 4]")
-    layers = a.layers if a.layers is not None else int(math.ceil(2 * a.h / a.l - 1e-9))
+    # walls coarser than 0.7 h hold too few particles in the support for V_b; finer than h/16
+    # cost (32 h/LW)^(d-1) terms per row and are not boundary particles any more but a surface
+    if not 0.7 <= a.h / lw <= 16.0:
+        ap.error(f"h/LW = {a.h / lw:.4g} is outside [0.7, 16]")
+    layers = a.layers if a.layers is not None else int(math.ceil(2 * a.h / lw - 1e-9))
     if layers < 1:
         ap.error("layers must be >= 1")
     try:
-        gap = wall_standoff(a.kernel, a.dim, a.h, a.l, layers)
+        gap = wall_standoff(a.kernel, a.dim, a.h, a.l, layers, lw)
     except ValueError as e:
         raise SystemExit(f"python -m vcsph.lattice: {e}")
+    walls = f"{layers} wall layer{'s' if layers > 1 else ''}"
+    if lw != a.l:
+        walls += f" of spacing {lw / a.l:.4g} l (the first fluid row (l + LW)/2 + gap from their face row)"
     print(f"variable gap equal {gap:.9g}    # {gap / a.l:.4f} l: {a.kernel} {a.dim}D, "
-          f"h = {a.h / a.l:.4g} l, {layers} wall layer{'s' if layers > 1 else ''}; inset the fluid by it "
-          "from each wall")
+          f"h = {a.h / a.l:.4g} l, {walls}; inset the fluid by it from each wall")
 
 
 if __name__ == "__main__":

@@ -1003,9 +1003,10 @@ void FixVCSPH::check_setup_state(double deficit, bigint nfluid)
                      "above its rest density (mean error {:.3g} %): the fluid lies closer to the "
                      "walls than their rest standoff, or the walls are thinner than 2h = {:.4g}, "
                      "and the first step throws it off; inset the fluid from each wall by the "
-                     "standoff, for walls on the fluid's spacing: python -m vcsph.lattice "
-                     "standoff {} {} {:.6g} {:.6g} LAYERS, with the walls' rows as LAYERS "
-                     "(default ceil(2h/l); doc fix vcsph, 'Setting up a scene')",
+                     "standoff: python -m vcsph.lattice standoff {} {} {:.6g} {:.6g} LAYERS, with "
+                     "the walls' rows as LAYERS (default ceil(2h/l)) and, for walls whose spacing "
+                     "LW is not the fluid's, --wall-spacing LW (doc fix vcsph, 'Setting up a "
+                     "scene')",
                      who, 100.0 * wall_emax, 100.0 * err_avg, 2.0 * pair->h,
                      pair->kernel_type == VCSPH::KERNEL_CUBIC ? "cubic" : "wendland", dim, pair->h,
                      latom);
