@@ -40,7 +40,7 @@ def _parse(path):
 
 
 def test_the_style_pages_and_the_limits_page_are_rst():
-    assert {p.stem for p in PAGES} == set(STYLES) | {"granular_limits"}
+    assert {p.stem for p in PAGES} == set(STYLES) | {"granular_limits", "fix_vcsph_errors"}
 
 
 @pytest.mark.parametrize("path", PAGES, ids=lambda p: p.name)
