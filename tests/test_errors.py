@@ -1,4 +1,5 @@
 """Bad input stops with a LAMMPS ERROR that names the problem (never a crash or a hang)."""
+import io
 import math
 import re
 
@@ -1593,6 +1594,31 @@ def test_the_standoff_for_walls_on_a_finer_spacing_holds_the_first_row_at_rest(w
     _, log, out = run_deck(moved, workdir / "moved")
     assert AT_WALL not in out, out[-2000:]
     assert abs(float(re.search(r"MAXERR (\S+)", out).group(1))) < 1e-3, out[-2000:]
+
+
+@pytest.mark.parametrize("how", ["read_restart", "fix again"])
+def test_an_evolved_state_is_not_blamed_on_the_placement(workdir, how):
+    # the hydrostatic column after 50 steps holds 3.87 % beside the floor (the solver's own
+    # steady error there, tol bounds the mean): a fix that takes that state over, from a restart
+    # file or defined again after the steps, named it as fluid placed too close to the walls
+    # (API review); the fresh deck's start is at 0.5 % and silent, so this counts only words
+    from vcsph import scenes
+    d = scenes.EXAMPLES["examples/hydrostatic/in.hydrostatic"]()
+    fixline = next(line for line in d.splitlines() if line.startswith("fix") and "vcsph" in line)
+    thermo = next(line for line in d.splitlines() if line.startswith("thermo_style"))
+    first = d.replace("run             ${nsteps}", "run 50\nwrite_restart r.50")
+    if how == "read_restart":
+        _, _, out = run_deck(first, workdir / "a")
+        second = ("read_restart ../a/r.50\ngroup fluid type 1 3\ngroup wall type 2\nneighbor 0.01 bin\n"
+                  "fix grav fluid gravity 9.81 vector 0 -1 0\n" + fixline + "\n" + thermo + "\nrun 0\n")
+        _, _, out2 = run_deck(second, workdir / "b")
+    else:
+        _, _, out2 = run_deck(first + f"\nunfix sph\n{fixline}\nrun 0\n", workdir / "a")
+    assert AT_WALL not in out2 and "overlapping regions?" not in out2, out2[-2000:]
+    # the state is one the placement check would name: its max error (f_sph[3] at the setup,
+    # step 50) is above the check's 3 %, so the silence comes from the rule, not the state
+    rows = read_thermo(io.StringIO(out2))[-1]
+    assert rows["Step"][-1] == 50 and rows["f_sph[3]"][-1] > 0.03, rows
 
 
 @pytest.mark.parametrize("args, says", [

@@ -952,13 +952,18 @@ void FixVCSPH::check_setup_state(double deficit, bigint nfluid)
   // a wall (a test's atom 0.3 l from another: 22 %, and 14.6 % at a wall atom two rows away).
   // When the rows at the walls alone put the mean above far (a narrow channel between walls of
   // the fluid's lattice: 2.06 %, review), the wall warning replaces the mean's
+  // Both judge how the deck placed the atoms: not a state that steps evolved (a restart file's,
+  // or one that a fix defined again after steps takes over), which keeps the solver's own errors,
+  // a few % beside the walls and more in a splash (API review: a hydrostatic column restarted at
+  // step 50 was named 3.87 % over beside the floor)
+  const bool placed = !stepped_file && update->ntimestep == 0;
   double wall_emax = -1.0, off_wall_avg = 0.0;
-  if (first_check && bgroupbit) wall_errors(wall_emax, off_wall_avg);
+  if (first_check && placed && bgroupbit) wall_errors(wall_emax, off_wall_avg);
   const double wall_thresh = MAX(0.03, 2.0 * tol);
   const bool wall_mean = err_avg > far && wall_emax > wall_thresh && off_wall_avg <= far;
   const bool mean_far = err_avg > far && !wall_mean;
-  const bool crowded = first_check && !mean_far && err_max > 0.15 && wall_emax != err_max;
-  const bool at_wall = first_check && !mean_far && !crowded && wall_emax > wall_thresh;
+  const bool crowded = first_check && placed && !mean_far && err_max > 0.15 && wall_emax != err_max;
+  const bool at_wall = first_check && placed && !mean_far && !crowded && wall_emax > wall_thresh;
   if (first_check && comm->me == 0) {
     if (mean_far)
       error->warning(
