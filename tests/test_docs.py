@@ -28,6 +28,7 @@ class _Index(Directive):
 
 directives.register_directive("index", _Index)
 roles.register_generic_role("doc", docutils.nodes.reference)  # Sphinx's :doc: cross-reference
+roles.register_generic_role("ref", docutils.nodes.reference)  # Sphinx's :ref: to a label
 
 
 def _parse(path):
@@ -162,3 +163,16 @@ def test_every_builder_argument_is_in_its_docstring():
         missing = [p for p in inspect.signature(fn).parameters
                    if p != "kw" and not re.search(rf"\b{re.escape(p)}\b", doc)]
         assert not missing, f"scenes.{name}: {missing} not in its docstring"
+
+
+def test_citations_name_labels_of_their_own_page():
+    # :ref:`text <label>` must name a ``.. _label:`` of the same page (Sphinx resolves labels
+    # across the whole doc tree, so a label missing here would leave a broken link in LAMMPS's)
+    cited = 0
+    for path in PAGES:
+        text = path.read_text()
+        labels = set(re.findall(r"^\.\. _([\w-]+):$", text, re.M))
+        for target in re.findall(r":ref:`[^`<]*<([^`>]+)>`", text):
+            assert target in labels, (path.name, target)
+            cited += 1
+    assert cited >= 8, cited  # the style pages cite their references

@@ -1580,8 +1580,9 @@ def test_the_standoff_for_walls_on_a_finer_spacing_holds_the_first_row_at_rest(w
     # a floor of 5 rows at half the fluid's spacing, both built from their own lattice at the
     # region face: the first fluid row starts 10.8 % over rest density (the start warning);
     # --wall-spacing gives the gap for these walls (0.1965 l, against 0.0776 l for walls on the
-    # fluid's spacing, which would leave it several % over), and the row starts within 0.1 %
-    # (0.04 % measured: the wall lattice sits half its spacing off the fluid's in x)
+    # fluid's spacing, which leaves it 6.2 % over), and the fluid starts within 0.1 % (0.04 %
+    # measured, in the second row: the first is at 2e-8)
+    from vcsph import lattice
     _, log, out = run_deck(FINE_WALLS.replace("GAP\n", ""), workdir / "plain")
     assert AT_WALL in out and "--wall-spacing LW" in out, out[-2000:]
     assert float(re.search(r"MAXERR (\S+)", out).group(1)) > 0.1, out[-2000:]
@@ -1594,6 +1595,8 @@ def test_the_standoff_for_walls_on_a_finer_spacing_holds_the_first_row_at_rest(w
     _, log, out = run_deck(moved, workdir / "moved")
     assert AT_WALL not in out, out[-2000:]
     assert abs(float(re.search(r"MAXERR (\S+)", out).group(1))) < 1e-3, out[-2000:]
+    with pytest.raises(ValueError, match="walls coarser than the fluid"):
+        lattice.wall_standoff("wendland", 2, 0.012, 0.01, 2, lw=0.015)
 
 
 @pytest.mark.parametrize("how", ["read_restart", "fix again"])
@@ -1621,14 +1624,33 @@ def test_an_evolved_state_is_not_blamed_on_the_placement(workdir, how):
     assert rows["Step"][-1] == 50 and rows["f_sph[3]"][-1] > 0.03, rows
 
 
+def test_a_crowded_atom_is_named_at_a_first_setup_above_step_0_too(workdir):
+    # the placement rule leaves the wall rows of an evolved state alone, not a crowded atom: a
+    # deck at step 10 (reset_timestep, or steps of other fixes first) with an atom 0.3 l from a
+    # lattice atom is named as at step 0 (22 %; diff review: it was silent), and the later
+    # setups' check_crowding covers atoms created between runs of one fix
+    at = "create_atoms 1 single 0.008 0.005 0 units box\ngroup fluid type 1\nreset_timestep 10\n"
+    rc, log, out = run_deck(deck(extra=at), workdir, check=False)
+    assert rc == 0, out[-1500:]
+    m = re.search(r"WARNING: Fix vcsph: at the start atom (\d+) is (\S+) % above its rest density", out)
+    assert m and 15 < float(m.group(2)) < 30, out[-1500:]
+    # the wall rows of that placed start (5 % beside BASE's wall) are not named above step 0
+    rc, log, out = run_deck(deck(extra="reset_timestep 10\n"), workdir / "plain", check=False)
+    assert rc == 0 and AT_WALL not in out, out[-1500:]
+
+
 @pytest.mark.parametrize("args, says", [
-    (["0.012", "0.01", "--wall-spacing", "0.1"], "h/LW = 0.12 is outside [0.7, 16]"),
+    (["0.012", "0.01", "--wall-spacing", "0.015"], "LW = 0.015 is coarser than the fluid's l = 0.01"),
+    (["0.012", "0.01", "--wall-spacing", "0.0005"], "h/LW = 24 is above 16"),
     (["0.012", "0.01", "--wall-spacing", "-0.005"], "h, l and LW must be positive and finite"),
     (["0.05", "0.01"], "h/l = 5 is outside fix vcsph's [0.7, 4]"),
 ])
 def test_the_standoff_command_refuses_what_it_cannot_compute(workdir, args, says):
-    # walls coarser than 0.7 h have too few particles in the support for a V_b, and fluid
-    # outside fix vcsph's h/l band would stop at the ERROR anyway: argparse's exit 2, not a gap
+    # walls coarser than the fluid leave a first row whose density depends on where each atom
+    # sits over the wall lattice (a floor at 1.5 l: 3.8 % under on average, the one aligned row
+    # sum said 5.1 %, and its gap over-corrected to 1.3 % over), very fine walls cost (32 h/LW)^(d-1)
+    # terms per row, and fluid outside fix vcsph's h/l band would stop at the ERROR anyway:
+    # argparse's exit 2, not a gap (the function itself raises for the coarse walls)
     p = run_python(["-m", "vcsph.lattice", "standoff", "wendland", "2", *args], workdir)
     assert p.returncode == 2 and says in p.stdout, p.stdout
 

@@ -75,9 +75,15 @@ def wall_standoff(kind, dim, h, l, layers, lw=None):
     """Extra gap between a flat wall of `layers` rows with V_b = 1/sum_k W_bk and a fluid
     half-space, at which the first fluid row is at rest (varphi = sigma_lat). ALGORITHM.md 6:
     builders place the fluid there. The gap is beyond (l + lw)/2 from the wall's face row,
-    one spacing when the walls have the fluid's spacing l (lw, default l)."""
+    one spacing when the walls have the fluid's spacing l (lw <= l, default l)."""
     W, _ = kernel(kind, dim, h)
     lw = l if lw is None else lw
+    # walls coarser than the fluid leave the first row under-dense at gap 0, and how much then
+    # depends on where each fluid atom sits over the wall lattice (a review's floor at 1.5 l:
+    # 3.8 % under on average, the aligned sum here said 5.1 %), which one row sum cannot give
+    if not lw <= l * (1 + 1e-12):
+        raise ValueError(f"wall_standoff: walls coarser than the fluid (lw = {lw / l:.4g} l) are not "
+                         "supported: give them at most the fluid's spacing")
     V = l**dim
     n = int(math.ceil(2 * h / l)) + 1
     nw = int(math.ceil(2 * h / lw)) + 1
@@ -152,7 +158,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m vcsph.lattice",
                                  description="Lattice facts for decks written by hand.")
     sub = ap.add_subparsers(dest="what", required=True)
-    st = sub.add_parser("standoff", help="gap beyond one spacing between a flat wall of boundary "
+    st = sub.add_parser("standoff", help="gap beyond (l + LW)/2, one spacing for LW = l, between a flat wall of boundary "
                                          "particles and the fluid's first row at rest (ALGORITHM.md 6)")
     st.add_argument("kernel", choices=("wendland", "cubic"))
     st.add_argument("dim", type=int, choices=(2, 3))
@@ -167,10 +173,14 @@ def main(argv=None):
         ap.error("h, l and LW must be positive and finite")
     if not 0.7 <= a.h / a.l <= 4.0:  # fix vcsph's band (ALGORITHM.md 1); below 0.5 the sums vanish
         ap.error(f"h/l = {a.h / a.l:.4g} is outside fix vcsph's [0.7, 4]")
-    # walls coarser than 0.7 h hold too few particles in the support for V_b; finer than h/16
-    # cost (32 h/LW)^(d-1) terms per row and are not boundary particles any more but a surface
-    if not 0.7 <= a.h / lw <= 16.0:
-        ap.error(f"h/LW = {a.h / lw:.4g} is outside [0.7, 16]")
+    # walls finer than h/16 cost (32 h/LW)^(d-1) terms per row and are not boundary particles
+    # any more but a surface
+    if lw > a.l:
+        ap.error(f"LW = {lw:.4g} is coarser than the fluid's l = {a.l:.4g}: give walls at most the "
+                 "fluid's spacing (the standoff of coarser walls depends on where each atom sits "
+                 "over the wall lattice)")
+    if a.h / lw > 16.0:
+        ap.error(f"h/LW = {a.h / lw:.4g} is above 16")
     layers = a.layers if a.layers is not None else int(math.ceil(2 * a.h / lw - 1e-9))
     if layers < 1:
         ap.error("layers must be >= 1")

@@ -952,17 +952,18 @@ void FixVCSPH::check_setup_state(double deficit, bigint nfluid)
   // a wall (a test's atom 0.3 l from another: 22 %, and 14.6 % at a wall atom two rows away).
   // When the rows at the walls alone put the mean above far (a narrow channel between walls of
   // the fluid's lattice: 2.06 %, review), the wall warning replaces the mean's
-  // Both judge how the deck placed the atoms: not a state that steps evolved (a restart file's,
-  // or one that a fix defined again after steps takes over), which keeps the solver's own errors,
-  // a few % beside the walls and more in a splash (API review: a hydrostatic column restarted at
-  // step 50 was named 3.87 % over beside the floor)
+  // The wall rows' check judges how the deck placed the fluid: not a state that steps evolved (a
+  // restart file's, or one that a fix defined again at a step above 0 takes over), whose steady
+  // errors beside the walls are the solver's own few % (API review: a hydrostatic column
+  // restarted at step 50 was named 3.87 % over beside the floor). A crowded atom (15 %) is named
+  // in any state, as the later setups' check_crowding does (diff review)
   const bool placed = !stepped_file && update->ntimestep == 0;
   double wall_emax = -1.0, off_wall_avg = 0.0;
   if (first_check && placed && bgroupbit) wall_errors(wall_emax, off_wall_avg);
   const double wall_thresh = MAX(0.03, 2.0 * tol);
   const bool wall_mean = err_avg > far && wall_emax > wall_thresh && off_wall_avg <= far;
   const bool mean_far = err_avg > far && !wall_mean;
-  const bool crowded = first_check && placed && !mean_far && err_max > 0.15 && wall_emax != err_max;
+  const bool crowded = first_check && !mean_far && err_max > 0.15 && wall_emax != err_max;
   const bool at_wall = first_check && placed && !mean_far && !crowded && wall_emax > wall_thresh;
   if (first_check && comm->me == 0) {
     if (mean_far)
@@ -1009,9 +1010,9 @@ void FixVCSPH::check_setup_state(double deficit, bigint nfluid)
                      "walls than their rest standoff, or the walls are thinner than 2h = {:.4g}, "
                      "and the first step throws it off; inset the fluid from each wall by the "
                      "standoff: python -m vcsph.lattice standoff {} {} {:.6g} {:.6g} LAYERS, with "
-                     "the walls' rows as LAYERS (default ceil(2h/l)) and, for walls whose spacing "
-                     "LW is not the fluid's, --wall-spacing LW (doc fix vcsph, 'Setting up a "
-                     "scene')",
+                     "the walls' rows as LAYERS and, for walls on a finer spacing LW than the "
+                     "fluid's, --wall-spacing LW (LAYERS default ceil(2h/LW), LW default l; doc "
+                     "fix vcsph, 'Setting up a scene')",
                      who, 100.0 * wall_emax, 100.0 * err_avg, 2.0 * pair->h,
                      pair->kernel_type == VCSPH::KERNEL_CUBIC ? "cubic" : "wendland", dim, pair->h,
                      latom);
