@@ -1639,6 +1639,35 @@ def test_a_crowded_atom_is_named_at_a_first_setup_above_step_0_too(workdir):
     assert rc == 0 and AT_WALL not in out, out[-1500:]
 
 
+LJ_LATTICE = """
+units lj
+dimension 2
+boundary p p p
+atom_style atomic
+lattice sq2 0.02
+region box block 0 4 0 4 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+mass 1 0.2
+pair_style vcsph 0.017
+pair_coeff * *
+fix sph all vcsph FIX
+run 0
+"""
+LJ_HINT = "under units lj the lattice command's scale is a reduced density, not a spacing (its sites give l = 7.071 here)"
+
+
+@pytest.mark.parametrize("fix, hinted", [("", True), ("spacing 0.01414", False), ("spacing 1", False)])
+def test_an_lj_lattice_as_the_spacing_is_named_in_the_h_l_error(workdir, fix, hinted):
+    # lattice sq2 0.02 under units lj is a reduced density: sites 7.07 apart (V = 50), and the
+    # h/l ERROR asked for h >= 6 (migration review, from LAMMPS's SPH water_collapse deck, whose
+    # particles are 0.01414 apart); it now says where that l comes from. With keyword spacing
+    # the lattice plays no part: spacing 1 still fails h/l, without the hint
+    rc, log, out = run_deck(LJ_LATTICE.replace("FIX", fix), workdir, check=False)
+    assert (LJ_HINT in out) == hinted, out[-1500:]
+    assert (rc != 0) == (fix != "spacing 0.01414"), out[-1500:]
+
+
 @pytest.mark.parametrize("args, says", [
     (["0.012", "0.01", "--wall-spacing", "0.015"], "LW = 0.015 is coarser than the fluid's l = 0.01"),
     (["0.012", "0.01", "--wall-spacing", "0.0005"], "h/LW = 24 is above 16"),

@@ -140,6 +140,7 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   vref_done = 0;
   vref_from_file = 0;
   spacing_given = 0;
+  lj_lattice = 0;
   steps_total = setup_steps_total = 0;
   setup_nfluid = -1;
   warned_gshrink = 0;
@@ -347,8 +348,12 @@ FixVCSPH::FixVCSPH(LAMMPS *lmp, int narg, char **arg) :
   }
 
   // V_ref of new fluid atoms = spacing^d; after read_restart the volumes come from the file
-  if (spacing == 0.0 && domain->lattice && domain->lattice->style != Lattice::NONE)
+  if (spacing == 0.0 && domain->lattice && domain->lattice->style != Lattice::NONE) {
     spacing = VCSPH::lattice_spacing(domain->lattice, dim);
+    // under units lj the lattice command's scale is a reduced density, not a length (migration
+    // review: lattice sq2 0.02 gave V = 50 per site, and the h/l ERROR asked for h >= 6)
+    lj_lattice = strcmp(update->unit_style, "lj") == 0;
+  }
   const double vspacing = pow(spacing, dim);
   if (spacing > 0.0 && !(vspacing > 0.0 && std::isfinite(vspacing)))
     error->all(FLERR,

@@ -141,6 +141,7 @@ class FixVCSPH : public Fix {
   int vref_ivar, vref_atomstyle, vref_done;
   int vref_from_file;    // a restart file gave the fluid atoms their V_ref (keyword vref ignored)
   int spacing_given;     // keyword spacing (not the lattice's)
+  int lj_lattice;        // the spacing is an lj lattice's, whose scale is a reduced density
   int dt_chosen;         // adapt has chosen a dt once: later choices grow by at most 1.2x
   double dt_last_chosen;    // adapt's last choice (a timestep command since is chosen again)
   double dt_step;           // the dt of the last step, f_ID[4] (adapt sets the next one)
@@ -232,6 +233,7 @@ class FixVCSPH : public Fix {
   void grow_scratch();
   void update_volumes(int setup);
   void check_resolution(double vmin, double vmax);
+  std::string lj_lattice_hint() const;
   void ensure_table(double vmin, double vmax, int setup);
   double spacing_anchor() const;    // the table's anchor from the spacing; 0 without one
   double eval_ratio(Schedule &);

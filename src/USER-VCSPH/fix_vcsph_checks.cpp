@@ -713,6 +713,16 @@ static double outward4(double x, bool up)
 }
 
 // resolution limits of ALGORITHM.md 1, at the largest and the smallest volume
+// the h/l errors' addition when the volumes are an lj lattice's sites (no vref, none from a file)
+std::string FixVCSPH::lj_lattice_hint() const
+{
+  if (!lj_lattice || !vref_var.empty() || vref_from_file) return "";
+  return fmt::format("; under units lj the lattice command's scale is a reduced density, not a "
+                     "spacing (its sites give l = {:.4g} here): give the fix the spacing l with "
+                     "keyword spacing",
+                     spacing);
+}
+
 void FixVCSPH::check_resolution(double vmin, double vmax)
 {
   const double lmax = pow(vmax, 1.0 / dim), lmin = pow(vmin, 1.0 / dim);
@@ -723,9 +733,9 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
                "leaves too few neighbours in the support (2h); use h >= 0.85 l = {:.4g} "
                "(1.2 l is a good default), or volumes V <= (h/0.85)^{} = {:.4g} (l = V^(1/d) "
                "comes from keyword spacing or vref, or the lattice, times a volume schedule's "
-               "ratio; not from the positions)",
+               "ratio; not from the positions){}",
                update->ntimestep, hl_min, HL_MIN, vmax, outward4(0.85 * lmax, true), dim,
-               outward4(pow(pair->h / 0.85, dim), false));
+               outward4(pow(pair->h / 0.85, dim), false), lj_lattice_hint());
   if (hl_max > HL_MAX)
     error->all(
         FLERR,
@@ -733,10 +743,11 @@ void FixVCSPH::check_resolution(double vmin, double vmax)
         "about {:.3g} particles in the support (2h) of each; use h <= {} l = {:.4g} (1.2 l is a "
         "good default), or volumes V >= (h/{})^{} = {:.4g} (l = V^(1/d) comes from keyword "
         "spacing or vref, or the lattice, times a volume schedule's ratio: keep a shrinking "
-        "schedule's ratio above that; not from the positions)",
+        "schedule's ratio above that; not from the positions){}",
         update->ntimestep, hl_max, HL_MAX, vmin,
         (dim == 3 ? 4.0 / 3.0 * VCSPH_PI * 8.0 : VCSPH_PI * 4.0) * pow(hl_max, dim), HL_MAX,
-        outward4(HL_MAX * lmin, false), HL_MAX, dim, outward4(pow(pair->h / HL_MAX, dim), true));
+        outward4(HL_MAX * lmin, false), HL_MAX, dim, outward4(pow(pair->h / HL_MAX, dim), true),
+        lj_lattice_hint());
   // the flags on every rank (like the other warned_* state), the words on rank 0
   if (hl_min < 0.85 && !warned_band_lo) {
     warned_band_lo = 1;
