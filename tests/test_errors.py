@@ -1668,6 +1668,37 @@ def test_an_lj_lattice_as_the_spacing_is_named_in_the_h_l_error(workdir, fix, hi
     assert (rc != 0) == (fix != "spacing 0.01414"), out[-1500:]
 
 
+GROUP_SWAP = """
+region left block 0 0.03 INF INF INF INF units box
+group a region left
+variable r equal 1.05
+fix sph fluid vcsph boundary wall volume a v_r
+thermo_style custom step f_sph[5]
+thermo_modify format float %.10g
+timestep 1e-4
+run 2
+group a delete
+region right block 0.07 0.1 INF INF INF INF units box
+group b region right
+"""
+
+
+@pytest.mark.parametrize("again", [True, False])
+def test_a_schedule_follows_its_group_by_name_under_run_pre_no(workdir, again):
+    # a group deleted and defined again between runs takes a new index, and the old one goes to
+    # the next new group (b, 30 fluid atoms): run pre no skips init, where the schedule's group
+    # was looked up, so it scaled b's atoms instead of a's (style review). Total fluid volume:
+    # 100 atoms of 1e-4 m^2 and 5 % more for each scheduled one: a's 20 give 0.0101, b's 30 0.01015
+    d = BASE.format(style="atomic") + PAIR.format(h=0.012) + GROUP_SWAP
+    d += ("region low block INF INF 0 0.02 INF INF units box\ngroup a region low\n" if again else "")
+    rc, log, out = run_deck(d + "run 1 pre no\n", workdir, check=False)
+    if again:
+        assert rc == 0, out[-1500:]
+        assert read_thermo(log)[-1]["f_sph[5]"][-1] == pytest.approx(0.0101, rel=1e-12), out[-1500:]
+    else:
+        assert rc != 0 and "volume group a no longer exists (deleted since the run began)" in out, out[-1500:]
+
+
 @pytest.mark.parametrize("args, says", [
     (["0.012", "0.01", "--wall-spacing", "0.015"], "LW = 0.015 is coarser than the fluid's l = 0.01"),
     (["0.012", "0.01", "--wall-spacing", "0.0005"], "h/LW = 24 is above 16"),

@@ -560,8 +560,6 @@ void FixVCSPH::init_boundary_group()
   check_exclusions();
 }
 
-// init: every fluid atom has a mass and (2D) no z velocity, none is a boundary atom, the group
-// is not empty; returns the fluid's volume range and its count of atoms without a volume
 // atoms that joined the fluid group after they were created: V_ref = spacing^d like a new atom
 // (without a vref variable, which gives them theirs at the setup)
 void FixVCSPH::give_joined_volumes()
@@ -898,7 +896,6 @@ void FixVCSPH::begin_step()
   comm_ghosts(COMM_VOL);
 }
 
-// r of one schedule (equal style); atom style fills ratio_atom
 // a variable by its name, again at each use: `run ... pre no` skips init, where a deleted and
 // redefined variable would be found again (its index shifts, and another variable would be read)
 int FixVCSPH::find_variable(const std::string &name, const char *what, int &atomstyle)
@@ -913,8 +910,16 @@ int FixVCSPH::find_variable(const std::string &name, const char *what, int &atom
   return iv;
 }
 
+// r of one schedule (equal style); atom style fills ratio_atom. Its group by name too, as the
+// variables: a group deleted and defined again between runs takes a new index, and its old one
+// may be another group's by then (style review: run ... pre no scheduled that group instead)
 double FixVCSPH::eval_ratio(Schedule &sc)
 {
+  sc.igroup = group->find(sc.group);
+  if (sc.igroup < 0)
+    error->all(FLERR, "Fix vcsph: volume group {} no longer exists (deleted since the run began)",
+               sc.group);
+  sc.groupbit = group->bitmask[sc.igroup];
   sc.ivar = find_variable(sc.var, "volume", sc.atomstyle);
   if (sc.atomstyle) {
     input->variable->compute_atom(sc.ivar, sc.igroup, ratio_atom, 1, 0);
@@ -1834,11 +1839,16 @@ void FixVCSPH::choose_dt(int when)
   // max |v|; min V, min deltahat, min rest density
   // (and max |v| of walls that another fix moves: they too must stay within the list's reach)
   double mx[2] = {0.0, 0.0}, mn[3] = {1e300, 1e300, 1e300};
+  // this rank's fastest fluid atom, kept with the value that enters the max: recomputing |v|^2
+  // in a second loop may round differently (FMA contraction) and match no atom (style review)
+  tagint fastest = NO_ATOM;
   for (int i = 0; i < nlocal; i++) {
     if (moved_wall(i))
       mx[1] = max_keep_nan(mx[1], v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     if (!(mask[i] & groupbit)) continue;
-    mx[0] = max_keep_nan(mx[0], v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    const double v2 = nan_as_inf(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
+    if (v2 > mx[0] || (v2 == mx[0] && atom->tag[i] < fastest)) fastest = atom->tag[i];
+    mx[0] = max_keep_nan(mx[0], v2);
     // an atom created in this step has no V yet (update_volumes gives it one after this)
     if (!(vol[i] > 0.0)) continue;
     double dh, sl;
@@ -1903,18 +1913,13 @@ void FixVCSPH::choose_dt(int when)
   // the cap grows from the last step's dt, or from one that a timestep command has set since
   // (29Sep2021's timestep command tells no fix: a dt that adapt did not choose)
   if (update->dt != dt_last_chosen) dt_grow_from = update->dt;
-  if (dt_chosen && dt_grow_from > 0.0) dt = MIN(dt, 1.2 * dt_grow_from);
+  if (dt_chosen && dt_grow_from > 0.0) dt = MIN(dt, DT_GROWTH * dt_grow_from);
   if (when == DT_CREATED) dt = MIN(dt, update->dt);
   // speeds or accelerations that ask for a step a million times below what the scene allows
   // (cap, viscosity, depth) belong to no flow of this resolution: an instability, which the
   // position check would see only once the state is no longer finite
   if (dtmotion < 1e-6 * dtscene) {
-    tagint fastest = NO_ATOM;    // the same expression as for mx, so equal bits at the max
-    for (int i = 0; i < nlocal; i++)
-      if ((mask[i] & groupbit) &&
-          nan_as_inf(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]) == gmx[0])
-        fastest = MIN(fastest, atom->tag[i]);
-    const tagint who = lowest_tag(fastest);
+    const tagint who = lowest_tag(mx[0] == gmx[0] ? fastest : NO_ATOM);
     const std::string msg = fmt::format(
         "speeds and accelerations ask for a time step "
         "of {:.3g}, below 1e-6 of the {:.3g} that the cap, viscosity and depth allow (fastest "
@@ -2423,7 +2428,7 @@ void FixVCSPH::check_list_reach(double dt, double half, int xlist_ok)
     next_reneighbor = update->ntimestep + 1;
     return;
   }
-  const double lo = adaptive ? 0.0 : 1.0, hi = adaptive ? 1.2 : 1.0;
+  const double lo = adaptive ? 0.0 : 1.0, hi = adaptive ? DT_GROWTH : 1.0;
   const int reflect = modify->n_post_integrate > 0;
   auto ball = [&](int i, double *cen, int fresh) {
     const int fluid = mask[i] & groupbit, wall = moved_wall(i);

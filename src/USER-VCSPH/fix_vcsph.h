@@ -72,13 +72,15 @@ class FixVCSPH : public Fix {
   void begin_step();
   const VCSPH::FluidRows &fluid_rows() const { return *rows; }
   // cand: CAND_NONE scans the neighbour list, CAND_RECORD also records the pairs within
-  // (1 + CAND_MARGIN) 2h, CAND_USE sums over the recorded pairs only (see final_integrate)
+  // (1 + CAND_MARGIN) 2h, CAND_USE sums over the recorded pairs only (see pcisph_loop)
   enum { CAND_NONE, CAND_RECORD, CAND_USE };
   static constexpr double CAND_MARGIN = 0.05;
   // largest h/l accepted: beyond it the sums and the delta table cost (2h/l)^d per particle
   static constexpr double HL_MAX = 4.0;
   // smallest h/l accepted: below it the support (2h) holds too few neighbours
   static constexpr double HL_MIN = 0.7;
+  // adapt's largest growth of dt per step (ALGORITHM.md 9); the list-reach bound assumes it
+  static constexpr double DT_GROWTH = 1.2;
   void density(const VCSPH::FluidRows &, double **pos, double *out, double *gout,
                int cand = CAND_NONE);
   void density_gradients(const VCSPH::FluidRows &, double **pos, double *out, double *gout);
@@ -282,7 +284,7 @@ class FixVCSPH : public Fix {
   std::string schedule_jump_hint() const;
   void check_list_reach(double dt, double half, int xlist_ok);
   // a boundary atom that another fix moves (predicted at x + dt v)
-  bool moved_wall(int i) const;    // defined (and inlined) in fix_vcsph.cpp, the loop's file
+  bool moved_wall(int i) const;    // out of line in fix_vcsph.cpp, which inlines it in its loops
   // a boundary atom's V_b is its own: set (> 0) by boundary_volumes, which leaves V_ref 0 (a
   // new atom has V 0, one from the fluid V_ref > 0)
   bool has_boundary_volume(int i) const { return vol[i] > 0.0 && vref[i] == 0.0; }

@@ -232,6 +232,8 @@ void FixVCSPH::check_run_setup()
                spacing > 0.0 ? spacing : pair->h);
 }
 
+// init: every fluid atom has a mass and (2D) no z velocity, none is a boundary atom, the group
+// is not empty; returns the fluid's volume range and its count of atoms without a volume
 void FixVCSPH::check_fluid_atoms(double &vmin, double &vmax, bigint &nnovol)
 {
   give_joined_volumes();
@@ -671,8 +673,10 @@ void FixVCSPH::check_coincident(bool by_steps)
   const tagint who = lowest_tag(mine[0]);
   if (who == NO_ATOM) return;
   // the partner and distance from the rank that owns the lowest ID (one rank: its row)
+  // (the ID as a tagint: a double holds IDs only up to 2^53, and bigbig builds go beyond)
+  const tagint partner = lowest_tag(mine[0] == who ? mine[1] : NO_ATOM);
   double info[2] = {0.0, 0.0}, all[2];
-  if (mine[0] == who) info[0] = (double) mine[1], info[1] = rmine;
+  if (mine[0] == who) info[1] = rmine;
   MPI_Allreduce(info, all, 2, MPI_DOUBLE, MPI_SUM, world);
   if (by_steps) {
     // the last run went on with them (they move as one); said once per fix
@@ -682,7 +686,7 @@ void FixVCSPH::check_coincident(bool by_steps)
                      "the spacing: the steps brought them together, as zero-pressure particles at "
                      "a free surface can pair (more of them at large h/l); they move as one. "
                      "surface relative makes approaching surface particles repel",
-                     who, (tagint) all[0], all[1], update->ntimestep);
+                     who, partner, all[1], update->ntimestep);
     warned_paired = 1;
     return;
   }
@@ -690,7 +694,7 @@ void FixVCSPH::check_coincident(bool by_steps)
              "Fix vcsph: atoms {} and {} are {:.3g} apart at step {}, closer than 1e-3 of the "
              "spacing: no pressure parts two atoms at one place (a create_atoms command run "
              "twice, or overlapping regions?); remove one with delete_atoms overlap",
-             who, (tagint) all[0], all[1], update->ntimestep);
+             who, partner, all[1], update->ntimestep);
 }
 
 // lowest ID over the ranks of the atoms each rank flags (NO_ATOM where a rank flags none):

@@ -29,7 +29,7 @@ using namespace VCSPH;
 
 PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr), ninited(0)
 {
-  kernel = new VCSPH::Kernel();
+  kernel = std::make_unique<VCSPH::Kernel>();
   single_enable = 0;
   restartinfo = 1;
   one_coeff = 1;
@@ -45,7 +45,6 @@ PairVCSPH::PairVCSPH(LAMMPS *lmp) : Pair(lmp), fix(nullptr), ninited(0)
 
 PairVCSPH::~PairVCSPH()
 {
-  delete kernel;
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);

@@ -15,6 +15,7 @@ PairStyle(vcsph,PairVCSPH);
 #include "pair.h"
 
 #include <algorithm>
+#include <memory>
 #include <vector>
 
 namespace VCSPH {
@@ -40,7 +41,7 @@ class PairVCSPH : public Pair {
   void read_restart_settings(FILE *) override;
   void *extract(const char *, int &) override;
 
-  VCSPH::Kernel *kernel;    // shared with fix vcsph
+  std::unique_ptr<VCSPH::Kernel> kernel;    // shared with fix vcsph
   double h;
   static constexpr double DEFAULT_H_OVER_L =
       1.2;    // h without an h argument: 1.2 x lattice spacing
