@@ -1,13 +1,14 @@
 #!/usr/bin/env python
-"""Draw the pictures of the granular examples from fresh runs of their decks.
+"""Draw the pictures of the granular examples and the bubbles from fresh runs of their decks.
 
 Each deck of examples/<name>/ runs as it is, with one more dump whose frames come at fixed
 simulated times (`dump_modify every/time`: the first step at or after each time, also under
 `adapt`); the frames are drawn side by side with vcsph.analysis.plot_frames, titled with
 what the README quotes (the flank angles of the sand pile by vcsph.analysis.heap_angles, the
-volume ratio of the instant snow). Writes examples/<name>/<name>.png; about 10 s in all.
+volume ratio of the instant snow, the bubbles' mean height). Writes examples/<name>/<name>.png;
+about 20 s in all.
 
-  .venv/bin/python examples/pictures.py [sand-pile] [column-collapse] [instant-snow]
+  .venv/bin/python examples/pictures.py [sand-pile] [column-collapse] [instant-snow] [bubbles]
 """
 import argparse
 import shutil
@@ -38,12 +39,19 @@ def snow_titles(frames, times):
     return ["t = 0", f"t = {times[1]:g} s (collapsed, V x{r[1]:.1f})", f"t = {times[2]:g} s (V x{r[2]:.1f}), colour: V"]
 
 
+def bubble_titles(frames, times):
+    yb = [np.mean(fr["y"][fr["type"] == 3]) for fr in frames]
+    return [f"t = {t:g} s: bubbles at {100 * y:.1f} cm" + (", colour: V" if k == len(times) - 1 else "")
+            for k, (t, y) in enumerate(zip(times, yb))]
+
+
 # name: (times of the frames, colour column, titles from (frames, times))
 SCENES = {
     "sand-pile": ((0.0, 0.75, 1.5), "c_sph[4]", sand_pile_titles),
     "column-collapse": ((0.0, 0.5, 1.0), "c_sph[4]",
                         lambda fr, t: ["t = 0 (a = 2)", f"t = {t[1]:g} s", f"t = {t[2]:g} s (at rest), colour: pressure"]),
     "instant-snow": ((0.0, 0.4, 1.6), "c_sph[1]", snow_titles),
+    "bubbles": ((0.0, 0.75, 1.5), "c_sph[1]", bubble_titles),
 }
 
 

@@ -214,3 +214,34 @@ def test_bucket_fluid_starts_at_the_rest_standoff_from_every_wall(tmp_path, dim)
                     gaps.append(np.abs(wl[across, k] - p[k]).min())
             assert gaps, (cols[k], sgn)
             assert min(gaps) == pytest.approx(l + gap, abs=1e-9), (cols[k], sgn, min(gaps))
+
+
+def test_bubbles_rise_and_lift_the_level_by_their_volume(tmp_path):
+    # examples/bubbles to t = 1 s: 114 of the lower half's particles grow to 3 V at constant
+    # mass over t = 0.1 .. 0.6 s, and a control whose bubbles keep their volume (ratio 1)
+    from vcsph.analysis import group_count
+    V0, W, gap = 0.005 ** 2, 0.2, 0.000898963   # the deck's particle volume, width and standoff
+    out = {}
+    for ratio in (3.0, 1.0):
+        d = scenes.bubbles(ratio=ratio, t_end=1.0, dump=2000)
+        assert f"gap equal {gap}" in d
+        _, log, _ = run_deck(d, tmp_path / str(ratio))
+        th = read_thermo(log)[-1]
+        nb = group_count(log, "bubbles")
+        frames = [read_dump(tmp_path / str(ratio) / "dump.bubbles.lammpstrj", k) for k in (0, 1)]
+        rise = [fill_volume(f, 0.0, W + 2 * gap)[1] for f in frames]
+        out[ratio] = (th, nb, rise[1] - rise[0])
+    th, nb, dh = out[3.0]
+    assert nb == 114
+    # the solver's volume is the schedule's: 1600 particles plus 2 V0 for each bubble, a sum
+    # of exact multiples of V0 (round-off 1e-15)
+    assert th["f_sph[5]"][-1] == pytest.approx((1600 + 2 * nb) * V0, rel=1e-12)
+    # they rise: +5.3 cm of mean height in 1 s (measured), the control's -0.05 cm (settling)
+    assert th["c_yb"][-1] - th["c_yb"][0] > 0.03, th["c_yb"]
+    assert abs(out[1.0][0]["c_yb"][-1] - out[1.0][0]["c_yb"][0]) < 0.005, out[1.0][0]["c_yb"]
+    # the level rises by the added volume over the tank's inner width: 0.0282 m expected,
+    # 0.0289 m measured; the fill height resolves half a spacing (0.0025 m), and the control
+    # moves by -0.0015 m as it settles
+    assert dh == pytest.approx(2 * nb * V0 / (W + 2 * gap), abs=0.0025), dh
+    assert abs(out[1.0][2]) < 0.0025, out[1.0][2]
+

@@ -716,6 +716,54 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
 
 
 @_none_checked
+def bubbles(dim=2, l=0.005, W=0.2, H=0.2, every=7, ratio=3.0, ramp=(0.1, 0.6), hfac=1.6,
+            kernel="wendland", mu=WATER_MU, tol=0.01, t_end=1.5, dt=2.0e-4, adapt=(5.0e-4, 0.25),
+            thermo=None, dump=0, D=None, surface="relative"):
+    """A liquid full of bubbles: every `every`-th fluid particle (by atom ID) of the lower
+    half of a column (type 3, group bubbles) grows to `ratio` times its volume over `ramp`
+    at constant mass, so it becomes lighter than the liquid around it and rises through it,
+    and the liquid level rises by the volume the bubbles gain. Thermo c_yb is the bubbles'
+    mean height, c_top the highest fluid particle's. hfac is chosen for the grown bubbles
+    (h/l = hfac / ratio^(1/d) >= 0.85: 0.92 at the defaults). surface: fix vcsph keyword
+    `surface` (relative: zero-pressure particles at the free surface, where the bubbles
+    gather, do not pair; doc/fix_vcsph.rst)."""
+    _common("bubbles", dim, adapt, l=l, W=W, H=H, ratio=ratio, hfac=hfac, t_end=t_end, dt=dt, D=D)
+    _choice("bubbles", "surface", surface, ("floor", "relative", "bilateral"))
+    if not (isinstance(every, numbers.Integral) and not isinstance(every, bool) and every >= 1):
+        raise ValueError(f"bubbles: every (one bubble per this many lower-half particles) must be an "
+                         f"integer >= 1, got {every!r}")
+    _ramp("bubbles", ramp)
+    _band_at_largest("bubbles", hfac, ratio, dim)
+    _whole("bubbles", l, W=W, H=H, **({"D": D if D is not None else W} if dim == 3 else {}))
+    up = "y" if dim == 2 else "z"
+    nsteps = int(round(t_end / dt))
+    thermo = _interval(thermo, nsteps, 100)
+    if dim == 2:
+        fluid, tank = (0, W, 0, H), (W, 2.2 * H)
+    else:
+        D = D if D is not None else W
+        fluid, tank = (0, W, 0, D, 0, H), (W, D, 2.2 * H)
+    # fluid atoms only (type 1): the walls, created after them, share the ID sequence
+    post = (f'variable        bub atom "(type==1)*({up}<{_fmt(H / 2)})*((id%{every})==0)"\n'
+            "group           bubtmp variable bub\n"
+            "set             group bubtmp type 3\n"
+            "group           bubtmp delete")
+    pre = ("group           bubbles type 3\n"
+           f"variable        ratio equal {schedule_expr([(ramp[0], 1.0), (ramp[1], ratio)])}\n"
+           f"compute         yb bubbles reduce ave {up}\n"
+           f"compute         top fluid reduce max {up}\n"
+           + _halt_at(t_end))
+    lo, hi = min(ratio, 1.0), max(ratio, 1.0)
+    return _tank("bubbles" + ("" if dim == 2 else "-3d"), dim, l, fluid, tank, hfac, kernel, mu, tol,
+                 dt, nsteps, thermo, adapt, dump, extra_thermo=" v_ratio c_yb c_top", h=hfac * l,
+                 post_atoms=post, pre_fix=pre,
+                 fix_extra=f" volume bubbles v_ratio vrange {_fmt(lo)} {_fmt(hi)}"
+                 + ("" if surface == "floor" else f" surface {surface}"),
+                 touch=("x", "y"),
+                 comment=f"every {every}th particle of the lower half grows to V x{ratio} over t in {ramp}")
+
+
+@_none_checked
 def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.6, kernel="wendland",
                      mu=WATER_MU, tol=0.01, dt=1.0e-3, nsteps=1000, thermo=100, dump=0, D=None,
                      density="weighted"):
@@ -898,6 +946,7 @@ EXAMPLES = {
     "examples/instant-snow/in.instant-snow-3d": lambda: instant_snow(dim=3, l=0.006, L=0.3, dump=0),
     "examples/rayleigh-taylor/in.rayleigh-taylor": lambda: rayleigh_taylor(dump=1000),
     "examples/rayleigh-taylor/in.rayleigh-taylor-unweighted": lambda: rayleigh_taylor(dump=1000, density="unweighted"),
+    "examples/bubbles/in.bubbles": lambda: bubbles(dump=500),
     "examples/sloshing/in.sloshing": lambda: sloshing(),
     "examples/channel/in.channel": lambda: channel(dump=6000),
     "examples/channel/in.channel-couette": lambda: channel(g=0.0, top_u=0.005, dump=6000),
@@ -943,7 +992,7 @@ _SHARED_ARGS = {
 
 def _document_shared_args():
     for fn in (hydrostatic, dam_break, bucket, two_layer_column, column_collapse, sand_pile,
-               cohesive_cut, instant_snow, rayleigh_taylor, sloshing, channel):
+               cohesive_cut, instant_snow, rayleigh_taylor, bubbles, sloshing, channel):
         doc = fn.__doc__ or ""
         lines = [f"      {k}: {v}" for k, v in _SHARED_ARGS.items()
                  if k in inspect.signature(fn).parameters and not re.search(rf"\b{re.escape(k)}\b", doc)]
