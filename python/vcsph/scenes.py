@@ -666,6 +666,19 @@ def bucket(dim=2, l0=0.005, Wb=0.2, H150=0.12, Hb=0.14, hfac=1.3, kernel="wendla
                  comment=f"bucket {Wb} wide, {Hb} high (area {area:.4g}); r(t) {schedule}")
 
 
+def _column(name, dim, l, W, H, D, t_end, dt, thermo):
+    """(up, nsteps, thermo, fluid, tank) of a column W wide (and D deep in 3D) and H high in a
+    tank of that size and 2.2 H height: the layout that rayleigh_taylor and bubbles share."""
+    _whole(name, l, W=W, H=H, **({"D": D if D is not None else W} if dim == 3 else {}))
+    nsteps = int(round(t_end / dt))
+    if dim == 2:
+        fluid, tank = (0, W, 0, H), (W, 2.2 * H)
+    else:
+        D = D if D is not None else W
+        fluid, tank = (0, W, 0, D, 0, H), (W, D, 2.2 * H)
+    return ("y" if dim == 2 else "z"), nsteps, _interval(thermo, nsteps, 100), fluid, tank
+
+
 @_none_checked
 def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ramp=(0.1, 0.6),
                     density="weighted", hfac=1.3, kernel="wendland", mu=WATER_MU, tol=0.01,
@@ -688,16 +701,8 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
                          f"(H1 = {H1!r}, H - H1 = {H - H1!r}), or whole columns hold one layer")
     _ramp("rayleigh_taylor", ramp)
     _band_at_largest("rayleigh_taylor", hfac, ratio, dim)
-    _whole("rayleigh_taylor", l, W=W, H=H, **({"D": D if D is not None else W} if dim == 3 else {}))
-    up = "y" if dim == 2 else "z"
-    nsteps = int(round(t_end / dt))
-    thermo = _interval(thermo, nsteps, 100)
+    up, nsteps, thermo, fluid, tank = _column("rayleigh_taylor", dim, l, W, H, D, t_end, dt, thermo)
     h = hfac * l
-    if dim == 2:
-        fluid, tank = (0, W, 0, H), (W, 2.2 * H)
-    else:
-        D = D if D is not None else W
-        fluid, tank = (0, W, 0, D, 0, H), (W, D, 2.2 * H)
     post = (f'variable        wavy atom "{up}<{_fmt(H1)}+{_fmt(A)}*cos(2*PI*x/{_fmt(W)})"\n'
             "group           lowtmp variable wavy\n"
             "group           alltmp type 1\n"
@@ -734,15 +739,7 @@ def bubbles(dim=2, l=0.005, W=0.2, H=0.2, every=7, ratio=3.0, ramp=(0.1, 0.6), h
                          f"integer >= 1, got {every!r}")
     _ramp("bubbles", ramp)
     _band_at_largest("bubbles", hfac, ratio, dim)
-    _whole("bubbles", l, W=W, H=H, **({"D": D if D is not None else W} if dim == 3 else {}))
-    up = "y" if dim == 2 else "z"
-    nsteps = int(round(t_end / dt))
-    thermo = _interval(thermo, nsteps, 100)
-    if dim == 2:
-        fluid, tank = (0, W, 0, H), (W, 2.2 * H)
-    else:
-        D = D if D is not None else W
-        fluid, tank = (0, W, 0, D, 0, H), (W, D, 2.2 * H)
+    up, nsteps, thermo, fluid, tank = _column("bubbles", dim, l, W, H, D, t_end, dt, thermo)
     # fluid atoms only (type 1): the walls, created after them, share the ID sequence
     post = (f'variable        bub atom "(type==1)*({up}<{_fmt(H / 2)})*((id%{every})==0)"\n'
             "group           bubtmp variable bub\n"
