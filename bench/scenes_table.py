@@ -23,9 +23,13 @@ def main():
         text = log.read_text()
         th = read_thermo(text)[-1]
         loop, _, steps, _ = loop_time(text)
+        # a deck whose thermo lacks a column (the channel decks print no f_sph[6]) gets n/a there
+        def col(key, fmt):
+            return fmt(th[key]) if key in th else "n/a"
         rows.append(f"| {name} | {group_count(text, 'fluid')} + {group_count(text, 'wall')} | {steps} | {loop / steps:.2e} | "
-                    f"{th['f_sph[6]'][-1]:.2f} | {th['f_sph[2]'][1:].mean():.2e} / {th['f_sph[2]'][1:].max():.2e} | "
-                    f"{th['f_sph[3]'][1:].max():.2e} | {PAPER.get(name, '')} |")
+                    f"{col('f_sph[6]', lambda c: f'{c[-1]:.2f}')} | "
+                    f"{col('f_sph[2]', lambda c: f'{c[1:].mean():.2e} / {c[1:].max():.2e}')} | "
+                    f"{col('f_sph[3]', lambda c: f'{c[1:].max():.2e}')} | {PAPER.get(name, '')} |")
     write_table(rows, "scenes_table.md",
                 "# Scenes: speed and solver health (1 rank, 2-core machine, reference logs of examples/)\n\n"
                 "Written by `bench/scenes_table.py`. Paper numbers: GeForce 560 Ti GPU.\n\n")
