@@ -229,19 +229,24 @@ def test_bubbles_rise_and_lift_the_level_by_their_volume(tmp_path):
         th = read_thermo(log)[-1]
         nb = group_count(log, "bubbles")
         frames = [read_dump(tmp_path / str(ratio) / "dump.bubbles.lammpstrj", k) for k in (0, 1)]
-        rise = [fill_volume(f, 0.0, W + 2 * gap)[1] for f in frames]
-        out[ratio] = (th, nb, rise[1] - rise[0])
-    th, nb, dh = out[3.0]
+        level = [fill_volume(f, 0.0, W + 2 * gap)[1] for f in frames]
+        # the bubbles' mean height over the water's: buoyancy lifts them through the water, while
+        # the expansion alone lifts both (without gravity the bubbles rose 4.2 cm in 1 s, but
+        # 2.5 cm less than the water, which the kicks threw up: a review's check)
+        rel = [np.mean(f["y"][f["type"] == 3]) - np.mean(f["y"][f["type"] == 1]) for f in frames]
+        out[ratio] = (th, nb, level[1] - level[0], rel[1] - rel[0])
+    th, nb, dh, drel = out[3.0]
     assert nb == 114
     # the solver's volume is the schedule's: 1600 particles plus 2 V0 for each bubble, a sum
     # of exact multiples of V0 (round-off 1e-15)
     assert th["f_sph[5]"][-1] == pytest.approx((1600 + 2 * nb) * V0, rel=1e-12)
-    # they rise: +5.3 cm of mean height in 1 s (measured), the control's -0.05 cm (settling)
-    assert th["c_yb"][-1] - th["c_yb"][0] > 0.03, th["c_yb"]
-    assert abs(out[1.0][0]["c_yb"][-1] - out[1.0][0]["c_yb"][0]) < 0.005, out[1.0][0]["c_yb"]
+    # they rise through the water: +4.0 cm relative to its mean height in 1 s (measured), the
+    # control's +0.02 cm
+    assert drel > 0.03, drel
+    assert abs(out[1.0][3]) < 0.005, out[1.0][3]
     # the level rises by the added volume over the tank's inner width: 0.0282 m expected,
-    # 0.0289 m measured; the fill height resolves half a spacing (0.0025 m), and the control
-    # moves by -0.0015 m as it settles
+    # 0.0289 m measured at t = 1 s, before the bubbles reach the surface (where they crowd, the
+    # fill height reads up to 7 mm more, at t = 2 s, and settles back by t = 3 s); its
+    # resolution is half a spacing (0.0025 m), and the control moves by -0.0015 m as it settles
     assert dh == pytest.approx(2 * nb * V0 / (W + 2 * gap), abs=0.0025), dh
     assert abs(out[1.0][2]) < 0.0025, out[1.0][2]
-
