@@ -596,23 +596,8 @@ void FixVCSPH::init_granular_group()
 void FixVCSPH::init_volume_inputs(double vmin, double vmax, bigint nnovol)
 {
   // schedules: groups inside the fluid group, equal- or atom-style variables
-  for (auto &sc : schedules) {
-    sc.igroup = group->find(sc.group);
-    if (sc.igroup < 0) error->all(FLERR, "Fix vcsph: volume group {} does not exist", sc.group);
-    sc.groupbit = group->bitmask[sc.igroup];
-    sc.ivar = input->variable->find(sc.var.c_str());
-    if (sc.ivar < 0) error->all(FLERR, "Fix vcsph: volume variable {} does not exist", sc.var);
-    sc.atomstyle = input->variable->atomstyle(sc.ivar);
-    if (!sc.atomstyle && !input->variable->equalstyle(sc.ivar))
-      error->all(FLERR, "Fix vcsph: volume variable {} must be equal- or atom-style", sc.var);
-  }
-  if (!vref_var.empty()) {
-    vref_ivar = input->variable->find(vref_var.c_str());
-    if (vref_ivar < 0) error->all(FLERR, "Fix vcsph: vref variable {} does not exist", vref_var);
-    vref_atomstyle = input->variable->atomstyle(vref_ivar);
-    if (!vref_atomstyle && !input->variable->equalstyle(vref_ivar))
-      error->all(FLERR, "Fix vcsph: vref variable {} must be equal- or atom-style", vref_var);
-  }
+  for (auto &sc : schedules) find_schedule(sc, true);
+  if (!vref_var.empty()) vref_ivar = find_variable(vref_var, "vref", vref_atomstyle, true);
   if (vref_var.empty()) {
     double gmin;
     MPI_Allreduce(&vmin, &gmin, 1, MPI_DOUBLE, MPI_MIN, world);
@@ -896,31 +881,38 @@ void FixVCSPH::begin_step()
   comm_ghosts(COMM_VOL);
 }
 
-// a variable by its name, again at each use: `run ... pre no` skips init, where a deleted and
-// redefined variable would be found again (its index shifts, and another variable would be read)
-int FixVCSPH::find_variable(const std::string &name, const char *what, int &atomstyle)
+// a variable by its name, at init and again at each use: `run ... pre no` skips init, where a
+// deleted and redefined variable would be found again (its index shifts, and another variable
+// would be read)
+int FixVCSPH::find_variable(const std::string &name, const char *what, int &atomstyle, bool at_init)
 {
   const int iv = input->variable->find(name.c_str());
   if (iv < 0)
-    error->all(FLERR, "Fix vcsph: {} variable {} no longer exists (deleted since the run began)",
-               what, name);
+    error->all(FLERR, "Fix vcsph: {} variable {} {}", what, name,
+               at_init ? "does not exist" : "no longer exists (deleted since the run began)");
   atomstyle = input->variable->atomstyle(iv);
   if (!atomstyle && !input->variable->equalstyle(iv))
     error->all(FLERR, "Fix vcsph: {} variable {} must be equal- or atom-style", what, name);
   return iv;
 }
 
-// r of one schedule (equal style); atom style fills ratio_atom. Its group by name too, as the
-// variables: a group deleted and defined again between runs takes a new index, and its old one
-// may be another group's by then (style review: run ... pre no scheduled that group instead)
-double FixVCSPH::eval_ratio(Schedule &sc)
+// a schedule's group and variable by name, at init and at each use: a group deleted and defined
+// again between runs takes a new index, and its old one may be another group's by then (style
+// review: run ... pre no scheduled that group instead)
+void FixVCSPH::find_schedule(Schedule &sc, bool at_init)
 {
   sc.igroup = group->find(sc.group);
   if (sc.igroup < 0)
-    error->all(FLERR, "Fix vcsph: volume group {} no longer exists (deleted since the run began)",
-               sc.group);
+    error->all(FLERR, "Fix vcsph: volume group {} {}", sc.group,
+               at_init ? "does not exist" : "no longer exists (deleted since the run began)");
   sc.groupbit = group->bitmask[sc.igroup];
-  sc.ivar = find_variable(sc.var, "volume", sc.atomstyle);
+  sc.ivar = find_variable(sc.var, "volume", sc.atomstyle, at_init);
+}
+
+// r of one schedule (equal style); atom style fills ratio_atom
+double FixVCSPH::eval_ratio(Schedule &sc)
+{
+  find_schedule(sc, false);
   if (sc.atomstyle) {
     input->variable->compute_atom(sc.ivar, sc.igroup, ratio_atom, 1, 0);
     return 0.0;

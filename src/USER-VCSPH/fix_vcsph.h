@@ -239,7 +239,9 @@ class FixVCSPH : public Fix {
   void ensure_table(double vmin, double vmax, int setup);
   double spacing_anchor() const;    // the table's anchor from the spacing; 0 without one
   double eval_ratio(Schedule &);
-  int find_variable(const std::string &name, const char *what, int &atomstyle);
+  int find_variable(const std::string &name, const char *what, int &atomstyle,
+                    bool at_init = false);
+  void find_schedule(Schedule &sc, bool at_init);
   void store_accel_stats(double amx, const double *asum);
   void boundary_volumes();
   void boundary_signature(double *sig);

@@ -675,9 +675,9 @@ void FixVCSPH::check_coincident(bool by_steps)
   // the partner and distance from the rank that owns the lowest ID (one rank: its row)
   // (the ID as a tagint: a double holds IDs only up to 2^53, and bigbig builds go beyond)
   const tagint partner = lowest_tag(mine[0] == who ? mine[1] : NO_ATOM);
-  double info[2] = {0.0, 0.0}, all[2];
-  if (mine[0] == who) info[1] = rmine;
-  MPI_Allreduce(info, all, 2, MPI_DOUBLE, MPI_SUM, world);
+  const double rown = (mine[0] == who) ? rmine : 0.0;
+  double dist;
+  MPI_Allreduce(&rown, &dist, 1, MPI_DOUBLE, MPI_SUM, world);
   if (by_steps) {
     // the last run went on with them (they move as one); said once per fix
     if (!warned_paired && comm->me == 0)
@@ -686,7 +686,7 @@ void FixVCSPH::check_coincident(bool by_steps)
                      "the spacing: the steps brought them together, as zero-pressure particles at "
                      "a free surface can pair (more of them at large h/l); they move as one. "
                      "surface relative makes approaching surface particles repel",
-                     who, partner, all[1], update->ntimestep);
+                     who, partner, dist, update->ntimestep);
     warned_paired = 1;
     return;
   }
@@ -694,7 +694,7 @@ void FixVCSPH::check_coincident(bool by_steps)
              "Fix vcsph: atoms {} and {} are {:.3g} apart at step {}, closer than 1e-3 of the "
              "spacing: no pressure parts two atoms at one place (a create_atoms command run "
              "twice, or overlapping regions?); remove one with delete_atoms overlap",
-             who, partner, all[1], update->ntimestep);
+             who, partner, dist, update->ntimestep);
 }
 
 // lowest ID over the ranks of the atoms each rank flags (NO_ATOM where a rank flags none):
