@@ -537,6 +537,12 @@ def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, w
     ("scenes.rayleigh_taylor(ratio=4)", "rayleigh_taylor: at the largest volume (4 V_ref) h/l = 0.65 < 0.7"),
     ("scenes.bucket_x0(schedule=[])", "schedule_expr: no points"),
     ("scenes.rayleigh_taylor(ratio=0.1, hfac=1.5)", "at the smallest volume (0.1 V_ref) h/l = 4.74 > 4"),
+    ("scenes.bubbles(every=0)", "bubbles: every (one bubble per this many lower-half particles) must be an integer >= 1"),
+    ("scenes.bubbles(every=2.5)", "bubbles: every (one bubble per this many lower-half particles) must be an integer >= 1"),
+    ("scenes.bubbles(ratio=9)", "bubbles: at the largest volume (9 V_ref) h/l = 0.533 < 0.7"),
+    ("scenes.bubbles(ramp=(0.6, 0.1))", "bubbles: ramp is (t0, t1)"),
+    ("scenes.bubbles(W=0.2025)", "bubbles: W/l must be a whole number"),
+    ("scenes.bubbles(surface='x')", "bubbles: surface must be one of"),
     # the scene helpers (fuzz pass: sloshing_omega(-0.2, 0.1) gave 11.9 rad/s, H < 0 a bare "math
     # domain error"; channel_planes(hfac=9) an error from deep inside lattice_sums)
     ("scenes.sloshing_omega(-0.2, 0.1)", "sloshing_omega: W must be a finite number > 0, got -0.2"),
