@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, run_deck, run_python
-from vcsph import analysis
+from vcsph import analysis, lattice
 from vcsph.analysis import read_dump, read_thermo
 
 BASE = """
@@ -474,7 +474,7 @@ def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, w
      "'type': np.array([1, 1]), 'c_sph[1]': np.array([1e-4, 1e-4])}, 0.0, 0.1, dim=3, y0=-1, y1=1)",
      "dim=3 but the frame is planar"),
     ("analysis.interface_measures({'x': np.array([0.0, 0.01]), 'y': np.array([0.0, 0.0]), 'z': np.array([0.0, 0.0]), "
-     "'type': np.array([1, 3])}, dim=1)", "dim must be 2 or 3, got 1"),
+     "'type': np.array([1, 3]), 'c_sph[1]': np.array([1e-4, 1e-4])}, dim=1)", "dim must be 2 or 3, got 1"),
     ("scenes.dam_break(wall_h=2.0)", "wall_h (the walls' height in a) must exceed the column's 2, got 2.0"),
     ("scenes.dam_break(wall_h=float('nan'))", "wall_h must be a finite number > 0"),
     ("scenes.schedule_expr([(0.0, 1.5), (0.0, 1.0)])", "the times must increase"),
@@ -1752,6 +1752,15 @@ def test_read_thermo_names_what_it_cannot_read(tmp_path):
         read_thermo("------------ Step              0 ----- CPU =            0 (sec) -------------\nTotEng = 0\n")
     with pytest.raises(ValueError, match="multi and yaml are not read"):
         read_thermo("---\nkeywords: ['Step', 'Temp']\ndata:\n  - [0, 0]\n...\n")
+    # a binary file given by mistake (a UnicodeDecodeError from the codec), and an input deck
+    # (returned []); a log of no run still gives [] (its banner is there)
+    (tmp_path / "r.restart").write_bytes(b"LammpS RestartT\0\x90\x01\0\0")
+    with pytest.raises(ValueError, match="r.restart is not a text log"):
+        read_thermo(tmp_path / "r.restart")
+    deck_path = ROOT / "examples" / "dam-break" / "in.dam-break"
+    with pytest.raises(ValueError, match=r"no thermo block and no LAMMPS banner in this text: not a log \(an input deck\?\)"):
+        read_thermo(deck_path)
+    assert read_thermo("LAMMPS (22 Jul 2025 - Update 4)\nunits si\nERROR: Unknown command\n") == []
 
 
 def test_python_helpers_refuse_what_a_review_misused():
@@ -1785,6 +1794,66 @@ def test_python_helpers_refuse_what_a_review_misused():
     assert len(msgs) == 2 and "below fix vcsph's safe band" in msgs[0] and "particles pair up" in msgs[1], msgs
 
 
+_FR = {"type": np.array([1, 1, 3]), "x": np.array([0.0, 0.01, 0.02]), "y": np.zeros(3), "z": np.zeros(3),
+       "c_sph[1]": np.full(3, 1e-4)}
+_T = np.linspace(0.0, 1.0, 20)
+
+
+@pytest.mark.parametrize("call, exc, says", [
+    # Python user review: each of these came back as numpy's, matplotlib's, inspect's or the
+    # codec's own error (or KeyError) from inside the helper, naming neither it nor the argument
+    (lambda: analysis.interface_measures({k: v for k, v in _FR.items() if k != "c_sph[1]"}, 1, 3),
+     ValueError, r"interface_measures: the frame has no column c_sph\[1\]"),
+    (lambda: analysis.interface_measures(_FR, "1", "3"), ValueError, "small_type and large_type are atom types"),
+    (lambda: analysis.interface_measures(_FR, 1, 3, reach=-1), ValueError, "reach must be a finite number > 0"),
+    (lambda: analysis.fill_volume(_FR, "0", 0.2), ValueError, "fill_volume: x0 must be a finite number, got '0'"),
+    (lambda: analysis.fill_volume(_FR, None, 0.2), ValueError, "fill_volume: x0 must be a finite number"),
+    (lambda: analysis.fill_volume(_FR, 0.2, 0.0), ValueError, "need x0 < x1"),
+    (lambda: analysis.front_isoline([0.0], [0.0], [1e-4], "0.016"), ValueError, "front_isoline: h must be a finite number > 0"),
+    (lambda: analysis.front_isoline([0.0], [0.0], [1e-4], 0.01, kind="gauss"), ValueError, "front_isoline: kind must be"),
+    (lambda: analysis.oscillation_fit(_T, np.sin(10 * _T), "10"), ValueError, "oscillation_fit: omega_guess must be a finite number > 0"),
+    (lambda: analysis.oscillation_fit({"Time": _T}, np.sin(_T), 10), ValueError, r"t must be an array of numbers, got dict \(a thermo block"),
+    (lambda: analysis.front_errors(_T, None, [1.0], [2.0]), ValueError, "front_errors: Z must be an array of numbers, got NoneType"),
+    (lambda: analysis.front_errors(_T, _T, 1.0, 2.0), ValueError, "front_errors: Tref must be one-dimensional"),
+    (lambda: analysis.front_errors(_T, _T, [1.0], [2.0], window=1.5), ValueError, r"window must be \(T_min, T_max\)"),
+    (lambda: analysis.front_lags(_T, _T, [1.0], [2.0], window=(2, 1)), ValueError, r"front_lags: window must be"),
+    (lambda: analysis.plot_frames(_FR, "f.png"), ValueError, r"takes a list of frames; for one frame pass \[frame\]"),
+    (lambda: analysis.plot_volume([0, 1, 2], [1, 2], [1, 2, 3], "v.png"), ValueError, "of one length, got 3, 2, 3"),
+    (lambda: analysis.plot_volume([0, 1], None, [1, 2], "v.png"), ValueError, "target must be an array of numbers"),
+    (lambda: analysis.plot_volume([0, 1], [1, 2], [1, 2], None), ValueError, "path is the PNG's file name"),
+    (lambda: analysis.read_dump("ITEM: TIMESTEP\n0\n"), ValueError, r"read_dump: takes the dump file's path, got str \(the dump's text"),
+    (lambda: analysis.read_dump(None), ValueError, "read_dump: takes the dump file's path, got NoneType"),
+    (lambda: analysis.group_count("3 atoms in group 3", 3), ValueError, "group is a group's name, got 3"),
+    (lambda: analysis.pair_forces_2d(*([np.zeros(3)] * 7), np.zeros(2), 0.01), ValueError, "must be arrays of one length"),
+    (lambda: lattice.kernel("wendland", 4, 0.01), ValueError, "kernel: dim must be 2 or 3, got 4"),
+    (lambda: lattice.kernel("wendland", 2, "0.01"), ValueError, "kernel: h must be a finite number > 0"),
+    (lambda: lattice.wall_standoff("wendland", 2, 0.012, 0.01, 0), ValueError, "layers .* must be an integer >= 1, got 0"),
+    (lambda: __import__("vcsph.scenes").scenes.hydrostatic(foo=1), TypeError, r"hydrostatic\(\): got an unexpected keyword argument 'foo'"),
+])
+def test_python_helpers_name_the_bad_argument(tmp_path, monkeypatch, call, exc, says):
+    monkeypatch.chdir(tmp_path)  # no plot may land in the tests' folder
+    with pytest.raises(exc, match=says):
+        call()
+
+
+def test_python_helpers_take_what_they_say(tmp_path):
+    # the other side of the checks above: the inputs they are for still work
+    frames = (f for f in [dict(_FR, **{"c_sph[1]": np.full(3, 1e-4)})])
+    analysis.plot_frames(frames, tmp_path / "g.png")  # a generator (it had no len())
+    assert (tmp_path / "g.png").stat().st_size > 0
+    assert analysis.front_errors(list(_T), list(2 * _T), (0.5,), (1.0,), window=[0, 1]) == [(0.5, 1.0, pytest.approx(1.0), pytest.approx(0.0))]
+    assert analysis.fill_volume(_FR, np.float64(-0.005), 0.025)[1] == pytest.approx(0.005)
+    import warnings as w
+    from vcsph import scenes
+    with w.catch_warnings(record=True) as got:  # a run that ends before the volumes start to change
+        w.simplefilter("always")
+        scenes.bubbles(t_end=0.05)
+        scenes.bubbles(t_end=0.2)
+    msgs = [str(g.message) for g in got]
+    assert len(msgs) == 1 and "t_end = 0.05 s ends before the ramp starts (t0 = 0.1 s)" in msgs[0], msgs
+    assert got[0].filename == __file__  # the caller's line, not the builder's
+
+
 def test_load_takes_a_pylammps_and_refuses_other_objects(tmp_path):
     # PyLammps turns unknown attributes into LAMMPS commands, so load's attribute check let it
     # through to a failing call (review); it now loads into the instance PyLammps wraps. Without
@@ -1795,7 +1864,11 @@ def test_load_takes_a_pylammps_and_refuses_other_objects(tmp_path):
         "have = lambda: ('fix', 'vcsph') in {tuple(x) for x in p.lmp.available_plugins()}\n"
         "before = have()\nvcsph.load(p)\nprint('BEFORE', before, 'AFTER', have())\n"
         "for bad in ('x', None, 3):\n"
-        "    try:\n        vcsph.load(bad)\n    except TypeError as e:\n        print('REFUSED', type(bad).__name__)\n")
+        "    try:\n        vcsph.load(bad)\n    except TypeError as e:\n        print('REFUSED', type(bad).__name__)\n"
+        # a closed instance took the load silently (review)
+        "q = lammps.lammps(cmdargs=['-log', 'none', '-screen', 'none'])\nq.close()\n"
+        "try:\n    vcsph.load(q)\nexcept RuntimeError as e:\n    print('CLOSED', e)\n")
     p = run_python(["pyl.py"], tmp_path)
     assert "BEFORE False AFTER True" in p.stdout, p.stdout[-2000:]
     assert p.stdout.count("REFUSED") == 3, p.stdout[-2000:]
+    assert "CLOSED vcsph.load: this lammps instance is closed" in p.stdout, p.stdout[-2000:]

@@ -31,6 +31,10 @@ def load(lmp):
             raise TypeError(f"vcsph.load: expects a lammps.lammps instance (or a PyLammps), got "
                             f"{type(lmp).__name__}")
         lmp = inner
+    # a closed instance listed no plugins and took the load silently (Python user review)
+    if getattr(lmp, "lmp", None) is None:
+        raise RuntimeError("vcsph.load: this lammps instance is closed (close() or finalize() was "
+                           "called); create a new one")
     have = {(style, name) for style, name in lmp.available_plugins()}
     if STYLES <= have:
         return

@@ -19,6 +19,32 @@ def _need(cond, what, msg):
         raise ValueError(f"{what}: {msg}")
 
 
+def _real(what, name, v, positive=False):
+    """v as a float, or a ValueError naming the helper and the argument (a string, None or a
+    thermo block gave numpy's or Python's own error from deep inside: Python user review)."""
+    _need(_finite(v) and (not positive or v > 0), what,
+          f"{name} must be a finite number{' > 0' if positive else ''}, got {v!r}")
+    return float(v)
+
+
+def _floats(what, names, *arrays):
+    """The arrays as 1D float arrays, or a ValueError naming the one that is no array of
+    numbers (a thermo block, None or a string)."""
+    out = []
+    for name, a in zip(names, arrays):
+        arr = None
+        if not isinstance(a, (dict, str, bytes)) and a is not None:
+            try:
+                arr = np.asarray(a, dtype=float)
+            except (TypeError, ValueError):
+                pass
+        _need(arr is not None, what, f"{name} must be an array of numbers, got {type(a).__name__}"
+              + (" (a thermo block: pass one of its columns, block['Time'])" if isinstance(a, dict) else ""))
+        _need(arr.ndim == 1, what, f"{name} must be one-dimensional, got shape {arr.shape}")
+        out.append(arr)
+    return out
+
+
 def _arrays(what, frame, need=()):
     """The frame with its columns as numpy arrays (a frame of lists compared `type != 2` as one
     bool and measured one particle; Python API fuzz pass), and a ValueError naming the column
@@ -50,7 +76,11 @@ def _log_text(name, path_or_text):
     if isinstance(path_or_text, (bytes, bytearray)):
         path_or_text = path_or_text.decode(errors="replace")
     if os.path.exists(str(path_or_text)):
-        return Path(path_or_text).read_text()
+        raw = Path(path_or_text).read_bytes()
+        # a restart file or a picture passed by mistake (UnicodeDecodeError: Python user review)
+        _need(b"\0" not in raw[:65536], name, f"{path_or_text} is not a text log (a restart, a gzipped "
+              "dump or another binary file?)")
+        return raw.decode(errors="replace")
     text = str(path_or_text)
     # one line that is no file and starts like a path, has no space, or ends in a path's last
     # part (a '/' or a file extension): a mistyped path ('my run/log.dam', 'log.dam ': a
@@ -135,6 +165,9 @@ def read_thermo(path_or_text):
         if re.search(r"^-+ Step +\d+ -+", text, re.M) or re.search(r"^keywords: \[", text, re.M):
             raise ValueError("read_thermo: thermo_style multi and yaml are not read; use thermo_style "
                              "one or custom")
+        # a log of no run gives [] (its banner is there); an input deck has none (review)
+        _need(re.search(r"^LAMMPS \(", text, re.M), "read_thermo", "no thermo block and no LAMMPS banner "
+              "in this text: not a log (an input deck?)")
     if any(b.norm for b in blocks):
         warnings.warn("read_thermo: thermo normalization is on for some runs of this log (thermo_modify "
                       "norm yes, or units lj): their extensive columns (KinEng, fix vcsph's f_ID[5], ...) are "
@@ -156,6 +189,7 @@ def loop_time(path_or_text):
 def group_count(path_or_text, group):
     """Atoms in `group` from the "N atoms in group G" line of a LAMMPS log or screen output (a
     path or the text)."""
+    _need(isinstance(group, str), "group_count", f"group is a group's name, got {group!r}")
     text = _log_text("group_count", path_or_text)
     m = re.search(rf"(\d+) atoms in group {re.escape(group)}\b", text)
     if not m:
@@ -238,10 +272,12 @@ def front_isoline(x, y, V, h, kind="wendland", floor=0.0, level=0.5, step=None):
     x, y, V: the fluid particles (arrays); step: the sampling distance (default h/20)."""
     from .lattice import kernel
 
-    x, y, V = (np.asarray(a, dtype=float) for a in (x, y, V))
+    x, y, V = _floats("front_isoline", ("x", "y", "V"), x, y, V)
     _need(x.size > 0 and x.shape == y.shape == V.shape, "front_isoline",
           "x, y and V must be non-empty arrays of one length")
-    _need(h > 0 and 0 < level < 1, "front_isoline", "h must be > 0 and level in (0, 1)")
+    h, floor = _real("front_isoline", "h", h, positive=True), _real("front_isoline", "floor", floor)
+    _need(_real("front_isoline", "level", level) > 0 and level < 1, "front_isoline", "level must be in (0, 1)")
+    _need(kind in ("wendland", "cubic"), "front_isoline", f"kind must be 'wendland' or 'cubic', got {kind!r}")
     W, _ = kernel(kind, 2, h)
     _need(step is None or (isinstance(step, (int, float)) and math.isfinite(step) and step > 0),
           "front_isoline", f"step must be a finite distance > 0 (or None: h/20), got {step!r}")
@@ -300,18 +336,25 @@ def front_isoline(x, y, V, h, kind="wendland", floor=0.0, level=0.5, step=None):
 
 def _front_input(what, T, Z, Tref, Zref):
     """T, Z as float arrays, checked: one length, finite, T increasing; references paired."""
-    T, Z = np.asarray(T, dtype=float), np.asarray(Z, dtype=float)
+    T, Z, Tref, Zref = _floats(what, ("T", "Z", "Tref", "Zref"), T, Z, Tref, Zref)
     _need(T.size > 0 and T.shape == Z.shape, what, "T and Z must be non-empty arrays of one length")
     _need(np.isfinite(T).all() and np.isfinite(Z).all(), what, "T and Z must be finite (a NaN in a thermo column?)")
     _need(T.size == 1 or (np.diff(T) > 0).all(), what, "T must increase (one thermo block, in its order)")
     _need(len(Tref) == len(Zref), what, "Tref and Zref must be of one length")
-    return T, Z
+    return T, Z, Tref, Zref
+
+
+def _window(what, window):
+    _need(isinstance(window, (tuple, list)) and len(window) == 2 and all(_finite(w) for w in window)
+          and window[0] < window[1], what, f"window must be (T_min, T_max) with T_min < T_max, got {window!r}")
+    return window
 
 
 def front_errors(T, Z, Tref, Zref, window=(1.0, 3.0)):
     """Relative error of the simulated front at each reference point inside window and the
     run: [(t, z, z_sim, z_sim / z - 1)]."""
-    T, Z = _front_input("front_errors", T, Z, Tref, Zref)
+    T, Z, Tref, Zref = _front_input("front_errors", T, Z, Tref, Zref)
+    window = _window("front_errors", window)
     out = []
     for t, z in zip(Tref, Zref):
         if window[0] <= t <= window[1] and T[0] <= t <= T[-1]:
@@ -325,7 +368,8 @@ def front_lags(T, Z, Tref, Zref, window=(0.8, 2.6)):
     with t in window, t minus the simulated T at which Z first reaches z (interpolated).
     A front that moves at the experiment's speed but started earlier gives equal lags; a
     wrong speed makes them drift. Returns [(t, z, lag)] for the points the run reached."""
-    T, Z = _front_input("front_lags", T, Z, Tref, Zref)
+    T, Z, Tref, Zref = _front_input("front_lags", T, Z, Tref, Zref)
+    window = _window("front_lags", window)
     Zrun = np.maximum.accumulate(Z)  # first arrival: Z made monotone
     out = []
     for t, z in zip(Tref, Zref):
@@ -346,8 +390,9 @@ def oscillation_fit(t, y, omega_guess, span=0.25):
     to ~1e-6 of the guess). Returns (omega, gamma, amplitude sqrt(a^2 + b^2), rms of the
     residual). ValueError if the best omega or gamma lies on the edge of its range (the
     signal's frequency is outside the span, or it decays faster than omega_guess/2)."""
-    t = np.asarray(t, float)
-    y = np.asarray(y, float)
+    t, y = _floats("oscillation_fit", ("t", "y"), t, y)
+    omega_guess = _real("oscillation_fit", "omega_guess", omega_guess, positive=True)
+    span = _real("oscillation_fit", "span", span)
     _need(t.size == y.size and t.size >= 8, "oscillation_fit", "needs t and y of equal length >= 8")
     _need(np.isfinite(t).all() and np.isfinite(y).all(), "oscillation_fit", "t and y must be finite (no NaN)")
     _need(omega_guess > 0 and 0 < span < 1, "oscillation_fit", "needs omega_guess > 0 and 0 < span < 1")
@@ -392,7 +437,11 @@ def pair_forces_2d(x, y, V, vphi, p, sxx, syy, sxy, h, kind="wendland", period_x
     from .lattice import kernel
 
     _, dW = kernel(kind, 2, h)
-    x, y, V, vphi, p, sxx, syy, sxy = (np.asarray(a, dtype=float) for a in (x, y, V, vphi, p, sxx, syy, sxy))
+    names = ("x", "y", "V", "vphi", "p", "sxx", "syy", "sxy")
+    x, y, V, vphi, p, sxx, syy, sxy = _floats("pair_forces_2d", names, x, y, V, vphi, p, sxx, syy, sxy)
+    _need(len({len(a) for a in (x, y, V, vphi, p, sxx, syy, sxy)}) == 1, "pair_forces_2d",
+          "x, y, V, vphi, p, sxx, syy and sxy must be arrays of one length (one entry per particle)")
+    h = _real("pair_forces_2d", "h", h, positive=True)
     Fp, Fs = np.zeros((len(x), 2)), np.zeros((len(x), 2))
     for i in range(len(x)):
         dx, dy = x[i] - x, y[i] - y
@@ -417,6 +466,11 @@ def read_dump(path, frame=-1):
     (`dump ... file.gz`) is read too."""
     if not isinstance(frame, numbers.Integral) or isinstance(frame, bool):
         raise TypeError(f"read_dump: frame is an integer index (-1: the last), got {frame!r}")
+    # a path only (the dump's text or None gave OSError 'File name too long' or a pathlib
+    # TypeError: Python user review)
+    _need(isinstance(path, (str, os.PathLike)) and not (isinstance(path, str) and "\n" in path), "read_dump",
+          f"takes the dump file's path, got {type(path).__name__}"
+          + (" (the dump's text? write it to a file)" if isinstance(path, str) else ""))
     raw = Path(path).read_bytes()
     if raw[:2] == b"\x1f\x8b":
         # member by member, keeping what a dump still being written (or cut by a crash) holds,
@@ -483,6 +537,11 @@ def fill_volume(frame, x0, x1, dim=2, y0=None, y1=None):
     faces of the bucket."""
     frame = _arrays("fill_volume", frame, ("type", "x", "y", "c_sph[1]"))
     _planar("fill_volume", frame, dim)
+    x0, x1 = _real("fill_volume", "x0", x0), _real("fill_volume", "x1", x1)
+    _need(x0 < x1, "fill_volume", f"the bucket's inner faces need x0 < x1, got {x0} and {x1}")
+    if dim == 3 and y0 is not None and y1 is not None:
+        y0, y1 = _real("fill_volume", "y0", y0), _real("fill_volume", "y1", y1)
+        _need(y0 < y1, "fill_volume", f"the bucket's inner faces need y0 < y1, got {y0} and {y1}")
     up = "y" if dim == 2 else "z"
     fl = frame["type"] != 2
     x, z = frame["x"][fl], frame[up][fl]
@@ -515,6 +574,10 @@ def plot_volume(t, target, measured, path, title="bucket: scheduled and measured
     """PNG of the scheduled (line) and measured (points) fluid volume against time (m^dim)."""
     from matplotlib.figure import Figure  # no pyplot: the caller's backend stays as it is
 
+    t, target, measured = _floats("plot_volume", ("t", "target", "measured"), t, target, measured)
+    _need(t.size > 0 and t.size == target.size == measured.size, "plot_volume",
+          f"t, target and measured must be non-empty and of one length, got {t.size}, {target.size}, {measured.size}")
+    _need(isinstance(path, (str, os.PathLike)), "plot_volume", f"path is the PNG's file name, got {path!r}")
     fig = Figure(figsize=(6, 3.5))
     ax = fig.subplots()
     ax.plot(t, target, "-", label="schedule  r(t) N V_ref")
@@ -531,6 +594,9 @@ def plot_frames(frames, path, color="c_sph[1]", titles=()):
     """Several 2D frames side by side (fluid coloured by `color`, boundaries grey)."""
     from matplotlib.figure import Figure  # no pyplot: the caller's backend stays as it is
 
+    _need(not isinstance(frames, dict), "plot_frames", "takes a list of frames; for one frame pass [frame] "
+          "(or use plot_particles)")
+    frames = list(frames)  # a generator too (it had no len(): review)
     if not len(frames):
         raise ValueError("plot_frames: no frames to plot")
 
@@ -586,8 +652,11 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
         when every small particle is near a large one, e.g. once the layers have mixed);
       n_interface: how many small particles are at the interface;
       l_small: the small spacing l_s = V_s^(1/d) the distances are divided by."""
-    frame = _arrays("interface_measures", frame, ("type", "x", "y"))
+    frame = _arrays("interface_measures", frame, ("type", "x", "y", "c_sph[1]"))
     _planar("interface_measures", frame, dim)
+    _need(all(isinstance(k, numbers.Integral) and not isinstance(k, bool) for k in (small_type, large_type)),
+          "interface_measures", f"small_type and large_type are atom types (int), got {small_type!r} and {large_type!r}")
+    reach = _real("interface_measures", "reach", reach, positive=True)
     cols = ["x", "y"] if dim == 2 else ["x", "y", "z"]
     P = np.stack([frame[c] for c in cols], axis=1)
     t = frame["type"]

@@ -46,7 +46,10 @@ def _none_checked(builder):
 
     @functools.wraps(builder)
     def checked(*args, **kwargs):
-        bound = sig.bind(*args, **kwargs)
+        try:
+            bound = sig.bind(*args, **kwargs)
+        except TypeError as e:  # inspect's message names neither the builder nor the call (review)
+            raise TypeError(f"{builder.__name__}(): {e}") from None
         for key, value in bound.arguments.items():
             par = sig.parameters[key]
             if (value is None and par.kind not in (par.VAR_KEYWORD, par.VAR_POSITIONAL) and par.default is not None
@@ -122,12 +125,16 @@ def _on_lattice(x, l, down=False):
     return x if _is_whole(n) else (math.floor(n) if down else math.ceil(n)) * l
 
 
-def _ramp(name, ramp):
-    """ValueError unless ramp is (t0, t1) with finite 0 <= t0 < t1."""
+def _ramp(name, ramp, t_end):
+    """ValueError unless ramp is (t0, t1) with finite 0 <= t0 < t1; a warning when the run ends
+    before t0 (its volumes never change: a review's bubbles(t_end=0.05))."""
     if not (isinstance(ramp, (tuple, list)) and len(ramp) == 2 and all(_finite(t) for t in ramp)
             and 0 <= ramp[0] < ramp[1]):
         raise ValueError(f"{name}: ramp is (t0, t1), the times the volume change starts and ends, "
                          f"with 0 <= t0 < t1, got {ramp!r}")
+    if _finite(t_end) and t_end <= ramp[0]:
+        warnings.warn(f"{name}: t_end = {t_end:g} s ends before the ramp starts (t0 = {ramp[0]:g} s): the "
+                      "volumes never change in this run", stacklevel=4)
 
 
 def _band_at_largest(name, hfac, ratio, dim):
@@ -699,7 +706,7 @@ def rayleigh_taylor(dim=2, l=0.005, W=0.2, H1=0.1, H=0.2, A=0.01, ratio=2.0, ram
     if not abs(A) < min(H1, H - H1):
         raise ValueError(f"rayleigh_taylor: |A| = {abs(A)!r} must be below both layers' depths "
                          f"(H1 = {H1!r}, H - H1 = {H - H1!r}), or whole columns hold one layer")
-    _ramp("rayleigh_taylor", ramp)
+    _ramp("rayleigh_taylor", ramp, t_end)
     _band_at_largest("rayleigh_taylor", hfac, ratio, dim)
     up, nsteps, thermo, fluid, tank = _column("rayleigh_taylor", dim, l, W, H, D, t_end, dt, thermo)
     h = hfac * l
@@ -737,7 +744,7 @@ def bubbles(dim=2, l=0.005, W=0.2, H=0.2, every=7, ratio=3.0, ramp=(0.1, 0.6), h
     if not (isinstance(every, numbers.Integral) and not isinstance(every, bool) and every >= 1):
         raise ValueError(f"bubbles: every (one bubble per this many lower-half particles) must be an "
                          f"integer >= 1, got {every!r}")
-    _ramp("bubbles", ramp)
+    _ramp("bubbles", ramp, t_end)
     _band_at_largest("bubbles", hfac, ratio, dim)
     up, nsteps, thermo, fluid, tank = _column("bubbles", dim, l, W, H, D, t_end, dt, thermo)
     # fluid atoms only (type 1): the walls, created after them, share the ID sequence
@@ -863,7 +870,7 @@ def instant_snow(dim=2, a=0.06, H=0.06, l=0.005, ratio=3.0, ramp=(0.2, 1.2), phi
     refuses."""
     _common("instant_snow", dim, adapt, a=a, H=H, l=l, ratio=ratio, hfac=hfac, t_end=t_end, dt=dt, L=L, D=D)
     _granular("instant_snow", phi, cohesion, rate)
-    _ramp("instant_snow", ramp)
+    _ramp("instant_snow", ramp, t_end)
     _band_at_largest("instant_snow", hfac, ratio, dim)
     _whole("instant_snow", l, a=a, H=H)
     L = L if L is not None else 8.0 * a
