@@ -1,4 +1,4 @@
-"""Momentum conservation of the pressure and viscous forces (ALGORITHM.md 5)."""
+"""Momentum conservation of the pressure and viscous forces (ALGORITHM.md 5): linear, and angular for the central forms."""
 import numpy as np
 import pytest
 
@@ -87,3 +87,77 @@ def test_momentum_with_random_volumes(workdir, dim, density):
     assert th["c_dp"][-1] > 0.1 * th["c_pabs"].max()  # momentum was exchanged (as above)
     # same bound and reason as above: antisymmetric pair terms, only round-off remains
     assert drift < 1e-12, f"momentum drift {drift:.3g} of Sum m|v|"
+
+
+def free_blob_deck(dim, visc, n=14, steps=60, l=0.01):
+    # a free blob (no walls, no periodic images in its plane) of disordered particles, spun
+    # about the z axis and given random velocities; the box leaves 8 spacings around it
+    lat = "sq" if dim == 2 else "sc"
+    zb = "-0.5 0.5" if dim == 2 else f"{-8 * l} {(n + 8) * l}"
+    zr = "INF INF" if dim == 2 else f"0 {n * l}"
+    vz = "0.0" if dim == 2 else "v_vz"
+    bz = "p" if dim == 2 else "f"
+    c = 0.5 * n * l
+    return f"""
+units si
+dimension {dim}
+boundary f f {bz}
+atom_style atomic
+lattice {lat} {l}
+region box block {-8 * l} {(n + 8) * l} {-8 * l} {(n + 8) * l} {zb} units box
+create_box 1 box
+region blob block 0 {n * l} 0 {n * l} {zr} units box
+create_atoms 1 region blob
+mass 1 $({1000 * l**dim})
+displace_atoms all random {0.05 * l} {0.05 * l} {0.05 * l if dim == 3 else 0} 4821 units box
+variable vx atom normal(0,0.1,1234)-2.0*(y-{c})
+variable vy atom normal(0,0.1,5678)+2.0*(x-{c})
+variable vz atom normal(0,0.1,9012)
+velocity all set v_vx v_vy {vz}
+pair_style vcsph {1.2 * l} kernel wendland viscosity {visc}
+pair_coeff * *
+neighbor {0.3 * l} bin
+neigh_modify every 1 delay 0 check yes
+fix sph all vcsph tol 0.01
+fix v0 all store/state 0 vx vy vz
+timestep 2e-4
+# angular momentum about the blob's centre c (a fixed point), L = Sum m (x - c) (x) v, and
+# its scale Sum m |x - c| |v|
+variable rx atom x-{c}
+variable ry atom y-{c}
+variable rz atom {"0.0" if dim == 2 else f"z-{c}"}
+variable lx atom mass*(v_ry*vz-v_rz*vy)
+variable ly atom mass*(v_rz*vx-v_rx*vz)
+variable lz atom mass*(v_rx*vy-v_ry*vx)
+variable r atom sqrt(v_rx*v_rx+v_ry*v_ry+v_rz*v_rz)
+variable labs atom mass*v_r*sqrt(vx*vx+vy*vy+vz*vz)
+variable dl atom mass*v_r*sqrt((vx-f_v0[1])^2+(vy-f_v0[2])^2+(vz-f_v0[3])^2)
+compute L all reduce sum v_lx v_ly v_lz v_labs v_dl
+thermo_style custom step c_L[1] c_L[2] c_L[3] c_L[4] c_L[5] f_sph[1] f_sph[3]
+thermo_modify format float %.17g
+thermo 10
+run {steps}
+"""
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("visc", ["none", "standard 1e-3"])
+def test_angular_momentum_conserved_to_roundoff(workdir, dim, visc):
+    # ALGORITHM.md 5: the pressure force and the standard viscosity act along x_ij at x^n
+    # (central), and the symplectic Euler update x^(n+1) = x^n + dt v^(n+1) adds x^n x F dt
+    # and then v x v = 0 to each m x x v, so Sum m x x v changes only by round-off. (The
+    # Laplacian viscosity, along v_j - v_i, is not central: at mu = 0.1 it changes L_z by 4e-4
+    # of the scale in these 60 steps, so the bound below tells the two apart.)
+    _, log, _ = run_deck(free_blob_deck(dim, visc), workdir)
+    th = read_thermo(log)[-1]
+    L = np.stack([th["c_L[1]"], th["c_L[2]"], th["c_L[3]"]], axis=1)
+    scale = th["c_L[4]"][0]
+    drift = np.abs(L - L[0]).max() / scale
+    # the spin carries L: |L_z| is a large part of the scale (0.72 in 2D, 0.52 in 3D measured),
+    # not a sum that cancels; and the forces did work: Sum m |x - c| |v - v0| reached 3.7 (2D)
+    # and 2.2 (3D) times the scale (the displaced start's pressure throws the blob apart)
+    assert abs(L[0, 2]) > 0.3 * scale
+    assert th["c_L[5]"][-1] > 1.0 * scale
+    # ~N*30 pair terms per step of relative size 1e-16 against the scale, 60 steps: 1e-12 is
+    # two orders above that (as for the linear momentum above; measured: below 1e-15)
+    assert drift < 1e-12, f"angular momentum drift {drift:.3g} of Sum m|x||v|"
