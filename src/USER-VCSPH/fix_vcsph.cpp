@@ -815,7 +815,7 @@ void FixVCSPH::begin_step()
     vb_count = (bigint) vb_sig[0];
   }
   boundary_new = 0;
-  // ALGORITHM.md 7 step 3 (dt was chosen at the last step's end, ALGORITHM.md 9), then
+  // ALGORITHM.md 7 step 3 (dt was chosen at the last step's end, by choose_dt), then
   // V = V(t^(n+1)) for the whole step
   const int setup = update->setupflag;
   // one solver step per time step: a second pair compute in it comes from a command or style
@@ -1901,7 +1901,7 @@ void FixVCSPH::choose_dt(int when)
   // grow gently, the estimates lag one step; the first choice of the fix's life (not of a run:
   // a restart or a second run continues the ramp) takes the estimate, since a deck's initial
   // timestep may be far below it (LAMMPS's SI default 1e-8 s) and PCISPH removes the initial
-  // density error within that one step, whatever its length (ALGORITHM.md 9)
+  // density error within that one step, whatever its length
   // the cap grows from the last step's dt, or from one that a timestep command has set since
   // (29Sep2021's timestep command tells no fix: a dt that adapt did not choose)
   if (update->dt != dt_last_chosen) dt_grow_from = update->dt;

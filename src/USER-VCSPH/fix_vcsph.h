@@ -79,7 +79,8 @@ class FixVCSPH : public Fix {
   static constexpr double HL_MAX = 4.0;
   // smallest h/l accepted: below it the support (2h) holds too few neighbours
   static constexpr double HL_MIN = 0.7;
-  // adapt's largest growth of dt per step (ALGORITHM.md 9); the list-reach bound assumes it
+  // adapt's largest growth of dt per step (a VCSPH addition to ALGORITHM.md 9's limits); the
+  // list-reach bound assumes it
   static constexpr double DT_GROWTH = 1.2;
   void density(const VCSPH::FluidRows &, double **pos, double *out, double *gout,
                int cand = CAND_NONE);

@@ -136,7 +136,7 @@ class DeltaTable {
   double lnva = 0.0, dlnv = 1.0, kfirst = 0.0;    // node i at ln V = lnv(i)
   std::vector<double> ln_delta, ln_sigma, ln_S;
 
-  // samples_per_doubling: 16 keeps the interpolation error near 0.35 % in 2D.
+  // samples_per_doubling: 16 (ALGORITHM.md 4: 8 give 0.35 % in 2D, "use 16").
   // Nodes on the fixed grid ln(V / vanchor) = k dlnv, vanchor a volume of the scene (fix vcsph:
   // its l^d): any table that covers V interpolates it the same way, so extending the table or
   // rebuilding it after a restart changes nothing; the grid does not depend on the unit system
