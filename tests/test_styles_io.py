@@ -377,10 +377,12 @@ pair_style vcsph 0.012
 pair_coeff * *
 fix g fluid gravity 9.81 vector 0 -1 0
 fix sph fluid vcsph boundary wall adapt 0.01 0.25
+fix_modify sph virial yes
+compute pf all pressure NULL fix
 compute sph fluid vcsph/atom
 compute pm fluid reduce max c_sph[4]
 variable dtnow equal dt
-thermo_style custom step v_dtnow f_sph[1] f_sph[2] f_sph[3] c_pm
+thermo_style custom step v_dtnow f_sph[1] f_sph[2] f_sph[3] c_pm c_pf
 thermo_modify format float %.17g
 thermo 1
 timestep 1e-4
@@ -410,6 +412,9 @@ def test_rerun_reads_each_snapshot_as_the_start_of_a_run(tmp_path):
     assert len(np.unique(run["v_dtnow"])) > 5  # the run's dt changes, so a rerun's could
     assert list(rerun["Step"]) == [0, 4, 8, 12] and np.all(rerun["v_dtnow"] == dt_end)
     assert np.all(rerun["f_sph[1]"] == 0) and np.all(rerun["c_pm"] == 0) and np.all(run["c_pm"][1:] > 0)
+    # p = 0, so no pressure virial either (a later run's setup tallies the kept p; a rerun's
+    # setup did so too, before its end_of_step zeroed p)
+    assert np.all(rerun["c_pf"] == 0) and np.all(run["c_pf"][1:] != 0)
     # snapshot 0 is the run's initial state: the same errors as the run's setup row, to the bit
     assert rerun["f_sph[2]"][0] == run["f_sph[2]"][0] and rerun["f_sph[3]"][0] == run["f_sph[3]"][0]
     # the density at snapshot N is the one the run's step N+1 computed at the same x^N, bit for bit

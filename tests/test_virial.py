@@ -118,19 +118,45 @@ def test_without_fix_modify_virial_yes_the_sph_forces_have_no_virial(workdir):
     assert np.all(th["c_pf[1]"] == 0.0) and np.all(th["c_pp[1]"] == 0.0)
 
 
-def test_a_run_setup_has_no_stale_fix_virial(workdir):
-    # a run's setup solves no pressure: its thermo line must show a zero fix virial, not the
-    # last step's (second run, run 0), and compute stress/atom the same per atom
+def test_a_later_run_setup_tallies_the_kept_pressure(workdir):
+    # thermo press continues across runs: a later run's setup (run 0, a second run) solves no
+    # pressure, but tallies the pressure force of the last step's p, which the atoms keep, at
+    # the positions of the setup. Before it the setup's fix virial was 0 (a hydrostatic column:
+    # press 664.5 at the end of one run, 1.49 at the next run's first line; now 664.496). The
+    # fix's first setup has p = 0 and so no fix virial
     deck = blob_deck(2, "standard 1e-2").replace(
-        f"run {STEPS}", "compute sf all stress/atom NULL fix\ncompute sfs all reduce sum c_sf[1]\n"
-        "thermo_style custom step c_pf[1] c_sfs\nrun 5\nrun 5\nrun 0")
+        f"run {STEPS}", "compute sf all stress/atom NULL fix\ncompute sfs all reduce sum c_sf[1] c_sf[2] c_sf[4]\n"
+        "compute c all vcsph/atom\n"
+        "thermo_style custom step vol c_pf[1] c_pf[2] c_pf[4] c_sfs[1] c_sfs[2] c_sfs[3]\n"
+        "thermo_modify format float %.17g\nrun 5\nundump d\n"
+        "dump e all custom 1 e.txt id x y c_c[1] c_c[3] c_c[4] mass\ndump_modify e sort id format float %.17g\n"
+        "run 0\nundump e\nrun 5")
     _, log, _ = run_deck(deck, workdir)
-    runs = read_thermo(log)
-    assert len(runs) == 3
-    for k, th in enumerate(runs):
-        assert th["c_pf[1]"][0] == 0.0 and th["c_sfs"][0] == 0.0, (k, th)
-        if k < 2:  # the last step of each real run does have one (so the zero is the setup's)
-            assert th["c_pf[1]"][-1] != 0.0 and th["c_sfs"][-1] != 0.0
+    first, zero, second = read_thermo(log)
+    assert first["c_pf[1]"][0] == 0.0 and first["c_sfs[1]"][0] == 0.0
+    # the setup of run 0 against the pressure force recomputed from its dump with the
+    # independent kernels of vcsph.lattice: W = sum_i x_i (x) F_i (no walls, no images)
+    from vcsph.analysis import pair_forces_2d
+    fr = read_dump(workdir / "e.txt", 0)
+    assert fr["_step"] == 5
+    vphi = fr["c_c[3]"] * fr["c_c[1]"] / fr["mass"]
+    nil = np.zeros(len(fr["x"]))
+    Fp, _ = pair_forces_2d(fr["x"], fr["y"], fr["c_c[1]"], vphi, fr["c_c[4]"], nil, nil, nil, 0.012)
+    x, y = fr["x"], fr["y"]
+    W = np.array([(x * Fp[:, 0]).sum(), (y * Fp[:, 1]).sum(), 0.5 * ((x * Fp[:, 1]).sum() + (y * Fp[:, 0]).sum())])
+    vol = zero["Volume"][0]
+    got = np.array([zero["c_pf[1]"][0], zero["c_pf[2]"][0], zero["c_pf[4]"][0]]) * vol
+    # the same pair sums in another order and with kernels written apart: 1e-9 of the diagonal
+    # (measured: 1e-11)
+    assert np.abs(got - W).max() < 1e-9 * np.abs(W[:2]).max(), (got, W)
+    # compute stress/atom holds it per atom (its sum is minus the global one)
+    S = -np.array([zero["c_sfs[1]"][0], zero["c_sfs[2]"][0], zero["c_sfs[3]"][0]])
+    assert np.abs(S - got).max() < 1e-11 * np.abs(W[:2]).max()
+    # and it continues the last line of the run before (the same p, the atoms one step on:
+    # 1.0 % apart in this compressed blob, whose pressure falls by half in 5 steps), and the
+    # next run's first line repeats it
+    assert abs(got[0] / vol / first["c_pf[1]"][-1] - 1) < 0.03
+    assert second["c_pf[1]"][0] == zero["c_pf[1]"][0]
 
 
 def hydrostatic_virial(workdir, np_=1, nsteps=1000):

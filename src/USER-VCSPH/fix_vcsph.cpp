@@ -622,10 +622,13 @@ void FixVCSPH::init_volume_inputs(double vmin, double vmax, bigint nnovol)
 void FixVCSPH::setup(int vflag)
 {
   warned_empty = 0;
-  // no pressure solve at a setup (a run's first thermo line, run 0, each rerun snapshot): a
-  // zero virial, not the last step's, and vatom sized and zeroed for the current atoms
+  // no pressure solve at a setup (a run's first thermo line, run 0, each rerun snapshot): not
+  // the last step's virial, which was taken at that step's x^n; vatom sized and zeroed for the
+  // current atoms. A later run's setup tallies the last step's pressures at the positions now
+  // (below), as the output keeps p and e (state_stats)
   for (int k = 0; k < 6; k++) virial[k] = 0.0;
   v_init(vflag);
+  const int after_error = step_open;
   check_orphans();
   check_inputs_once();
   check_velocities();
@@ -675,6 +678,17 @@ void FixVCSPH::setup(int vflag)
   check_coincident(steps_total != setup_steps_total && nfluid == setup_nfluid);
   const double deficit = state_stats(!stepped());
   check_setup_state(deficit, nfluid);
+  // thermo press continues across runs: the pressure force of the kept p (and granular s) at
+  // x now, from the row sums the setup's density pass took (virial_now). Before the first step
+  // p = 0; after an error inside a step p is that step's unfinished state; a rerun snapshot
+  // zeroes it (rerun_snapshot)
+  if (evflag && virial_now && stepped() && !after_error) {
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit)
+        pq[i] = weighted ? pressure_half(press[i], vphi[i])
+                         : pressure_half_sp08(vol[i], press[i], vphi[i]);
+    tally_virial();
+  }
   setup_steps_total = steps_total;
   setup_nfluid = nfluid;
   // adapt: this run's first dt from the state now; the same as the last step's end_of_step
@@ -748,6 +762,13 @@ void FixVCSPH::rerun_snapshot()
                    dt_at_setup[0]);
   warned_rerun = 1;
   state_stats(1);
+  // p = 0: no pressure virial at the snapshot (the setup tallied the last step's p)
+  if (evflag) {
+    for (int k = 0; k < 6; k++) virial[k] = 0.0;
+    if (vflag_atom)
+      for (int i = 0; i < atom->nlocal; i++)
+        for (int k = 0; k < 6; k++) vatom[i][k] = 0.0;
+  }
   if (adaptive && update->dt != dt_at_setup[0]) {
     apply_dt(dt_at_setup[0]);
     dt_last_chosen = dt_at_setup[1];
