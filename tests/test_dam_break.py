@@ -7,7 +7,7 @@ import pytest
 
 from conftest import run_deck
 from vcsph import scenes
-from vcsph.analysis import (front_errors, front_isoline, front_lags, front_ZT, group_count, read_dump,
+from vcsph.analysis import (front_errors, front_isoline, front_lags, front_ZT, group_count, loop_time, read_dump,
                             read_thermo, reference_front)
 
 
@@ -162,7 +162,10 @@ def test_long_dam_break_needs_taller_walls_and_then_keeps_its_fluid(workdir):
     th = read_thermo(log)[-1]
     # halted by the deck's fix halt at t >= 1.5 (thermo's last row is the last multiple of 100)
     assert "Fix halt condition for fix-id stop met" in out and th["Time"][-1] > 1.45
+    # every atom still there at the end (the Loop time line counts them then; the group lines
+    # are the start's)
     assert group_count(out, "fluid") == 800
+    assert loop_time(out)[3] == 800 + group_count(out, "wall")
     assert "Lost atoms" not in out
     # the one warning measured: in the impact on the back wall (t = 0.81 s) one step's
     # predictions reached past the neighbour list, which is then rebuilt (fix_vcsph.rst)

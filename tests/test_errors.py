@@ -305,6 +305,8 @@ def test_the_ends_of_the_omega_range_run(workdir, kw):
     # the two steps converge (a < 1.9 or > 0.1 slip fails here)
     rc, log, out = run_deck(deck(fix=kw), workdir, check=False)
     assert rc == 0 and "ERROR" not in out, out[-1500:]
+    # non-convergence is only a WARNING: that the steps converge is said here (test audit)
+    assert "did not converge" not in out and "not converged" not in out, out[-1500:]
 
 
 def test_wall_pairs_may_be_excluded_and_late_fluid_atoms_get_the_spacing_volume(workdir):

@@ -54,8 +54,10 @@ def test_feature_combinations_are_rank_count_independent(tmp_path, name):
     deck = combo_deck(**kw)
     virial = "virial" in name
     if virial:
-        deck = deck.replace("thermo_style", "fix_modify      sph virial yes\nthermo_style", 1).replace(
-            " v_front\n", " v_front press\n", 1)
+        # the virial part alone (press holds the kinetic part, which is never 0: test audit)
+        deck = deck.replace("thermo_style", "fix_modify      sph virial yes\ncompute pv all pressure NULL virial\n"
+                            "thermo_style", 1).replace(" v_front\n", " v_front c_pv\n", 1)
+        assert " v_front c_pv\n" in deck
     states, th, logs = {}, {}, {}
     for np_ in (1, 2):
         d = tmp_path / f"np{np_}"
@@ -82,7 +84,11 @@ def test_feature_combinations_are_rank_count_independent(tmp_path, name):
     # round-off only: identical iteration counts, positions to 1e-8 l (test_mpi_restart's bound)
     assert np.array_equal(th[1]["f_sph[1]"], th[2]["f_sph[1]"])
     assert np.abs(states[1][:, :dim] - states[2][:, :dim]).max() < 1e-8 * L
+    # velocities to 1e-6 m/s: about 1e-4 of the column's speeds (~1e-2 m/s), 1e5 times the
+    # measured round-off (1e-11), as in test_mpi_restart
     assert np.abs(states[1][:, dim:2 * dim] - states[2][:, dim:2 * dim]).max() < 1e-6
     if virial:
-        p1, p2 = th[1]["Press"], th[2]["Press"]
-        assert np.abs(p1).max() > 0 and np.allclose(p1, p2, rtol=1e-8, atol=1e-8 * np.abs(p1).max())
+        # the SPH virial (fix pressure force and pair viscosity, with fix gravity's none) on 1
+        # and 2 ranks: the same pair sums split between ranks, to the printed 10 digits
+        p1, p2 = th[1]["c_pv"], th[2]["c_pv"]
+        assert np.abs(p1[1:]).min() > 0 and np.allclose(p1, p2, rtol=1e-8, atol=1e-8 * np.abs(p1).max())

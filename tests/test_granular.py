@@ -18,8 +18,13 @@ def test_friction_force_conserves_momentum(workdir, dim, coh):
     th = read_thermo(log)[-1]
     p = np.stack([th["v_px"], th["v_py"], th["v_pz"]], axis=1)
     drift = np.abs(p - p[0]).max() / th["c_pabs"].max()
-    # the stress did work: friction dissipated most of the kinetic momentum magnitude
-    assert th["c_pabs"][-1] < 0.8 * th["c_pabs"][1]
+    # the stress did work: against the same deck as a fluid (pressure alone brings Sum m|v| to
+    # 0.63 of its step-10 value in 2D, 0.73 in 3D), friction takes it below half of that
+    # (measured 0.20 and 0.29 of the fluid's); a zero friction force would leave the fluid's
+    # figure (test audit: the bound was 0.8, which the fluid alone met)
+    _, log_f, _ = run_deck(periodic_deck(dim, "none"), workdir / "fluid")
+    fluid = read_thermo(log_f)[-1]
+    assert th["c_pabs"][-1] / th["c_pabs"][1] < 0.5 * fluid["c_pabs"][-1] / fluid["c_pabs"][1]
     # pairwise antisymmetric friction force (Eq. 11): round-off only, as for the pressure
     assert drift < 1e-12, f"momentum drift {drift:.3g}"
 

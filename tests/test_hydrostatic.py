@@ -62,6 +62,10 @@ def test_hydrostatic_column(workdir, dim, kind):
           f"column 6 {-bq / (rho * g) - 1:+.2%}, KE end/peak {th['KinEng'][-1] / th['KinEng'].max():.2f}")
     assert -b == pytest.approx(rho * g * lattice_slope_factor(kind, dim), rel=tol)
     assert -bq == pytest.approx(rho * g, rel=tol)
+    # the two slopes of one state differ by the lattice factor: the settling's bias cancels in
+    # the ratio, which tells raw p from column 6 where tol above does not (cubic 2D 1.009, 3D
+    # 1.020 and 1.051 lie within tol of 1; test audit). Measured 0.3-0.6 % off; 1.5 % allowed
+    assert b / bq == pytest.approx(lattice_slope_factor(kind, dim), rel=0.015)
     # zero of the fitted pressure: the fill height from the volume, within one spacing
     # (free-surface rows carry no pressure: the fitted zero sits up to ~1.4 rows low)
     width = c["W"] * (c.get("D", 1.0) if dim == 3 else 1.0)

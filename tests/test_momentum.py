@@ -80,8 +80,13 @@ def test_momentum_with_random_volumes(workdir, dim, density):
     # rearrange it; momentum conservation holds either way, so the run stops at 40)
     deck = periodic_deck(dim, "standard 1e-3", fix_extra=f"volume all v_ratio density {density} iter 3 20 maxfail 100",
                          pre=pre, l=(1.5 * v0) ** (1.0 / dim), steps=40)
+    # the volumes did spread (an ignored schedule would test the uniform case again: audit)
+    deck = deck.replace("thermo_style custom step", "compute cv all vcsph/atom\ncompute vmin all reduce min c_cv[1]\n"
+                        "compute vmax all reduce max c_cv[1]\nthermo_style custom step c_vmin c_vmax", 1)
     _, log, _ = run_deck(deck, workdir)
     th = read_thermo(log)[-1]
+    # random d_q in [2/3, 4/3]: after 40 of the ramp's 50 steps V spreads over 1.1-1.9 v0 (ratio up to 1.73)
+    assert th["c_vmax"][-1] / th["c_vmin"][-1] > 1.5
     p = np.stack([th["v_px"], th["v_py"], th["v_pz"]], axis=1)
     drift = np.abs(p - p[0]).max() / th["c_pabs"].max()
     assert th["c_dp"][-1] > 0.1 * th["c_pabs"].max()  # momentum was exchanged (as above)

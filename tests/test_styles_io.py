@@ -112,7 +112,9 @@ def test_compute_columns_at_setup(atomic_run):
             & (y.max() - y > 2 * h))
     assert bulk.sum() >= 300
     assert np.allclose(rho[bulk], rho0 * sigma, rtol=1e-12)
-    assert np.allclose(e[bulk], sigma / table_sigma[0] - 1.0, rtol=0, atol=1e-12)
+    # in the bulk the lattice is the table's own: e = 0 to round-off, read off column e itself
+    # (sigma / table_sigma - 1 holds by construction once table_sigma is derived from e: audit)
+    assert np.abs(e[bulk]).max() < 1e-12
     # at the free surface the support is cut: a deficit (negative e), the reason for the floor
     top = y > y.max() - 0.5 * l
     assert np.all(e[top] < -0.1)

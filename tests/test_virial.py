@@ -189,10 +189,12 @@ def test_hydrostatic_virial_is_the_integrated_pressure(workdir):
     # pV = 0.932 (168.8, 167.1 against 179.4 N m), the same to 0.001 over the windows ending at
     # 1000, 1500 and 2000 steps. The wall pairs carry 0.11 of it: counted half, W_xx/sum pV
     # drops to 0.89 (measured); without the fluid pairs' halves from both rows it would be ~0.5.
-    # So each ratio must lie within 0.03 of 0.94
-    assert abs(wxx / pint - 0.94) < 0.03 and abs(wyy / pint - 0.94) < 0.03, (wxx, wyy, pint)
+    # So each ratio must lie within 0.02 of 0.94 (0.01 above the measured spread, 0.03 from
+    # the half-counted walls' 0.89)
+    assert abs(wxx / pint - 0.94) < 0.02 and abs(wyy / pint - 0.94) < 0.02, (wxx, wyy, pint)
     # isotropic: the column at rest has no shear stress (measured |W_xy| = 3e-4 of W_xx)
     assert abs(wxy) < 0.01 * wxx
+    # the two diagonal ratios above differ by 0.008 (measured): 3 % is their band's width
     assert abs(wxx / wyy - 1) < 0.03
 
 

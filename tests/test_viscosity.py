@@ -265,6 +265,7 @@ def test_noslip_walls_agree_across_rank_counts(tmp_path, newton, hybrid):
         if hybrid:
             deck = deck.replace("pair_style      vcsph", "pair_style      hybrid/overlay vcsph").replace(
                 "pair_coeff      * *", "pair_coeff      * * vcsph")
+            assert "hybrid/overlay vcsph" in deck and "pair_coeff      * * vcsph" in deck
         _, log, _ = run_deck(deck, tmp_path / str(np_), np=np_)
         runs[np_] = read_thermo(log)[-1]
     assert runs[1]["c_umean"][-1] > 1e-3
