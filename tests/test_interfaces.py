@@ -140,7 +140,9 @@ def test_two_layer_column_pressure(tmp_path, kernel, hfac, column):
     print(f"slopes {b_lo / (rho * g):.4f} rho g, {b_up / (rho * g / 2):.4f} rho g / 2")
     assert b_lo == pytest.approx(rho * g, rel=0.03)
     assert b_up == pytest.approx(rho * g / 2, rel=0.03)
-    # each part is linear: row averages (bins of two spacings) follow the fit
+    # each part is linear: row averages (bins of two spacings) follow the fit. A layer's
+    # pressure spans ~1 kPa over ~10 bins; R^2 > 0.99 leaves ~30 Pa rms off the line, so a kink
+    # at the interface (the artefact the paper removes) or a row alternation of that size fails
     for sel, ll in ((lo, l), (up, l2)):
         c = np.polyfit(y[sel], p[sel], 1)
         edges = np.arange(y[sel].min(), y[sel].max() + 2 * ll, 2 * ll)

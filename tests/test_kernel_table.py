@@ -52,6 +52,8 @@ def test_neighbour_counts_and_published_values():
     assert lattice_sums("wendland", 2, 1.2, 1.0)["sigma_lat"] == pytest.approx(1.018, abs=5e-4)
     # ALGORITHM.md 1: cubic lattice sum 1.012 / 1.04 / 1.19 at h/l 0.85 / 0.80 / 0.70 in 3D
     for hl, s in [(0.85, 1.012), (0.80, 1.04), (0.70, 1.19)]:
+        # (the spec prints 2-3 digits; 0.006 is half a unit of its last digit at 1.19, and the
+        # sum moves by 0.02 or more between the three h/l)
         assert lattice_sums("cubic", 3, hl, 1.0, kgrid=3)["sigma_lat"] == pytest.approx(s, abs=0.006)
 
 
@@ -65,6 +67,7 @@ def test_capped_factor_takes_over_where_bare_pcisph_diverges():
                 return hl
         return None
 
+    # the spec gives the crossings as "~1.55" and "~1.21": 0.05 is that "~" (the grid is 0.01)
     assert crossing(2, 1.3, 1.8) == pytest.approx(1.55, abs=0.05)
     assert crossing(3, 1.0, 1.5) == pytest.approx(1.21, abs=0.05)
     # and beyond it the table's deltahat is the capped one, below 1/(2 V^2 S)

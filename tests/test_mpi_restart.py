@@ -69,6 +69,8 @@ def test_rank_count_independence(tmp_path):
         dx = np.abs(states[np_][:, :2] - states[1][:, :2]).max()
         dv = np.abs(states[np_][:, 2:4] - states[1][:, 2:4]).max()
         assert dx < 1e-8 * 0.005, f"{np_} ranks: max |dx| = {dx:.3g}"
+        # velocities ~0.1-1 m/s: 1e-6 m/s is 1e5 times the measured round-off (1e-11) and far
+        # below the order-1 difference of a missed exchange
         assert dv < 1e-6, f"{np_} ranks: max |dv| = {dv:.3g}"
 
 
@@ -92,7 +94,7 @@ def test_restart_continues_run(tmp_path):
     assert np.abs(s_ref[:, :2] - np.stack([read_dump(next(ref.glob("dump.*")), 0)[k] for k in "xy"], 1)).max() > 0.01
     # restart writes exact doubles; only the re-sorted neighbour order differs (round-off)
     assert np.abs(s_b[:, :2] - s_ref[:, :2]).max() < 1e-8 * 0.005
-    assert np.abs(s_b[:, 2:4] - s_ref[:, 2:4]).max() < 1e-6
+    assert np.abs(s_b[:, 2:4] - s_ref[:, 2:4]).max() < 1e-6  # m/s: as the rank test above
 
 
 @pytest.mark.parametrize("np_", [1, 2])

@@ -77,7 +77,8 @@ def test_shear_wave_decay(tmp_path, form, dim, kind, hl):
     # prefactor, sign or missing V_j is off by far more (the standard form's factor itself is
     # 0.79 to 0.95 here)
     assert rate == pytest.approx(nominal * factor, rel=0.03)
-    # the solver keeps the shear flow incompressible at no cost
+    # the solver keeps the shear flow incompressible at no cost: a tenth of tol (a shear of a
+    # lattice compresses nothing; the error is the start's few 1e-4)
     assert th["f_sph[2]"].max() < 1e-3
     assert np.all(th["f_sph[1]"][1:] == 3)
 
@@ -293,6 +294,7 @@ def test_restart_keeps_the_wall_condition(tmp_path):
         _, log, _ = run_deck(rest.format(pair=pair), tmp_path / "split", name=f"in.{name}")
         out[name] = read_thermo(log)[-1]
     assert out["same"]["Step"][-1] == whole["Step"][-1] == 1000
+    # a split run is the same run (thermo's 10 digits): 1e-10; the other wall law moves it 5 %
     assert out["same"]["c_umean"][-1] == pytest.approx(whole["c_umean"][-1], rel=1e-10)
     assert abs(out["slip"]["c_umean"][-1] / whole["c_umean"][-1] - 1) > 0.05
 

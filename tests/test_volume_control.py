@@ -70,6 +70,8 @@ def test_bucket_rank_count_independence(tmp_path):
         assert np.array_equal(res[np_][1]["f_sph[1]"], res[1][1]["f_sph[1]"])
         # round-off only (see test_mpi_restart): 1e-8 of the spacing
         assert np.abs(res[np_][0][:, :2] - res[1][0][:, :2]).max() < 1e-8 * 0.005
+        # V comes from the schedule's variable at each step's time, the same on every rank:
+        # equal to the bit in practice, 1e-12 allows for the evaluation's order
         assert np.abs(res[np_][0][:, 2] - res[1][0][:, 2]).max() < 1e-12 * res[1][0][:, 2].max()
 
 
@@ -105,6 +107,7 @@ def assert_same_end(ref, other):
     fa = read_dump(next(ref.glob("dump.*")))
     fb = read_dump(next(other.glob("dump.*")))
     assert fa["_step"] == fb["_step"] == 600
+    # (V from the schedule at the step's time, the same either way: 1e-12 allows the order)
     assert np.abs(fa["c_sph[1]"] - fb["c_sph[1]"]).max() < 1e-12 * fa["c_sph[1]"].max()
     assert np.abs(fa["x"] - fb["x"]).max() < 1e-8 * 0.005
     assert np.abs(fa["y"] - fb["y"]).max() < 1e-8 * 0.005
