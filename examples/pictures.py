@@ -5,10 +5,10 @@ Each deck of examples/<name>/ runs as it is, with one more dump whose frames com
 simulated times (`dump_modify every/time`: the first step at or after each time, also under
 `adapt`); the frames are drawn side by side with vcsph.analysis.plot_frames, titled with
 what the README quotes (the flank angles of the sand pile by vcsph.analysis.heap_angles, the
-volume ratio of the instant snow, the bubbles' mean height). Writes examples/<name>/<name>.png;
+volume ratio of the instant snow, the bubbles' and the snow layer's mean height). Writes examples/<name>/<name>.png;
 about 20 s in all.
 
-  .venv/bin/python examples/pictures.py [sand-pile] [column-collapse] [instant-snow] [bubbles]
+  .venv/bin/python examples/pictures.py [sand-pile] [column-collapse] [instant-snow] [bubbles] [snow-compaction]
 """
 import argparse
 import shutil
@@ -39,6 +39,12 @@ def snow_titles(frames, times):
     return ["t = 0", f"t = {times[1]:g} s (collapsed, V x{r[1]:.1f})", f"t = {times[2]:g} s (V x{r[2]:.1f}), colour: V"]
 
 
+def compaction_titles(frames, times):
+    yb = [np.mean(fr["y"][fr["type"] != 2]) for fr in frames]
+    return [f"t = {t:g} s: mean height {100 * y:.2f} cm" + (", colour: p" if k == len(times) - 1 else "")
+            for k, (t, y) in enumerate(zip(times, yb))]
+
+
 def bubble_titles(frames, times):
     yb = [np.mean(fr["y"][fr["type"] == 3]) for fr in frames]
     return [f"t = {t:g} s: bubbles at {100 * y:.1f} cm" + (", colour: V" if k == len(times) - 1 else "")
@@ -52,6 +58,7 @@ SCENES = {
                         lambda fr, t: ["t = 0 (a = 2)", f"t = {t[1]:g} s", f"t = {t[2]:g} s (at rest), colour: pressure"]),
     "instant-snow": ((0.0, 0.4, 1.6), "c_sph[1]", snow_titles),
     "bubbles": ((0.0, 0.75, 1.5), "c_sph[1]", bubble_titles),
+    "snow-compaction": ((0.0, 0.5, 1.5), "c_sph[4]", compaction_titles),
 }
 
 

@@ -545,6 +545,12 @@ def test_spacing_on_a_restart_that_holds_other_volumes_warns(workdir, spacing, w
     ("scenes.bubbles(ramp=(0.6, 0.1))", "bubbles: ramp is (t0, t1)"),
     ("scenes.bubbles(W=0.2025)", "bubbles: W/l must be a whole number"),
     ("scenes.bubbles(surface='x')", "bubbles: surface must be one of"),
+    ("scenes.snow_compaction(ratio=1.0)", "snow_compaction: ratio must be below 1 (the grains shrink), got 1.0"),
+    ("scenes.snow_compaction(ratio=0.05)", "snow_compaction: at the smallest volume (0.05 V_ref) h/l = 4.92 > 4"),
+    ("scenes.snow_compaction(pressurememory='yes')", "snow_compaction: pressurememory is True or False"),
+    ("scenes.snow_compaction(rho=0)", "snow_compaction: rho must be a finite number > 0"),
+    ("scenes.snow_compaction(phi=95)", "snow_compaction: phi (friction angle, degrees) must be in (0, 90)"),
+    ("scenes.snow_compaction(H=0.1025)", "snow_compaction: H/l must be a whole number"),
     # the scene helpers (fuzz pass: sloshing_omega(-0.2, 0.1) gave 11.9 rad/s, H < 0 a bare "math
     # domain error"; channel_planes(hfac=9) an error from deep inside lattice_sums)
     ("scenes.sloshing_omega(-0.2, 0.1)", "sloshing_omega: W must be a finite number > 0, got -0.2"),

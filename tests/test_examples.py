@@ -48,6 +48,7 @@ WHOLE = ["examples/channel/in.channel", "examples/channel/in.channel-couette",
          "examples/dam-break/in.dam-break-3d", "examples/hydrostatic/in.hydrostatic",
          "examples/hydrostatic/in.hydrostatic-3d", "examples/instant-snow/in.instant-snow",
          "examples/sand-pile/in.sand-pile", "examples/sloshing/in.sloshing",
+         "examples/snow-compaction/in.snow-compaction", "examples/snow-compaction/in.snow-compaction-cohesive",
          "examples/two-layer-column/in.two-layer-column"]
 
 

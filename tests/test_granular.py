@@ -426,6 +426,30 @@ def layer_stats(path):
     return disp, vrms, slope, share
 
 
+def test_snow_layer_compacts_with_its_schedule_unless_cohesion_holds_it(tmp_path):
+    # examples/snow-compaction: the grains shrink to half their volume over t = 0.1-1.1 s in a
+    # box that fixes the layer's width, so its weight compacts it to r(t) H: the mean height
+    # must follow r(t) H/2. Measured: -0.05 .. +0.23 % after t = 0.2 s (+0.5 % at the start is
+    # the walls' 0.26 mm standoff); 1 % allows the lag of a layer compacted by gravity alone,
+    # while a layer that lagged by a millimetre (a tenth of the compaction at the end) fails.
+    # The control: a cohesion 2.5 times the weight stress rho g H holds the skeleton (measured
+    # 0.94 of the start's mean height at t = 1.1 s, where the schedule says 0.5)
+    th = {}
+    for name, kw in (("dry", {}), ("cohesive", dict(cohesion=1000.0, pressurememory=True))):
+        _, log, out = run_deck(scenes.snow_compaction(t_end=1.1, thermo=50, **kw), tmp_path / name)
+        assert "the volume schedule shrinks granular particles" in out  # said, once
+        th[name] = read_thermo(log)[-1]
+    dry = th["dry"]
+    assert dry["Time"][-1] > 1.09 and dry["v_ratio"][-1] < 0.51
+    late = dry["Time"] >= 0.2
+    dev = dry["c_yb"][late] / dry["v_yb0"][late] - 1
+    assert np.abs(dev).max() < 0.01, dev
+    # the solver's volume is the schedule's (thermo's 10 digits)
+    np.testing.assert_allclose(dry["f_sph[5]"], 0.02 * dry["v_ratio"], rtol=1e-9)
+    coh = th["cohesive"]
+    assert coh["c_yb"][-1] > 0.9 * coh["c_yb"][0] and coh["v_ratio"][-1] < 0.51
+
+
 def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):
     res = {}
     for name, gran in (("fluid", ""), ("granular", "granular fluid 30 0 1")):

@@ -3,7 +3,8 @@
 Installing this package makes `lmp` and `import lammps` load the plugin
 (entry point group `lammps.plugins`). Submodules:
   scenes   - deck builders (dam break, hydrostatic column, bucket, Rayleigh-Taylor, two-layer
-             column; granular: column collapse, sand pile, instant snow, cohesive cut); they
+             column, bubbles, sloshing, channel; granular: column collapse, sand pile, instant
+             snow, snow compaction, cohesive cut); they
              write examples/
   analysis - thermo logs, dumps, dam-break front against the reference data, plots
   lattice  - independent NumPy kernels and lattice sums, wall standoff

@@ -202,7 +202,7 @@ def _wall_layers(kernel, dim, h, l):
     return nl, wall_standoff(kernel, dim, h, l, nl)
 
 
-def _header(name, dim, comment, l, h, nsteps, nl):
+def _header(name, dim, comment, l, h, nsteps, nl, rho=None):
     """A deck's first lines: what wrote it and how to run it, and the variables l, h, rho,
     nsteps (an index: -var nsteps N overrides it) and the wall thickness nb = nl l."""
     # the name is in the dump's file name, the comment on one comment line (a space or a
@@ -216,7 +216,7 @@ def _header(name, dim, comment, l, h, nsteps, nl):
             "",
             f"variable        l equal {_fmt(l)}                # particle spacing (m)",
             f"variable        h equal {_fmt(h)}                # smoothing length, support 2h",
-            f"variable        rho equal {_fmt(RHO_WATER)}       # rest density (kg/m^{dim})",
+            f"variable        rho equal {_fmt(RHO_WATER if rho is None else rho)}       # rest density (kg/m^{dim})",
             f"variable        nsteps index {nsteps}",
             f"variable        nb equal {nl}*${{l}}             # wall thickness >= 2h"]
 
@@ -224,7 +224,7 @@ def _header(name, dim, comment, l, h, nsteps, nl):
 def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt,
           dump, extra_thermo="", extra_cmds="", comment="", touch=(), h=None, mass=None,
           inner_walls=(), pre_fix="", fix_extra="", post_atoms="", far_x=None, far_y=None, post_gap="",
-          wall="slip"):
+          wall="slip", rho=None):
     """Common deck: fluid block `fluid` = (x0,x1,y0,y1[,z0,z1]) inside an open-topped
     tank of inner size `tank` = (Lx, Ly[, Lz]) whose inner corner is the origin.
     inner_walls: extra wall blocks (same lattice); h: smoothing length (default hfac*l);
@@ -250,7 +250,7 @@ def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, 
         raise ValueError(f"{name}: viscosity mu must be a number >= 0 (0: none), got {mu!r}")
     _tol(name, tol)
     nl, gap = _wall_layers(kernel, dim, h, l)
-    lines = _header(name, dim, comment, l, h, nsteps, nl) + [
+    lines = _header(name, dim, comment, l, h, nsteps, nl, rho) + [
              "",
              "units           si",
              f"dimension       {dim}",
@@ -768,6 +768,44 @@ def bubbles(dim=2, l=0.005, W=0.2, H=0.2, every=7, ratio=3.0, ramp=(0.1, 0.6), h
 
 
 @_none_checked
+def snow_compaction(dim=2, l=0.005, W=0.2, H=0.1, ratio=0.5, ramp=(0.1, 1.1), phi=35.0, cohesion=0.0,
+                    rate=1.0, rho=400.0, hfac=1.1, t_end=1.5, dt=2.0e-4, adapt=(5.0e-4, 0.25),
+                    pressurememory=False, thermo=None, dump=0, D=None, name="snow-compaction"):
+    """Snow compacting: a granular layer of density rho (kg/m^d) filling a box W wide (and D
+    deep in 3D) to H, whose particles shrink to `ratio` (< 1) times their volume over `ramp`
+    at constant mass. Granular pressure only pushes (ALGORITHM.md 8), so the layer contracts
+    as its weight compacts it: in the box, whose walls fix its width, its height follows
+    ratio x H. Thermo c_yb is the layer's mean height, v_yb0 the mean height of a layer that
+    compacts with the schedule keeping its width, ratio(t) H/2, c_top the highest particle's.
+    A cohesion well above the layer's weight stress rho g H holds its skeleton instead, and
+    the shrinking grains leave pores (pressurememory: fix vcsph keyword, yes for a cohesive
+    skeleton that must not creep; doc/granular_limits.rst). hfac is h/l at the start (h/l
+    grows to hfac / ratio^(1/d): 1.56 in 2D at the defaults)."""
+    _common("snow_compaction", dim, adapt, l=l, W=W, H=H, ratio=ratio, hfac=hfac, t_end=t_end, dt=dt, D=D)
+    _granular("snow_compaction", phi, cohesion, rate)
+    _positive("snow_compaction", rho=rho)
+    if not ratio < 1.0:
+        raise ValueError(f"snow_compaction: ratio must be below 1 (the grains shrink), got {ratio!r}")
+    if not isinstance(pressurememory, bool):
+        raise ValueError(f"snow_compaction: pressurememory is True or False, got {pressurememory!r}")
+    _ramp("snow_compaction", ramp, t_end)
+    _band_at_largest("snow_compaction", hfac, ratio, dim)
+    up, nsteps, thermo, fluid, tank = _column("snow_compaction", dim, l, W, H, D, t_end, dt, thermo)
+    pre = (f"variable        ratio equal {schedule_expr([(ramp[0], 1.0), (ramp[1], ratio)])}\n"
+           f"compute         yb fluid reduce ave {up}\n"
+           f"compute         top fluid reduce max {up}\n"
+           f"variable        yb0 equal v_ratio*{_fmt(H / 2)}\n"
+           + _halt_at(t_end))
+    return _tank(name + ("" if dim == 2 else "-3d"), dim, l, fluid, tank, hfac, "wendland", 0.0,
+                 0.01, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_ratio c_yb v_yb0 c_top", pre_fix=pre,
+                 rho=rho,
+                 fix_extra=f" volume fluid v_ratio vrange {_fmt(ratio)} 1 surface relative granular fluid "
+                 f"{_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + (" pressurememory yes" if pressurememory else ""),
+                 touch=("x", "y"),
+                 comment=f"granular layer {W} x {H}, V x{ratio} over {ramp}, phi={phi}, C={cohesion}")
+
+
+@_none_checked
 def two_layer_column(dim=2, l=0.01, W=0.2, H1=0.2, H=0.4, hfac=1.6, kernel="wendland",
                      mu=WATER_MU, tol=0.01, dt=1.0e-3, nsteps=1000, thermo=100, dump=0, D=None,
                      density="weighted"):
@@ -951,6 +989,9 @@ EXAMPLES = {
     "examples/rayleigh-taylor/in.rayleigh-taylor": lambda: rayleigh_taylor(dump=1000),
     "examples/rayleigh-taylor/in.rayleigh-taylor-unweighted": lambda: rayleigh_taylor(dump=1000, density="unweighted"),
     "examples/bubbles/in.bubbles": lambda: bubbles(dump=500),
+    "examples/snow-compaction/in.snow-compaction": lambda: snow_compaction(dump=1000),
+    "examples/snow-compaction/in.snow-compaction-cohesive": lambda: snow_compaction(
+        cohesion=1000.0, pressurememory=True, dump=1000, name="snow-compaction-cohesive"),
     "examples/sloshing/in.sloshing": lambda: sloshing(),
     "examples/channel/in.channel": lambda: channel(dump=6000),
     "examples/channel/in.channel-couette": lambda: channel(g=0.0, top_u=0.005, dump=6000),
@@ -996,7 +1037,7 @@ _SHARED_ARGS = {
 
 def _document_shared_args():
     for fn in (hydrostatic, dam_break, bucket, two_layer_column, column_collapse, sand_pile,
-               cohesive_cut, instant_snow, rayleigh_taylor, bubbles, sloshing, channel):
+               cohesive_cut, instant_snow, rayleigh_taylor, bubbles, snow_compaction, sloshing, channel):
         doc = fn.__doc__ or ""
         lines = [f"      {k}: {v}" for k, v in _SHARED_ARGS.items()
                  if k in inspect.signature(fn).parameters and not re.search(rf"\b{re.escape(k)}\b", doc)]
