@@ -1761,13 +1761,14 @@ def test_read_thermo_names_what_it_cannot_read(tmp_path):
     with pytest.raises(ValueError, match="multi and yaml are not read"):
         read_thermo("---\nkeywords: ['Step', 'Temp']\ndata:\n  - [0, 0]\n...\n")
     # a binary file given by mistake (a UnicodeDecodeError from the codec), and an input deck
-    # (returned []); a log of no run still gives [] (its banner is there)
+    # (returned [] without a word; a log that a `log` command opened mid-deck looks the same,
+    # so it is a warning); a log of no run with its banner gives [] silently
     (tmp_path / "r.restart").write_bytes(b"LammpS RestartT\0\x90\x01\0\0")
     with pytest.raises(ValueError, match="r.restart is not a text log"):
         read_thermo(tmp_path / "r.restart")
     deck_path = ROOT / "examples" / "dam-break" / "in.dam-break"
-    with pytest.raises(ValueError, match=r"no thermo block and no LAMMPS banner in this text: not a log \(an input deck\?\)"):
-        read_thermo(deck_path)
+    with pytest.warns(UserWarning, match=r"no thermo block and no LAMMPS banner in this text \(an input deck"):
+        assert read_thermo(deck_path) == []
     assert read_thermo("LAMMPS (22 Jul 2025 - Update 4)\nunits si\nERROR: Unknown command\n") == []
 
 
@@ -1845,7 +1846,18 @@ def test_python_helpers_name_the_bad_argument(tmp_path, monkeypatch, call, exc, 
 
 
 def test_python_helpers_take_what_they_say(tmp_path):
-    # the other side of the checks above: the inputs they are for still work
+    # the other side of the checks above: the inputs they are for still work, NumPy scalars,
+    # 0-d arrays, array windows and open files among them (a claims check found the first
+    # checks refusing those)
+    assert analysis.fill_volume(_FR, np.array(-0.005), np.float32(0.025))[1] == pytest.approx(0.005)
+    assert analysis.front_errors(_T, 2 * _T, [0.5], [1.0], window=np.array([0.0, 1.0]))[0][3] == pytest.approx(0.0)
+    assert lattice.kernel("wendland", 2, np.array(0.01))[0](0.0) > 0
+    assert analysis.interface_measures(_FR, 1.0, np.int64(3))["l_small"] == pytest.approx(0.01)
+    buf = io.BytesIO()
+    analysis.plot_volume([0, 1], [1, 2], [1, 2], buf)
+    assert buf.getvalue()[:4] == b"\x89PNG"
+    with pytest.raises(ValueError, match="pair_forces_2d: h must be a finite number > 0"):
+        analysis.pair_forces_2d(*([np.zeros(3)] * 8), "0.01")
     frames = (f for f in [dict(_FR, **{"c_sph[1]": np.full(3, 1e-4)})])
     analysis.plot_frames(frames, tmp_path / "g.png")  # a generator (it had no len())
     assert (tmp_path / "g.png").stat().st_size > 0

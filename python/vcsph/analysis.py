@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .lattice import as_real
 from .scenes import _finite
 
 
@@ -22,9 +23,10 @@ def _need(cond, what, msg):
 def _real(what, name, v, positive=False):
     """v as a float, or a ValueError naming the helper and the argument (a string, None or a
     thermo block gave numpy's or Python's own error from deep inside: Python user review)."""
-    _need(_finite(v) and (not positive or v > 0), what,
+    x = as_real(v)  # NumPy scalars and 0-d arrays too (claims check)
+    _need(x is not None and (not positive or x > 0), what,
           f"{name} must be a finite number{' > 0' if positive else ''}, got {v!r}")
-    return float(v)
+    return x
 
 
 def _floats(what, names, *arrays):
@@ -165,9 +167,11 @@ def read_thermo(path_or_text):
         if re.search(r"^-+ Step +\d+ -+", text, re.M) or re.search(r"^keywords: \[", text, re.M):
             raise ValueError("read_thermo: thermo_style multi and yaml are not read; use thermo_style "
                              "one or custom")
-        # a log of no run gives [] (its banner is there); an input deck has none (review)
-        _need(re.search(r"^LAMMPS \(", text, re.M), "read_thermo", "no thermo block and no LAMMPS banner "
-              "in this text: not a log (an input deck?)")
+        # a log of no run gives []; without LAMMPS's banner it may be an input deck (review),
+        # or a log that a `log` command opened mid-deck: said, not refused
+        if not re.search(r"^LAMMPS \(", text, re.M):
+            warnings.warn("read_thermo: no thermo block and no LAMMPS banner in this text (an input deck, "
+                          "or a log of no run?): returns []", stacklevel=2)
     if any(b.norm for b in blocks):
         warnings.warn("read_thermo: thermo normalization is on for some runs of this log (thermo_modify "
                       "norm yes, or units lj): their extensive columns (KinEng, fix vcsph's f_ID[5], ...) are "
@@ -345,9 +349,13 @@ def _front_input(what, T, Z, Tref, Zref):
 
 
 def _window(what, window):
-    _need(isinstance(window, (tuple, list)) and len(window) == 2 and all(_finite(w) for w in window)
-          and window[0] < window[1], what, f"window must be (T_min, T_max) with T_min < T_max, got {window!r}")
-    return window
+    """window as (T_min, T_max) floats: any sequence of two numbers (a NumPy array too)."""
+    w = None
+    if not isinstance(window, (str, bytes, dict)) and np.ndim(window) == 1 and len(window) == 2:
+        w = tuple(as_real(x) for x in window)
+    _need(w is not None and None not in w and w[0] < w[1], what,
+          f"window must be (T_min, T_max) with T_min < T_max, got {window!r}")
+    return w
 
 
 def front_errors(T, Z, Tref, Zref, window=(1.0, 3.0)):
@@ -436,12 +444,13 @@ def pair_forces_2d(x, y, V, vphi, p, sxx, syy, sxy, h, kind="wendland", period_x
     force. period_x: the box length if x is periodic. Returns (F_p, F_s), arrays (n, 2)."""
     from .lattice import kernel
 
+    h = _real("pair_forces_2d", "h", h, positive=True)
+    _need(kind in ("wendland", "cubic"), "pair_forces_2d", f"kind must be 'wendland' or 'cubic', got {kind!r}")
     _, dW = kernel(kind, 2, h)
     names = ("x", "y", "V", "vphi", "p", "sxx", "syy", "sxy")
     x, y, V, vphi, p, sxx, syy, sxy = _floats("pair_forces_2d", names, x, y, V, vphi, p, sxx, syy, sxy)
     _need(len({len(a) for a in (x, y, V, vphi, p, sxx, syy, sxy)}) == 1, "pair_forces_2d",
           "x, y, V, vphi, p, sxx, syy and sxy must be arrays of one length (one entry per particle)")
-    h = _real("pair_forces_2d", "h", h, positive=True)
     Fp, Fs = np.zeros((len(x), 2)), np.zeros((len(x), 2))
     for i in range(len(x)):
         dx, dy = x[i] - x, y[i] - y
@@ -577,7 +586,8 @@ def plot_volume(t, target, measured, path, title="bucket: scheduled and measured
     t, target, measured = _floats("plot_volume", ("t", "target", "measured"), t, target, measured)
     _need(t.size > 0 and t.size == target.size == measured.size, "plot_volume",
           f"t, target and measured must be non-empty and of one length, got {t.size}, {target.size}, {measured.size}")
-    _need(isinstance(path, (str, os.PathLike)), "plot_volume", f"path is the PNG's file name, got {path!r}")
+    _need(isinstance(path, (str, os.PathLike)) or hasattr(path, "write"), "plot_volume",
+          f"path is the PNG's file name (or an open binary file), got {path!r}")
     fig = Figure(figsize=(6, 3.5))
     ax = fig.subplots()
     ax.plot(t, target, "-", label="schedule  r(t) N V_ref")
@@ -654,7 +664,7 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
       l_small: the small spacing l_s = V_s^(1/d) the distances are divided by."""
     frame = _arrays("interface_measures", frame, ("type", "x", "y", "c_sph[1]"))
     _planar("interface_measures", frame, dim)
-    _need(all(isinstance(k, numbers.Integral) and not isinstance(k, bool) for k in (small_type, large_type)),
+    _need(all(as_real(k) is not None and float(k).is_integer() for k in (small_type, large_type)),
           "interface_measures", f"small_type and large_type are atom types (int), got {small_type!r} and {large_type!r}")
     reach = _real("interface_measures", "reach", reach, positive=True)
     cols = ["x", "y"] if dim == 2 else ["x", "y", "z"]
