@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .lattice import as_real
+from .lattice import _as_real
 from .scenes import _finite
 
 
@@ -23,7 +23,7 @@ def _need(cond, what, msg):
 def _real(what, name, v, positive=False):
     """v as a float, or a ValueError naming the helper and the argument (a string, None or a
     thermo block gave numpy's or Python's own error from deep inside: Python user review)."""
-    x = as_real(v)  # NumPy scalars and 0-d arrays too (claims check)
+    x = _as_real(v)  # NumPy scalars and 0-d arrays too (claims check)
     _need(x is not None and (not positive or x > 0), what,
           f"{name} must be a finite number{' > 0' if positive else ''}, got {v!r}")
     return x
@@ -352,7 +352,7 @@ def _window(what, window):
     """window as (T_min, T_max) floats: any sequence of two numbers (a NumPy array too)."""
     w = None
     if not isinstance(window, (str, bytes, dict)) and np.ndim(window) == 1 and len(window) == 2:
-        w = tuple(as_real(x) for x in window)
+        w = tuple(_as_real(x) for x in window)
     _need(w is not None and None not in w and w[0] < w[1], what,
           f"window must be (T_min, T_max) with T_min < T_max, got {window!r}")
     return w
@@ -664,7 +664,7 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
       l_small: the small spacing l_s = V_s^(1/d) the distances are divided by."""
     frame = _arrays("interface_measures", frame, ("type", "x", "y", "c_sph[1]"))
     _planar("interface_measures", frame, dim)
-    _need(all(as_real(k) is not None and float(k).is_integer() for k in (small_type, large_type)),
+    _need(all(_as_real(k) is not None and float(k).is_integer() for k in (small_type, large_type)),
           "interface_measures", f"small_type and large_type are atom types (int), got {small_type!r} and {large_type!r}")
     reach = _real("interface_measures", "reach", reach, positive=True)
     cols = ["x", "y"] if dim == 2 else ["x", "y", "z"]

@@ -9,7 +9,7 @@ import numbers
 import numpy as np
 
 
-def as_real(v):
+def _as_real(v):
     """v as a finite float: a Python or NumPy number or a 0-d numeric array (not a bool);
     None for anything else (a string, None, an array, NaN)."""
     if isinstance(v, np.ndarray) and v.ndim == 0 and v.dtype.kind in "iuf":
@@ -25,9 +25,9 @@ def kernel(kind, dim, h):
     # a dim of 4 got the 3D constant, h as a string a TypeError from the division (review)
     if dim not in (2, 3):
         raise ValueError(f"kernel: dim must be 2 or 3, got {dim!r}")
-    if not (as_real(h) or 0) > 0:
+    if not (_as_real(h) or 0) > 0:
         raise ValueError(f"kernel: h must be a finite number > 0, got {h!r}")
-    h = as_real(h)
+    h = _as_real(h)
     q_of = lambda r: np.asarray(r, dtype=float) / h
     if kind == "cubic":
         s = 1.0 / (math.pi * h**3) if dim == 3 else 10.0 / (7.0 * math.pi * h**2)
@@ -99,9 +99,9 @@ def wall_standoff(kind, dim, h, l, layers, lw=None):
     # layers = 0 returned 0.0, the standoff of no wall (review); the CLI refuses it too
     if not (isinstance(layers, numbers.Integral) and not isinstance(layers, bool) and layers >= 1):
         raise ValueError(f"wall_standoff: layers (the wall's rows) must be an integer >= 1, got {layers!r}")
-    if not all((as_real(v) or 0) > 0 for v in (l, lw)):
+    if not all((_as_real(v) or 0) > 0 for v in (l, lw)):
         raise ValueError(f"wall_standoff: l and lw must be finite numbers > 0, got l={l!r}, lw={lw!r}")
-    l, lw = as_real(l), as_real(lw)
+    l, lw = _as_real(l), _as_real(lw)
     # walls coarser than the fluid leave the first row under-dense at gap 0, and how much then
     # depends on where each fluid atom sits over the wall lattice (a review's floor at 1.5 l:
     # 3.8 % under on average, the aligned sum here said 5.1 %), which one row sum cannot give
