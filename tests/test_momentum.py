@@ -6,10 +6,26 @@ from conftest import run_deck
 from vcsph.analysis import read_thermo
 
 
+def _disordered(dim, visc, l, shift, vsig, spin_c=None):
+    """Deck lines shared by the momentum decks: random displacements (shift l, so the pressure
+    acts) and normal velocities (vsig m/s; spin_c: plus a rigid spin of 2 rad/s about
+    (spin_c, spin_c)), then pair vcsph with viscosity `visc`."""
+    sx = "" if spin_c is None else f"-2.0*(y-{spin_c})"
+    sy = "" if spin_c is None else f"+2.0*(x-{spin_c})"
+    return f"""displace_atoms all random {shift * l} {shift * l} {shift * l if dim == 3 else 0} 4821 units box
+variable vx atom normal(0,{vsig},1234){sx}
+variable vy atom normal(0,{vsig},5678){sy}
+variable vz atom normal(0,{vsig},9012)
+velocity all set v_vx v_vy {"0.0" if dim == 2 else "v_vz"}
+pair_style vcsph {1.2 * l} kernel wendland viscosity {visc}
+pair_coeff * *
+neighbor {0.3 * l} bin
+neigh_modify every 1 delay 0 check yes"""
+
+
 def periodic_deck(dim, visc, n=16, steps=60, fix_extra="", pre="", l=0.01):
     lat = "sq" if dim == 2 else "sc"
     zb = "-0.5 0.5" if dim == 2 else f"0 {n * l}"
-    vz = "0.0" if dim == 2 else "v_vz"
     return f"""
 units si
 dimension {dim}
@@ -21,15 +37,7 @@ create_box 1 box
 create_atoms 1 box
 mass 1 $({1000 * l**dim})
 # disorder: random displacements (pressure is active) and random velocities
-displace_atoms all random {0.15 * l} {0.15 * l} {0.15 * l if dim == 3 else 0} 4821 units box
-variable vx atom normal(0,0.2,1234)
-variable vy atom normal(0,0.2,5678)
-variable vz atom normal(0,0.2,9012)
-velocity all set v_vx v_vy {vz}
-pair_style vcsph {1.2 * l} kernel wendland viscosity {visc}
-pair_coeff * *
-neighbor {0.3 * l} bin
-neigh_modify every 1 delay 0 check yes
+{_disordered(dim, visc, l, 0.15, 0.2)}
 {pre}
 fix sph all vcsph tol 0.01 {fix_extra}
 fix v0 all store/state 0 vx vy vz
@@ -100,7 +108,6 @@ def free_blob_deck(dim, visc, n=14, steps=60, l=0.01):
     lat = "sq" if dim == 2 else "sc"
     zb = "-0.5 0.5" if dim == 2 else f"{-8 * l} {(n + 8) * l}"
     zr = "INF INF" if dim == 2 else f"0 {n * l}"
-    vz = "0.0" if dim == 2 else "v_vz"
     bz = "p" if dim == 2 else "f"
     c = 0.5 * n * l
     return f"""
@@ -114,15 +121,7 @@ create_box 1 box
 region blob block 0 {n * l} 0 {n * l} {zr} units box
 create_atoms 1 region blob
 mass 1 $({1000 * l**dim})
-displace_atoms all random {0.05 * l} {0.05 * l} {0.05 * l if dim == 3 else 0} 4821 units box
-variable vx atom normal(0,0.1,1234)-2.0*(y-{c})
-variable vy atom normal(0,0.1,5678)+2.0*(x-{c})
-variable vz atom normal(0,0.1,9012)
-velocity all set v_vx v_vy {vz}
-pair_style vcsph {1.2 * l} kernel wendland viscosity {visc}
-pair_coeff * *
-neighbor {0.3 * l} bin
-neigh_modify every 1 delay 0 check yes
+{_disordered(dim, visc, l, 0.05, 0.1, spin_c=c)}
 fix sph all vcsph tol 0.01
 fix v0 all store/state 0 vx vy vz
 timestep 2e-4
