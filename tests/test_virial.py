@@ -157,6 +157,21 @@ def test_a_later_run_setup_tallies_the_kept_pressure(workdir):
     # next run's first line repeats it
     assert abs(got[0] / vol / first["c_pf[1]"][-1] - 1) < 0.03
     assert second["c_pf[1]"][0] == zero["c_pf[1]"][0]
+    # 1 and 2 ranks: each rank tallies its own atoms' rows (no ghost values needed). The
+    # deck's normal() velocities depend on the rank count (per-rank generators), so this pair
+    # of runs starts from velocities that are a function of position; the same sums split
+    # between ranks: 1e-10 of the diagonal (thermo prints 17 digits)
+    det = deck.replace("dump e all", "#dump e all").replace("dump_modify e", "#dump_modify e").replace("undump e", "#undump e")
+    for k, comp in enumerate("xyz"):
+        det = det.replace(f"normal(0,0.05,{(1234, 5678, 9012)[k]})", f"0.05*sin({300 + 70 * k}*x+{410 - 90 * k}*y)")
+    assert "normal(" not in det
+    zeros = {}
+    for np_ in (1, 2):
+        _, lg, _ = run_deck(det, workdir / f"np{np_}", np=np_)
+        zeros[np_] = read_thermo(lg)[1]
+    assert zeros[1]["c_pf[1]"][0] != 0.0
+    for c in ("c_pf[1]", "c_pf[2]", "c_pf[4]", "c_sfs[1]"):
+        assert zeros[2][c][0] == pytest.approx(zeros[1][c][0], rel=1e-10, abs=1e-10 * abs(zeros[1]["c_pf[1]"][0])), c
 
 
 def hydrostatic_virial(workdir, np_=1, nsteps=1000):
