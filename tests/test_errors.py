@@ -1834,6 +1834,9 @@ _T = np.linspace(0.0, 1.0, 20)
     (lambda: analysis.read_dump(None), ValueError, "read_dump: takes the dump file's path, got NoneType"),
     (lambda: analysis.group_count("3 atoms in group 3", 3), ValueError, "group is a group's name, got 3"),
     (lambda: analysis.pair_forces_2d(*([np.zeros(3)] * 7), np.zeros(2), 0.01), ValueError, "must be arrays of one length"),
+    (lambda: analysis.close_pairs(_FR, below=0), ValueError, "close_pairs: below must be a finite number > 0"),
+    (lambda: analysis.close_pairs(dict(_FR, type=np.array([2, 2, 1]))), ValueError, "close_pairs: needs two or more fluid"),
+    (lambda: analysis.close_pairs(dict(_FR, z=np.array([0.0, 0.0, 0.01]))), ValueError, "close_pairs: the frame's z varies"),
     (lambda: lattice.kernel("wendland", 4, 0.01), ValueError, "kernel: dim must be 2 or 3, got 4"),
     (lambda: lattice.kernel("wendland", 2, "0.01"), ValueError, "kernel: h must be a finite number > 0"),
     (lambda: lattice.wall_standoff("wendland", 2, 0.012, 0.01, 0), ValueError, "layers .* must be an integer >= 1, got 0"),
@@ -1843,6 +1846,28 @@ def test_python_helpers_name_the_bad_argument(tmp_path, monkeypatch, call, exc, 
     monkeypatch.chdir(tmp_path)  # no plot may land in the tests' folder
     with pytest.raises(exc, match=says):
         call()
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_close_pairs_counts_a_planted_pair(dim):
+    # a lattice of spacing l (every nearest neighbour at 1 l) with one atom moved to 0.3 l from
+    # its neighbour in the top layer: exactly those two are paired, both at the top, and the
+    # closest distance is the planted one; a particle's own spacing comes from its V
+    l, n = 0.01, 6
+    g = np.meshgrid(*([np.arange(n) * l] * dim), indexing="ij")
+    P = np.stack([a.ravel() for a in g], axis=1)
+    top = np.flatnonzero(np.isclose(P[:, -1], P[:, -1].max()))
+    a, b = top[0], top[1]  # neighbours along x in the top layer
+    P[b] = P[a] + np.eye(dim)[0] * 0.3 * l
+    fr = {"type": np.ones(len(P), int), "x": P[:, 0], "y": P[:, 1], "c_sph[1]": np.full(len(P), l ** dim)}
+    fr["z"] = P[:, 2] if dim == 3 else np.zeros(len(P))
+    got = analysis.close_pairs(fr, dim=dim)
+    assert got["n"] == 2 and got["n_top"] == 2 and got["of"] == n ** dim
+    assert got["min"] == pytest.approx(0.3, rel=1e-12) and got["median"] == pytest.approx(1.0, rel=1e-12)
+    # walls (type 2) are left out, and a threshold above the planted pair's 0.3 but below
+    # the lattice's 1 still counts the two
+    fr["type"][top[-1]] = 2
+    assert analysis.close_pairs(fr, below=0.9, dim=dim)["of"] == n ** dim - 1
 
 
 def test_python_helpers_take_what_they_say(tmp_path):

@@ -434,11 +434,17 @@ def test_snow_layer_compacts_with_its_schedule_unless_cohesion_holds_it(tmp_path
     # while a layer that lagged by a millimetre (a tenth of the compaction at the end) fails.
     # The control: a cohesion 2.5 times the weight stress rho g H holds the skeleton (measured
     # 0.94 of the start's mean height at t = 1.1 s, where the schedule says 0.5)
-    th = {}
+    from vcsph.analysis import close_pairs
+
+    th, last = {}, {}
     for name, kw in (("dry", {}), ("cohesive", dict(cohesion=1000.0, pressurememory=True))):
-        _, log, out = run_deck(scenes.snow_compaction(t_end=1.1, thermo=50, **kw), tmp_path / name)
+        # the state where fix halt ended the run (t >= 1.1 s)
+        deck = (scenes.snow_compaction(t_end=1.1, thermo=50, **kw)
+                + "write_dump all custom final.txt id type x y z c_sph[1] modify sort id\n")
+        _, log, out = run_deck(deck, tmp_path / name)
         assert "the volume schedule shrinks granular particles" in out  # said, once
         th[name] = read_thermo(log)[-1]
+        last[name] = read_dump(tmp_path / name / "final.txt")
     dry = th["dry"]
     assert dry["Time"][-1] > 1.09 and dry["v_ratio"][-1] < 0.51
     late = dry["Time"] >= 0.2
@@ -448,6 +454,10 @@ def test_snow_layer_compacts_with_its_schedule_unless_cohesion_holds_it(tmp_path
     np.testing.assert_allclose(dry["f_sph[5]"], 0.02 * dry["v_ratio"], rtol=1e-9)
     coh = th["cohesive"]
     assert coh["c_yb"][-1] > 0.9 * coh["c_yb"][0] and coh["v_ratio"][-1] < 0.51
+    # the held skeleton does not rearrange: its grains shrank in place, so every nearest
+    # neighbour lies beyond the grain's own spacing (measured 1.24 of it at t = 1.1 s), where
+    # the compacted dry layer repacks and pairs at its surface (doc/granular_limits.rst)
+    assert last["cohesive"]["_step"] == th["cohesive"]["Step"][-1] and close_pairs(last["cohesive"])["min"] > 1.0
 
 
 def test_resting_layer_stays_at_rest_and_is_hydrostatic(tmp_path):

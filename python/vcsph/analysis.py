@@ -65,7 +65,7 @@ def _planar(what, frame, dim):
         raise ValueError(f"{what}: dim must be 2 or 3, got {dim!r}")
     if dim == 2 and "z" in frame and len(frame["z"]) and np.ptp(frame["z"]) > 0:
         raise ValueError(f"{what}: the frame's z varies (a 3D frame); " +
-                         ("pass dim=3" if what in ("fill_volume", "interface_measures") else "this measure is 2D only"))
+                         ("pass dim=3" if what in ("fill_volume", "interface_measures", "close_pairs") else "this measure is 2D only"))
     # a planar frame measured as 3D: its particles' volumes would read as l^3 (review)
     if dim == 3 and ("z" not in frame or (len(frame["z"]) > 1 and np.ptp(frame["z"]) == 0)):
         raise ValueError(f"{what}: dim=3 but the frame is planar (all z equal): pass dim=2")
@@ -686,6 +686,31 @@ def interface_measures(frame, small_type=3, large_type=1, dim=2, reach=2.0):
                 crowding=float(ls / np.median(nn[at_if])) if at_if.any() else float("nan"),
                 crowding_bulk=float(ls / np.median(nn[bulk])) if bulk.any() else float("nan"),
                 n_interface=int(at_if.sum()), l_small=ls)
+
+
+def close_pairs(frame, below=0.5, dim=2, top=1.0):
+    """Paired particles of a frame (the free-surface pairing of doc/fix_vcsph.rst and
+    doc/granular_limits.rst): the fluid particles (type != 2) whose nearest fluid neighbour
+    lies closer than `below` times their own spacing V^(1/d). Returns a dict with
+      n: how many such particles; n_top: how many of them lie within `top` spacings of the
+        highest particle (y in 2D, z in 3D); of: the fluid particles counted;
+      min: the closest pair's distance over the spacing (nearest distance of the frame);
+      median: the median nearest-neighbour distance over the spacing (about 1 on a lattice)."""
+    frame = _arrays("close_pairs", frame, ("type", "x", "y", "c_sph[1]"))
+    _planar("close_pairs", frame, dim)
+    below = _real("close_pairs", "below", below, positive=True)
+    top = _real("close_pairs", "top", top, positive=True)
+    fl = frame["type"] != 2
+    _need(fl.sum() > 1, "close_pairs", f"needs two or more fluid particles (type != 2), got {int(fl.sum())}")
+    V = frame["c_sph[1]"][fl]
+    _need(np.all(V > 0), "close_pairs", "fluid particles without a volume (V = 0: boundary particles of another type?)")
+    P = np.stack([frame[c][fl] for c in (("x", "y") if dim == 2 else ("x", "y", "z"))], axis=1)
+    l = V ** (1.0 / dim)
+    ratio = _nearest(P, P, skip_self=True) / l
+    close = ratio < below
+    up = P[:, -1]
+    return dict(n=int(close.sum()), n_top=int((close & (up > up.max() - top * l)).sum()), of=int(fl.sum()),
+                min=float(ratio.min()), median=float(np.median(ratio)))
 
 
 def surface_columns(frame, dim=2):
