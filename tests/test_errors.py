@@ -1878,6 +1878,9 @@ def test_python_helpers_take_what_they_say(tmp_path):
     assert analysis.front_errors(_T, 2 * _T, [0.5], [1.0], window=np.array([0.0, 1.0]))[0][3] == pytest.approx(0.0)
     assert lattice.kernel("wendland", 2, np.array(0.01))[0](0.0) > 0
     assert analysis.interface_measures(_FR, 1.0, np.int64(3))["l_small"] == pytest.approx(0.01)
+    # a NumPy bool (numpy 2 names its type 'bool': a check by type name refused it)
+    assert " pressurememory yes" in __import__("vcsph.scenes").scenes.snow_compaction(pressurememory=np.bool_(True))
+    assert " pressurememory" not in __import__("vcsph.scenes").scenes.snow_compaction(pressurememory=np.False_)
     buf = io.BytesIO()
     analysis.plot_volume([0, 1], [1, 2], [1, 2], buf)
     assert buf.getvalue()[:4] == b"\x89PNG"

@@ -18,6 +18,8 @@ import re
 import warnings
 from pathlib import Path
 
+import numpy as np
+
 from .lattice import wall_standoff
 
 RHO_WATER = 1000.0
@@ -786,7 +788,7 @@ def snow_compaction(dim=2, l=0.005, W=0.2, H=0.1, ratio=0.5, ramp=(0.1, 1.1), ph
     _positive("snow_compaction", rho=rho)
     if not ratio < 1.0:
         raise ValueError(f"snow_compaction: ratio must be below 1 (the grains shrink), got {ratio!r}")
-    if not (isinstance(pressurememory, bool) or type(pressurememory).__name__ == "bool_"):  # NumPy's too
+    if not isinstance(pressurememory, (bool, np.bool_)):  # NumPy's too
         raise ValueError(f"snow_compaction: pressurememory is True or False, got {pressurememory!r}")
     _ramp("snow_compaction", ramp, t_end)
     _band_at_largest("snow_compaction", hfac, ratio, dim)
@@ -800,7 +802,7 @@ def snow_compaction(dim=2, l=0.005, W=0.2, H=0.1, ratio=0.5, ramp=(0.1, 1.1), ph
                  0.01, dt, nsteps, thermo, adapt, dump, extra_thermo=" v_ratio c_yb v_yb0 c_top", pre_fix=pre,
                  rho=rho,
                  fix_extra=f" volume fluid v_ratio vrange {_fmt(ratio)} 1 surface relative granular fluid "
-                 f"{_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + (" pressurememory yes" if bool(pressurememory) else ""),
+                 f"{_fmt(phi)} {_fmt(cohesion)} {_fmt(rate)}" + (" pressurememory yes" if pressurememory else ""),
                  touch=("x", "y"),
                  comment=f"granular layer {W} x {H}, V x{ratio} over {ramp}, phi={phi}, C={cohesion}")
 
