@@ -683,10 +683,7 @@ void FixVCSPH::setup(int vflag)
   // p = 0; after an error inside a step p is that step's unfinished state; a rerun snapshot
   // zeroes it (rerun_snapshot)
   if (evflag && virial_now && stepped() && !after_error) {
-    for (int i = 0; i < atom->nlocal; i++)
-      if (atom->mask[i] & groupbit)
-        pq[i] = weighted ? pressure_half(press[i], vphi[i])
-                         : pressure_half_sp08(vol[i], press[i], vphi[i]);
+    pressure_halves(atom->nlocal);
     tally_virial();
   }
   setup_steps_total = steps_total;
@@ -762,13 +759,9 @@ void FixVCSPH::rerun_snapshot()
                    dt_at_setup[0]);
   warned_rerun = 1;
   state_stats(1);
-  // p = 0: no pressure virial at the snapshot (the setup tallied the last step's p)
-  if (evflag) {
-    for (int k = 0; k < 6; k++) virial[k] = 0.0;
-    if (vflag_atom)
-      for (int i = 0; i < atom->nlocal; i++)
-        for (int k = 0; k < 6; k++) vatom[i][k] = 0.0;
-  }
+  // p = 0: no pressure virial at the snapshot (the setup tallied the last step's p); v_init
+  // with the snapshot's flags zeroes what the setup's tallied
+  if (evflag) v_init(step_vflag());
   if (adaptive && update->dt != dt_at_setup[0]) {
     apply_dt(dt_at_setup[0]);
     dt_last_chosen = dt_at_setup[1];
@@ -1678,6 +1671,22 @@ void FixVCSPH::grow_gradient_cache(const VCSPH::FluidRows &list)
   for (int i = 0; i < nlocal; i++) cache_num[i] = 0;
 }
 
+// the per-atom half of the bracket in pq, p/varphi^2 (weighted) or V^2 p/varphi^2 (SP08), for
+// the fluid atoms below n: once per atom instead of once per pair, the same operations, so the
+// same bits (vcsph_pair_math.h)
+void FixVCSPH::pressure_halves(int n)
+{
+  // locals: a store through pq could alias the members, which the loop would then reload
+  const int *mask = atom->mask;
+  const int groupbit = this->groupbit, weighted = this->weighted;
+  const double *vol = this->vol, *press = this->press, *vphi = this->vphi;
+  double *q = pq;
+  for (int j = 0; j < n; j++)
+    if (mask[j] & groupbit)
+      q[j] = weighted ? pressure_half(press[j], vphi[j])
+                      : pressure_half_sp08(vol[j], press[j], vphi[j]);
+}
+
 // a_p = F_p / m, F_p of ALGORITHM.md 5 (or its SP08 form); boundary: the one-term form
 void FixVCSPH::pressure_accel()
 {
@@ -1685,13 +1694,8 @@ void FixVCSPH::pressure_accel()
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   const int groupbit = this->groupbit, weighted = this->weighted;
   const double *vol = this->vol;
-  // the per-atom half of the bracket, p/varphi^2 (weighted) or V^2 p/varphi^2 (SP08), once per
-  // atom instead of once per pair: the same operations, so the same bits (vcsph_pair_math.h)
-  double *q = pq;
-  for (int j = 0; j < nall; j++)
-    if (mask[j] & groupbit)
-      q[j] = weighted ? pressure_half(press[j], vphi[j])
-                      : pressure_half_sp08(vol[j], press[j], vphi[j]);
+  pressure_halves(nall);
+  const double *q = pq;
   const int *cj = cache_j;
   const double *cg = cache_g;
   for (int i = 0; i < nlocal; i++) {

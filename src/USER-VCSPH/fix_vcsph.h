@@ -273,6 +273,7 @@ class FixVCSPH : public Fix {
   Outcome pcisph_loop(double dt);
   void advance(double dt, const Outcome &out);
   void report_unconverged();
+  void pressure_halves(int n);
   void pressure_accel();
   void tally_virial();
   void stress_update(double dt, int first_iter);
