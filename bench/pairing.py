@@ -33,16 +33,16 @@ def cases():
     snow = ex["snow-compaction"]()
     granular = " surface relative granular fluid 35.0 0.0 1.0"
     return [
-        ("hydrostatic (surface floor, 1 s)", hydro, 2),
-        ("hydrostatic, surface relative", fix_line_replace(hydro, " tol 0.01", " tol 0.01 surface relative"), 2),
-        ("dam break (to t = 0.25 s)", ex["dam-break"](), 2),
-        ("bubbles (surface relative, to 1.5 s)", ex["bubbles"](), 2),
-        ("rayleigh-taylor (surface relative, to 1.67 s)", ex["rayleigh-taylor"](), 2),
-        ("bucket (150 -> 100 -> 200 %)", ex["bucket"](), 2),
-        ("snow compaction (granular, V x0.5)", snow, 2),
-        ("snow compaction as a fluid, surface floor", fix_line_replace(snow, granular, ""), 2),
-        ("snow compaction as a fluid, surface relative", fix_line_replace(snow, granular, " surface relative"), 2),
-        ("snow compaction, cohesive (C = 1000 Pa)", ex["snow-compaction-cohesive"](), 2),
+        ("hydrostatic (surface floor, 1 s)", hydro),
+        ("hydrostatic, surface relative", fix_line_replace(hydro, " tol 0.01", " tol 0.01 surface relative")),
+        ("dam break (to t = 0.25 s)", ex["dam-break"]()),
+        ("bubbles (surface relative, to 1.5 s)", ex["bubbles"]()),
+        ("rayleigh-taylor (surface relative, to 1.67 s)", ex["rayleigh-taylor"]()),
+        ("bucket (150 -> 100 -> 200 %)", ex["bucket"]()),
+        ("snow compaction (granular, V x0.5)", snow),
+        ("snow compaction as a fluid, surface floor", fix_line_replace(snow, granular, "")),
+        ("snow compaction as a fluid, surface relative", fix_line_replace(snow, granular, " surface relative")),
+        ("snow compaction, cohesive (C = 1000 Pa)", ex["snow-compaction-cohesive"]()),
     ]
 
 
@@ -50,10 +50,10 @@ def main():
     rows = ["| scene | fluid particles | paired (< 0.5 spacing) | of them at the top | closest pair (spacings) | median nearest neighbour (spacings) | wall s |",
             "|---|---|---|---|---|---|---|"]
     with tempfile.TemporaryDirectory() as tmp:
-        for k, (name, deck, dim) in enumerate(cases()):
+        for k, (name, deck) in enumerate(cases()):
             work = Path(tmp) / str(k)
             _, _, (wall, _, _, _) = run_measured(deck + FINAL, work)
-            got = analysis.close_pairs(analysis.read_dump(work / "dump.final"), dim=dim)
+            got = analysis.close_pairs(analysis.read_dump(work / "dump.final"))  # the scenes are 2D
             rows.append(f"| {name} | {got['of']} | {got['n']} | {got['n_top']} | {got['min']:.3g} | "
                         f"{got['median']:.3f} | {wall:.1f} |")
             print(rows[-1], file=sys.stderr)

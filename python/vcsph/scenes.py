@@ -204,7 +204,7 @@ def _wall_layers(kernel, dim, h, l):
     return nl, wall_standoff(kernel, dim, h, l, nl)
 
 
-def _header(name, dim, comment, l, h, nsteps, nl, rho=None):
+def _header(name, dim, comment, l, h, nsteps, nl, rho=RHO_WATER):
     """A deck's first lines: what wrote it and how to run it, and the variables l, h, rho,
     nsteps (an index: -var nsteps N overrides it) and the wall thickness nb = nl l."""
     # the name is in the dump's file name, the comment on one comment line (a space or a
@@ -218,7 +218,7 @@ def _header(name, dim, comment, l, h, nsteps, nl, rho=None):
             "",
             f"variable        l equal {_fmt(l)}                # particle spacing (m)",
             f"variable        h equal {_fmt(h)}                # smoothing length, support 2h",
-            f"variable        rho equal {_fmt(RHO_WATER if rho is None else rho)}       # rest density (kg/m^{dim})",
+            f"variable        rho equal {_fmt(rho)}       # rest density (kg/m^{dim})",
             f"variable        nsteps index {nsteps}",
             f"variable        nb equal {nl}*${{l}}             # wall thickness >= 2h"]
 
@@ -226,7 +226,7 @@ def _header(name, dim, comment, l, h, nsteps, nl, rho=None):
 def _tank(name, dim, l, fluid, tank, hfac, kernel, mu, tol, dt, nsteps, thermo, adapt,
           dump, extra_thermo="", extra_cmds="", comment="", touch=(), h=None, mass=None,
           inner_walls=(), pre_fix="", fix_extra="", post_atoms="", far_x=None, far_y=None, post_gap="",
-          wall="slip", rho=None):
+          wall="slip", rho=RHO_WATER):
     """Common deck: fluid block `fluid` = (x0,x1,y0,y1[,z0,z1]) inside an open-topped
     tank of inner size `tank` = (Lx, Ly[, Lz]) whose inner corner is the origin.
     inner_walls: extra wall blocks (same lattice); h: smoothing length (default hfac*l);
