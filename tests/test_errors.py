@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, run_deck, run_python
-from vcsph import analysis, lattice
+from vcsph import analysis, lattice, scenes
 from vcsph.analysis import read_dump, read_thermo
 
 BASE = """
@@ -1840,7 +1840,7 @@ _T = np.linspace(0.0, 1.0, 20)
     (lambda: lattice.kernel("wendland", 4, 0.01), ValueError, "kernel: dim must be 2 or 3, got 4"),
     (lambda: lattice.kernel("wendland", 2, "0.01"), ValueError, "kernel: h must be a finite number > 0"),
     (lambda: lattice.wall_standoff("wendland", 2, 0.012, 0.01, 0), ValueError, "layers .* must be an integer >= 1, got 0"),
-    (lambda: __import__("vcsph.scenes").scenes.hydrostatic(foo=1), TypeError, r"hydrostatic\(\): got an unexpected keyword argument 'foo'"),
+    (lambda: scenes.hydrostatic(foo=1), TypeError, r"hydrostatic\(\): got an unexpected keyword argument 'foo'"),
 ])
 def test_python_helpers_name_the_bad_argument(tmp_path, monkeypatch, call, exc, says):
     monkeypatch.chdir(tmp_path)  # no plot may land in the tests' folder
@@ -1879,8 +1879,8 @@ def test_python_helpers_take_what_they_say(tmp_path):
     assert lattice.kernel("wendland", 2, np.array(0.01))[0](0.0) > 0
     assert analysis.interface_measures(_FR, 1.0, np.int64(3))["l_small"] == pytest.approx(0.01)
     # a NumPy bool (numpy 2 names its type 'bool': a check by type name refused it)
-    assert " pressurememory yes" in __import__("vcsph.scenes").scenes.snow_compaction(pressurememory=np.bool_(True))
-    assert " pressurememory" not in __import__("vcsph.scenes").scenes.snow_compaction(pressurememory=np.False_)
+    assert " pressurememory yes" in scenes.snow_compaction(pressurememory=np.bool_(True))
+    assert " pressurememory" not in scenes.snow_compaction(pressurememory=np.False_)
     buf = io.BytesIO()
     analysis.plot_volume([0, 1], [1, 2], [1, 2], buf)
     assert buf.getvalue()[:4] == b"\x89PNG"
@@ -1892,7 +1892,6 @@ def test_python_helpers_take_what_they_say(tmp_path):
     assert analysis.front_errors(list(_T), list(2 * _T), (0.5,), (1.0,), window=[0, 1]) == [(0.5, 1.0, pytest.approx(1.0), pytest.approx(0.0))]
     assert analysis.fill_volume(_FR, np.float64(-0.005), 0.025)[1] == pytest.approx(0.005)
     import warnings as w
-    from vcsph import scenes
     with w.catch_warnings(record=True) as got:  # a run that ends before the volumes start to change
         w.simplefilter("always")
         scenes.bubbles(t_end=0.05)
